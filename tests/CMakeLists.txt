@@ -1,0 +1,37 @@
+# Test suite: one GoogleTest file per algorithm, mirroring the source tree.
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+add_library(quadcrust_test_support STATIC support/test_data.cpp)
+target_include_directories(quadcrust_test_support PUBLIC ${PROJECT_SOURCE_DIR})
+target_compile_definitions(quadcrust_test_support PRIVATE
+  QUADCRUST_SHARED_DATA="${QUADCRUST_SHARED_DATA}"
+  QUADCRUST_CLI="$<TARGET_FILE:quadcrust>")
+target_link_libraries(quadcrust_test_support PUBLIC GTest::gtest quadcrust::io PRIVATE quadcrust_warnings)
+add_dependencies(quadcrust_test_support quadcrust)
+
+# quadcrust_add_test(NAME SOURCES... LIBS ...)
+function(quadcrust_add_test name)
+  cmake_parse_arguments(T "" "" "SOURCES;LIBS" ${ARGN})
+  add_executable(${name} ${T_SOURCES})
+  target_link_libraries(${name} PRIVATE quadcrust_test_support GTest::gtest_main ${T_LIBS} quadcrust_warnings)
+  set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
+  gtest_discover_tests(${name} WORKING_DIRECTORY ${CMAKE_BINARY_DIR} DISCOVERY_TIMEOUT 60)
+endfunction()
+
+quadcrust_add_test(io_read_obj_test   SOURCES io/read_obj_test.cpp   LIBS quadcrust::io)
+quadcrust_add_test(io_read_off_test   SOURCES io/read_off_test.cpp   LIBS quadcrust::io)
+quadcrust_add_test(io_read_ply_test   SOURCES io/read_ply_test.cpp   LIBS quadcrust::io)
+quadcrust_add_test(io_read_stl_test   SOURCES io/read_stl_test.cpp   LIBS quadcrust::io)
+quadcrust_add_test(io_read_pcd_test   SOURCES io/read_pcd_test.cpp   LIBS quadcrust::io)
+quadcrust_add_test(io_read_xyz_test   SOURCES io/read_xyz_test.cpp   LIBS quadcrust::io)
+quadcrust_add_test(io_read_test       SOURCES io/read_test.cpp       LIBS quadcrust::io)
+quadcrust_add_test(io_write_test      SOURCES io/write_test.cpp      LIBS quadcrust::io)
+quadcrust_add_test(io_mesh_stats_test SOURCES io/mesh_stats_test.cpp LIBS quadcrust::io)
+quadcrust_add_test(voxel_grid_spec_test SOURCES voxel/grid_spec_test.cpp LIBS quadcrust::voxel)
+quadcrust_add_test(tools_info_shared_data_test SOURCES tools/info_shared_data_test.cpp)
+quadcrust_add_test(tools_cli_test     SOURCES tools/cli_test.cpp)
+
+if(QUADCRUST_BUILD_BENCHMARKS)
+  add_subdirectory(bench)
+endif()

@@ -1,0 +1,14 @@
+# The quadcrust executable: subcommands, progress, JSON summaries. Holds no algorithms.
+find_package(CLI11 REQUIRED)
+find_package(nlohmann_json REQUIRED)
+
+add_executable(quadcrust
+  main.cpp
+  cli_context.cpp
+  progress_bar.cpp
+  cmd_info.cpp
+  cmd_demo.cpp
+)
+target_include_directories(quadcrust PRIVATE ${PROJECT_SOURCE_DIR})
+target_link_libraries(quadcrust PRIVATE
+  quadcrust::layout quadcrust::io TBB::tbb CLI11::CLI11 nlohmann_json::nlohmann_json quadcrust_warnings)
