@@ -26,9 +26,13 @@ quadcrust_add_test(io_read_stl_test   SOURCES io/read_stl_test.cpp   LIBS quadcr
 quadcrust_add_test(io_read_pcd_test   SOURCES io/read_pcd_test.cpp   LIBS quadcrust::io)
 quadcrust_add_test(io_read_xyz_test   SOURCES io/read_xyz_test.cpp   LIBS quadcrust::io)
 quadcrust_add_test(io_read_test       SOURCES io/read_test.cpp       LIBS quadcrust::io)
-quadcrust_add_test(io_write_test      SOURCES io/write_test.cpp      LIBS quadcrust::io)
+quadcrust_add_test(io_write_ply_test  SOURCES io/write_ply_test.cpp  LIBS quadcrust::io)
+quadcrust_add_test(io_write_obj_test  SOURCES io/write_obj_test.cpp  LIBS quadcrust::io)
+quadcrust_add_test(io_write_table_test SOURCES io/write_table_test.cpp LIBS quadcrust::io)
 quadcrust_add_test(io_mesh_stats_test SOURCES io/mesh_stats_test.cpp LIBS quadcrust::io)
+# --- voxel
 quadcrust_add_test(voxel_grid_spec_test SOURCES voxel/grid_spec_test.cpp LIBS quadcrust::voxel)
+# --- tools
 quadcrust_add_test(tools_info_shared_data_test SOURCES tools/info_shared_data_test.cpp)
 quadcrust_add_test(tools_cli_test     SOURCES tools/cli_test.cpp)
 
