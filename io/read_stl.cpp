@@ -1,2 +1,382 @@
 // SPDX-License-Identifier: MPL-2.0
-// placeholder, filled in by the foundation work
+/// @file read_stl.cpp
+/// @brief STL reader (binary and ASCII) that welds triangle corners into shared vertices.
+///
+/// STL stores every triangle with its own three corners, so a reader that keeps them as they are
+/// returns a soup in which no two faces share a vertex. Corners are therefore welded by exactly
+/// equal position (bit-equal coordinates, with -0.0 taken as 0.0), which is the only merge that
+/// never joins two points the file keeps apart. Nothing is merged by tolerance: that would be
+/// repair, not reading.
+///
+/// Binary or ASCII is decided by size and content, not by the word "solid": many binary files
+/// start their free-form 80-byte header with "solid". A file is binary iff it is at least 84 bytes
+/// long and 84 + 50 * (uint32 at byte 80) equals its size; otherwise it must parse as ASCII.
+#include "io/read.h"
+
+#include "io/detail/text_scanner.h"
+#include "io/errors.h"
+#include "io/progress.h"
+
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <limits>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace quadcrust::io {
+
+namespace {
+
+constexpr std::uint64_t kBinaryHeaderBytes = 84;
+constexpr std::uint64_t kBinaryRecordBytes = 50;
+constexpr std::uint32_t kEmptySlot = std::numeric_limits<std::uint32_t>::max();
+/// Rough upper bound of the memory one triangle can need while welding (indices, offset, three
+/// unique positions, their keys and hash slots), for the memory budget check.
+constexpr std::uint64_t kBytesPerTriangle = 12 + 4 + 3 * (24 + 24 + 8);
+
+std::uint32_t loadLE32(const unsigned char* p)
+{
+    return static_cast<std::uint32_t>(p[0]) | (static_cast<std::uint32_t>(p[1]) << 8) |
+           (static_cast<std::uint32_t>(p[2]) << 16) | (static_cast<std::uint32_t>(p[3]) << 24);
+}
+
+/// @brief Welds positions given as bit patterns (uint32 for float, uint64 for double).
+///
+/// Open addressing with linear probing over vertex ids; the keys live in one dense array in
+/// first-appearance order, so a slot costs 4 bytes and growing only re-inserts ids. This runs
+/// once per corner, so it must be cheap: std::unordered_map allocates per node and was the
+/// bottleneck of the binary reader.
+template <typename Word>
+class CornerWelder {
+public:
+    using Key = std::array<Word, 3>;
+
+    explicit CornerWelder(std::uint64_t expectedCorners)
+    {
+        std::uint64_t cap = 1024;
+        while (cap < expectedCorners / 2) cap <<= 1;
+        rehash(cap);
+    }
+
+    /// @brief Vertex id of @p key; a new id (== previous count) if it was not seen before.
+    std::uint32_t insert(const Key& key)
+    {
+        std::uint64_t slot = hash(key) >> mShift;
+        for (;;) {
+            const std::uint32_t id = mSlots[slot];
+            if (id == kEmptySlot) break;
+            if (mKeys[id] == key) return id;
+            slot = (slot + 1) & mMask;
+        }
+        const std::uint32_t id = static_cast<std::uint32_t>(mKeys.size());
+        mSlots[slot] = id;
+        mKeys.push_back(key);
+        if (mKeys.size() * 2 > mSlots.size()) rehash(mSlots.size() * 2);
+        return id;
+    }
+
+    std::size_t size() const { return mKeys.size(); }
+
+private:
+    static std::uint64_t hash(const Key& k)
+    {
+        // Multiply-xor mixing of the three words, then the high bits pick the slot
+        // (Fibonacci hashing), so nearby coordinates spread across the table.
+        std::uint64_t h = static_cast<std::uint64_t>(k[0]) * 0x9E3779B97F4A7C15ull;
+        h ^= static_cast<std::uint64_t>(k[1]) * 0xC2B2AE3D27D4EB4Full + (h >> 29);
+        h ^= static_cast<std::uint64_t>(k[2]) * 0x165667B19E3779F9ull + (h >> 31);
+        h ^= h >> 32;
+        return h * 0x9E3779B97F4A7C15ull;
+    }
+
+    void rehash(std::uint64_t cap)
+    {
+        mSlots.assign(cap, kEmptySlot);
+        mMask = cap - 1;
+        int bits = 0;
+        while ((std::uint64_t(1) << bits) < cap) ++bits;
+        mShift = 64 - bits;
+        for (std::uint32_t id = 0; id < mKeys.size(); ++id) {
+            std::uint64_t slot = hash(mKeys[id]) >> mShift;
+            while (mSlots[slot] != kEmptySlot) slot = (slot + 1) & mMask;
+            mSlots[slot] = id;
+        }
+    }
+
+    std::vector<std::uint32_t> mSlots;
+    std::vector<Key> mKeys;
+    std::uint64_t mMask = 0;
+    int mShift = 64;
+};
+
+/// @brief Fails if @p triangles corners cannot be indexed with the 32-bit CSR arrays.
+void checkTriangleCount(const std::string& path, std::uint64_t triangles)
+{
+    if (triangles * 3 > std::numeric_limits<std::uint32_t>::max() - 1) {
+        throw InputError(path, std::to_string(triangles) +
+                                   " triangles are more than 32-bit face indices can address");
+    }
+}
+
+/// @brief Fills the face offsets of an all-triangle geometry and the STL report fields.
+void finishTriangles(RawGeometry& geom, std::uint64_t triangles, std::size_t vertices,
+                     const char* format)
+{
+    geom.faceOffsets.resize(triangles + 1);
+    for (std::uint64_t t = 0; t <= triangles; ++t)
+        geom.faceOffsets[t] = static_cast<std::uint32_t>(3 * t);
+    geom.fileFaces = triangles;
+    geom.report.format = format;
+    geom.report.stlCorners = 3 * triangles;
+    geom.report.weldedCorners = 3 * triangles - vertices;
+}
+
+// === Binary STL
+
+RawGeometry readBinary(const unsigned char* data, std::uint64_t triangles, const std::string& path,
+                       const ReadOptions& opts)
+{
+    checkTriangleCount(path, triangles);
+    detail::checkBudget(path, triangles * kBytesPerTriangle, opts.memoryBudget);
+
+    RawGeometry geom;
+    geom.sourcePath = path;
+    geom.faceIndices.resize(3 * triangles);
+    CornerWelder<std::uint32_t> welder(3 * triangles);
+    // Closed meshes have about half as many vertices as triangles; soups up to three times.
+    geom.positions.reserve(triangles / 2 + 16);
+
+    detail::ProgressPhase phase(opts.progress, "read STL", triangles);
+    const unsigned char* rec = data + kBinaryHeaderBytes;
+    std::uint32_t* out = geom.faceIndices.data();
+    for (std::uint64_t t = 0; t < triangles; ++t, rec += kBinaryRecordBytes) {
+        // A record is normal[3], corner[3][3] (float32 LE) and a 16-bit attribute word; the
+        // normal and the attribute (a colour in some dialects) carry nothing we keep.
+        const unsigned char* c = rec + 12;
+        for (int k = 0; k < 3; ++k, c += 12) {
+            CornerWelder<std::uint32_t>::Key key{loadLE32(c), loadLE32(c + 4), loadLE32(c + 8)};
+            for (std::uint32_t& w : key) {
+                if ((w & 0x7F800000u) == 0x7F800000u) {
+                    throw InputError(path, "triangle " + std::to_string(t) + " (byte " +
+                                               std::to_string(rec - data) +
+                                               "): non-finite vertex coordinate");
+                }
+                if (w == 0x80000000u) w = 0; // -0.0 welds with 0.0
+            }
+            const std::size_t before = welder.size();
+            const std::uint32_t id = welder.insert(key);
+            if (welder.size() != before) {
+                float xyz[3];
+                std::memcpy(xyz, key.data(), sizeof xyz);
+                geom.positions.push_back({double(xyz[0]), double(xyz[1]), double(xyz[2])});
+            }
+            *out++ = id;
+        }
+        if ((t & 0xFFFF) == 0xFFFF) phase.update(t + 1);
+    }
+    finishTriangles(geom, triangles, geom.positions.size(), "stl-binary");
+    return geom;
+}
+
+// === ASCII STL
+
+bool keywordIs(std::string_view tok, std::string_view lowerWord)
+{
+    if (tok.size() != lowerWord.size()) return false;
+    for (std::size_t i = 0; i < tok.size(); ++i) {
+        const char c = tok[i];
+        const char lc = (c >= 'A' && c <= 'Z') ? static_cast<char>(c - 'A' + 'a') : c;
+        if (lc != lowerWord[i]) return false;
+    }
+    return true;
+}
+
+/// @brief Parses "solid ... endsolid" blocks (one or more); throws InputError "line N: ...".
+class AsciiStlParser {
+public:
+    AsciiStlParser(const char* data, std::size_t size, const std::string& path,
+                   const ReadOptions& opts)
+        : mScan(data, size, path), mPath(path), mOpts(opts), mWelder(size / 80 + 16)
+    {}
+
+    RawGeometry parse()
+    {
+        // The shortest facet ("facet normal 0 0 0 outer loop vertex 0 0 0 ... endfacet") takes
+        // about 90 bytes, which bounds what the text can decode into.
+        detail::checkBudget(mPath,
+                            static_cast<std::uint64_t>(mScan.end() - mScan.cursor()) / 90 *
+                                kBytesPerTriangle,
+                            mOpts.memoryBudget);
+        mGeom.sourcePath = mPath;
+        detail::ProgressPhase phase(mOpts.progress, "read STL",
+                                    static_cast<std::uint64_t>(mScan.end() - mScan.cursor()));
+        const char* begin = mScan.cursor();
+
+        std::uint64_t triangles = 0;
+        bool anySolid = false;
+        for (;;) {
+            mScan.skipWhitespace();
+            if (mScan.atEnd()) break;
+            const std::string_view w = mScan.token();
+            if (!keywordIs(w, "solid")) {
+                mScan.fail(anySolid ? "expected 'solid' or end of file, found '" + clip(w) + "'"
+                                    : "expected 'solid', found '" + clip(w) + "'");
+            }
+            anySolid = true;
+            mScan.nextLine(); // the rest of the line is the solid's name
+            for (;;) {
+                const std::string_view kw = word("'facet' or 'endsolid'");
+                if (keywordIs(kw, "endsolid")) {
+                    mScan.nextLine();
+                    break;
+                }
+                if (!keywordIs(kw, "facet"))
+                    mScan.fail("expected 'facet' or 'endsolid', found '" + clip(kw) + "'");
+                mSawFacet = true;
+                parseFacet(triangles);
+                ++triangles;
+                if ((triangles & 0x3FFF) == 0)
+                    phase.update(static_cast<std::uint64_t>(mScan.cursor() - begin));
+            }
+        }
+        if (!anySolid) mScan.fail("expected 'solid'");
+        finishTriangles(mGeom, triangles, mGeom.positions.size(), "stl-ascii");
+        return std::move(mGeom);
+    }
+
+    /// @brief True once a 'facet' keyword was seen, i.e. the text really is ASCII STL.
+    bool sawFacet() const { return mSawFacet; }
+
+private:
+    static std::string clip(std::string_view s)
+    {
+        std::string out(s.substr(0, 32));
+        for (char& c : out)
+            if (static_cast<unsigned char>(c) < 0x20 || static_cast<unsigned char>(c) > 0x7E) c = '?';
+        return out;
+    }
+
+    /// @brief Next token, possibly on a later line; fails at end of file.
+    std::string_view word(const char* expected)
+    {
+        mScan.skipWhitespace();
+        if (mScan.atEnd()) mScan.fail(std::string("unexpected end of file, expected ") + expected);
+        return mScan.token();
+    }
+
+    void expect(std::string_view lowerWord)
+    {
+        const std::string_view w = word(lowerWord.data());
+        if (!keywordIs(w, lowerWord)) {
+            mScan.fail("expected '" + std::string(lowerWord) + "', found '" + clip(w) + "'");
+        }
+    }
+
+    double number(std::uint64_t triangle, const char* what, bool mustBeFinite)
+    {
+        mScan.skipWhitespace();
+        double v = 0;
+        if (!mScan.tryDouble(v)) {
+            mScan.fail("triangle " + std::to_string(triangle) + ": expected a number for " + what +
+                       ", found '" + clip(mScan.token()) + "'");
+        }
+        if (mustBeFinite && !std::isfinite(v)) {
+            mScan.fail("triangle " + std::to_string(triangle) + ": non-finite " + what);
+        }
+        return v;
+    }
+
+    void parseFacet(std::uint64_t t)
+    {
+        expect("normal");
+        // Facet normals are parsed for syntax only (they may even be NaN in some exporters'
+        // output); see readStl() for why they are not kept.
+        for (int k = 0; k < 3; ++k) number(t, "facet normal", false);
+        expect("outer");
+        expect("loop");
+        for (int c = 0; c < 3; ++c) {
+            expect("vertex");
+            CornerWelder<std::uint64_t>::Key key{};
+            std::array<double, 3> p{};
+            for (int k = 0; k < 3; ++k) {
+                p[k] = number(t, "vertex coordinate", true);
+                if (p[k] == 0.0) p[k] = 0.0; // -0.0 welds with 0.0
+                std::memcpy(&key[k], &p[k], sizeof(double));
+            }
+            const std::size_t before = mWelder.size();
+            const std::uint32_t id = mWelder.insert(key);
+            if (mWelder.size() != before) mGeom.positions.push_back(p);
+            mGeom.faceIndices.push_back(id);
+        }
+        expect("endloop");
+        expect("endfacet");
+        if (mGeom.faceIndices.size() > std::numeric_limits<std::uint32_t>::max() - 3) {
+            checkTriangleCount(mPath, t + 1);
+        }
+    }
+
+    detail::TextScanner mScan;
+    const std::string& mPath;
+    const ReadOptions& mOpts;
+    CornerWelder<std::uint64_t> mWelder;
+    RawGeometry mGeom;
+    bool mSawFacet = false;
+};
+
+bool startsWithSolid(const char* data, std::size_t size)
+{
+    std::size_t i = 0;
+    while (i < size && (data[i] == ' ' || data[i] == '\t' || data[i] == '\r' || data[i] == '\n'))
+        ++i;
+    return size - i >= 5 && keywordIs(std::string_view(data + i, 5), "solid");
+}
+
+} // namespace
+
+// Facet normals are not turned into per-vertex normals: a welded vertex is shared by facets
+// with different normals, so any per-vertex value would be an estimate (and STL normals are
+// often zero or inconsistent with the winding anyway). Consumers that need normals compute them
+// from the geometry, which is what the file's normals were derived from in the first place.
+RawGeometry readStl(const char* data, std::size_t size, const std::string& path,
+                    const ReadOptions& opts)
+{
+    const auto* bytes = reinterpret_cast<const unsigned char*>(data);
+    std::uint64_t claimed = 0;
+    if (size >= kBinaryHeaderBytes) {
+        claimed = loadLE32(bytes + 80);
+        if (kBinaryHeaderBytes + kBinaryRecordBytes * claimed == size)
+            return readBinary(bytes, claimed, path, opts);
+    }
+
+    // Not a well-formed binary file: it must be ASCII. When it does not even start with "solid"
+    // the user most likely has a truncated or padded binary file, so say that.
+    if (!startsWithSolid(data, size)) {
+        if (size < kBinaryHeaderBytes) {
+            throw InputError(path, "not an STL file: " + std::to_string(size) +
+                                       " bytes is too short for a binary STL (84-byte header) "
+                                       "and the text does not start with 'solid'");
+        }
+        throw InputError(path, "binary STL header says " + std::to_string(claimed) +
+                                   " triangles (" +
+                                   std::to_string(kBinaryHeaderBytes + kBinaryRecordBytes * claimed) +
+                                   " bytes) but file has " + std::to_string(size) + " bytes");
+    }
+    AsciiStlParser parser(data, size, path, opts);
+    try {
+        return parser.parse();
+    } catch (const InputError& e) {
+        if (size < kBinaryHeaderBytes || parser.sawFacet()) throw;
+        // Binary files may begin with "solid" too; if the text makes no sense, the size rule
+        // is the other half of the story.
+        throw InputError(path, "not a valid ASCII STL (" + e.detail() +
+                                   ") nor a binary STL (header says " + std::to_string(claimed) +
+                                   " triangles, " +
+                                   std::to_string(kBinaryHeaderBytes + kBinaryRecordBytes * claimed) +
+                                   " bytes, but file has " + std::to_string(size) + " bytes)");
+    }
+}
+
+} // namespace quadcrust::io

@@ -1,5 +1,6 @@
 # Test suite: one GoogleTest file per algorithm, mirroring the source tree.
 find_package(GTest REQUIRED)
+find_package(nlohmann_json REQUIRED)
 include(GoogleTest)
 
 add_library(quadcrust_test_support STATIC support/test_data.cpp)
@@ -33,8 +34,8 @@ quadcrust_add_test(io_mesh_stats_test SOURCES io/mesh_stats_test.cpp LIBS quadcr
 # --- voxel
 quadcrust_add_test(voxel_grid_spec_test SOURCES voxel/grid_spec_test.cpp LIBS quadcrust::voxel)
 # --- tools
-quadcrust_add_test(tools_info_shared_data_test SOURCES tools/info_shared_data_test.cpp)
-quadcrust_add_test(tools_cli_test     SOURCES tools/cli_test.cpp)
+quadcrust_add_test(tools_info_shared_data_test SOURCES tools/info_shared_data_test.cpp LIBS nlohmann_json::nlohmann_json)
+quadcrust_add_test(tools_cli_test     SOURCES tools/cli_test.cpp LIBS nlohmann_json::nlohmann_json quadcrust::io)
 
 if(QUADCRUST_BUILD_BENCHMARKS)
   add_subdirectory(bench)

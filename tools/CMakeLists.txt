@@ -8,7 +8,9 @@ add_executable(quadcrust
   progress_bar.cpp
   cmd_info.cpp
   cmd_demo.cpp
+  render.cpp
 )
+target_compile_definitions(quadcrust PRIVATE QUADCRUST_VERSION="${PROJECT_VERSION}")
 target_include_directories(quadcrust PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(quadcrust PRIVATE
   quadcrust::layout quadcrust::io TBB::tbb CLI11::CLI11 nlohmann_json::nlohmann_json quadcrust_warnings)

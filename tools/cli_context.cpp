@@ -1,1 +1,81 @@
 // SPDX-License-Identifier: MPL-2.0
+/// @file cli_context.cpp
+/// @brief Global options, phase timing, JSON summary.
+#include "tools/cli_context.h"
+
+#include "tools/progress_bar.h"
+
+#include <CLI/CLI.hpp>
+
+#include <cstdio>
+#include <iostream>
+#include <sys/resource.h>
+
+namespace quadcrust::tools {
+
+Context::Context() = default;
+Context::~Context() = default;
+
+ProgressSink* Context::progress()
+{
+    if (global.quiet) return nullptr;
+    if (!mProgress) mProgress = makeStderrProgress();
+    return mProgress.get();
+}
+
+void Context::say(const std::string& line) const
+{
+    if (global.json || global.quiet) return;
+    std::cout << line << '\n';
+}
+
+void Context::note(const std::string& line) const
+{
+    if (global.quiet) return;
+    std::cerr << "quadcrust: " << line << '\n';
+}
+
+Context::PhaseTimer::PhaseTimer(Context& ctx, std::string name)
+    : mCtx(ctx), mName(std::move(name)), mStart(std::chrono::steady_clock::now())
+{}
+
+Context::PhaseTimer::~PhaseTimer()
+{
+    const double s =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - mStart).count();
+    for (auto& [name, total] : mCtx.mSeconds)
+        if (name == mName) {
+            total += s;
+            return;
+        }
+    mCtx.mSeconds.emplace_back(mName, s);
+}
+
+void Context::finish()
+{
+    if (!global.json) return;
+    nlohmann::json out = result;
+    nlohmann::json secs = nlohmann::json::object();
+    for (const auto& [name, s] : mSeconds) secs[name] = s;
+    out["seconds"] = secs;
+    out["peak_rss_mb"] = peakRssMb();
+    std::cout << out.dump(2) << std::endl;
+}
+
+double peakRssMb()
+{
+    struct rusage usage {};
+    ::getrusage(RUSAGE_SELF, &usage);
+    return double(usage.ru_maxrss) / 1024.0; // Linux reports kilobytes
+}
+
+void addGlobalOptions(CLI::App& app, Context& ctx)
+{
+    app.add_option("--threads", ctx.global.threads, "Worker threads (default: all cores)")
+        ->check(CLI::PositiveNumber);
+    app.add_flag("--quiet,-q", ctx.global.quiet, "No progress or messages on stderr");
+    app.add_flag("--json", ctx.global.json,
+                 "Print one JSON object with the results, seconds per phase and peak_rss_mb");
+}
+
+} // namespace quadcrust::tools

@@ -1,0 +1,243 @@
+// SPDX-License-Identifier: MPL-2.0
+/// @file render.cpp
+/// @brief Orthographic z-buffer rasteriser with 2× supersampling.
+///
+/// Written by hand because none of the project's dependencies renders off-screen without a
+/// display or GPU (PCL's and OpenVDB's viewers need OpenGL); previews must work on servers.
+#include "tools/render.h"
+
+#include "io/image.h"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+
+namespace quadcrust::tools {
+
+namespace {
+
+using Vec3 = std::array<double, 3>;
+
+Vec3 sub(const Vec3& a, const Vec3& b) { return {a[0] - b[0], a[1] - b[1], a[2] - b[2]}; }
+double dot(const Vec3& a, const Vec3& b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
+Vec3 cross(const Vec3& a, const Vec3& b)
+{
+    return {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]};
+}
+Vec3 normalized(const Vec3& a)
+{
+    const double n = std::sqrt(dot(a, a));
+    return n > 0 ? Vec3{a[0] / n, a[1] / n, a[2] / n} : Vec3{0, 0, 0};
+}
+
+/// Perceptually ordered blue → teal → yellow → red ramp for scalars in [0, 1].
+std::array<double, 3> colorMap(double t)
+{
+    static const std::array<std::array<double, 3>, 5> stops{{{0.23, 0.30, 0.75},
+                                                             {0.27, 0.62, 0.78},
+                                                             {0.55, 0.80, 0.45},
+                                                             {0.96, 0.80, 0.30},
+                                                             {0.80, 0.22, 0.20}}};
+    t = std::clamp(t, 0.0, 1.0) * (stops.size() - 1);
+    const std::size_t i = std::min<std::size_t>(std::size_t(t), stops.size() - 2);
+    const double f = t - double(i);
+    std::array<double, 3> c{};
+    for (int k = 0; k < 3; ++k) c[k] = stops[i][k] * (1 - f) + stops[i + 1][k] * f;
+    return c;
+}
+
+struct Canvas {
+    int w, h;
+    std::vector<float> depth;            // larger = closer
+    std::vector<std::array<float, 3>> rgb;
+    Canvas(int w_, int h_)
+        : w(w_), h(h_), depth(std::size_t(w_) * h_, -std::numeric_limits<float>::infinity()),
+          rgb(std::size_t(w_) * h_, {1.f, 1.f, 1.f})
+    {}
+    void plot(int x, int y, float z, const std::array<double, 3>& c)
+    {
+        if (x < 0 || y < 0 || x >= w || y >= h) return;
+        const std::size_t i = std::size_t(y) * w + x;
+        if (z <= depth[i]) return;
+        depth[i] = z;
+        rgb[i] = {float(c[0]), float(c[1]), float(c[2])};
+    }
+};
+
+/// Edges used by exactly one face (boundary) or more than two (non-manifold), as vertex pairs.
+void defectEdges(const io::RawGeometry& g, std::vector<std::array<std::uint32_t, 2>>& boundary,
+                 std::vector<std::array<std::uint32_t, 2>>& nonmanifold)
+{
+    std::vector<std::uint64_t> keys;
+    keys.reserve(g.faceIndices.size());
+    for (std::size_t f = 0; f < g.fileFaces; ++f) {
+        const std::uint32_t n = g.faceDegree(f);
+        const std::uint32_t* c = g.faceBegin(f);
+        for (std::uint32_t k = 0; k < n; ++k) {
+            std::uint32_t a = c[k], b = c[(k + 1) % n];
+            if (a == b) continue;
+            if (a > b) std::swap(a, b);
+            keys.push_back((std::uint64_t(a) << 32) | b);
+        }
+    }
+    std::sort(keys.begin(), keys.end());
+    for (std::size_t i = 0; i < keys.size();) {
+        std::size_t j = i;
+        while (j < keys.size() && keys[j] == keys[i]) ++j;
+        const std::array<std::uint32_t, 2> e{std::uint32_t(keys[i] >> 32), std::uint32_t(keys[i])};
+        if (j - i == 1) boundary.push_back(e);
+        else if (j - i > 2) nonmanifold.push_back(e);
+        i = j;
+    }
+}
+
+} // namespace
+
+void renderToPng(const std::string& path, const io::RawGeometry& g, const RenderOptions& opts)
+{
+    constexpr int kSuper = 2;
+    const int W = opts.width * kSuper, H = opts.height * kSuper;
+    Canvas canvas(W, H);
+
+    // === View frame: orthographic, looking at the bounding-box centre.
+    Vec3 lo{std::numeric_limits<double>::max(), std::numeric_limits<double>::max(),
+            std::numeric_limits<double>::max()};
+    Vec3 hi{-lo[0], -lo[1], -lo[2]};
+    for (const auto& p : g.positions)
+        for (int a = 0; a < 3; ++a) {
+            lo[a] = std::min(lo[a], p[a]);
+            hi[a] = std::max(hi[a], p[a]);
+        }
+    if (g.positions.empty()) lo = hi = Vec3{0, 0, 0};
+    const Vec3 centre{(lo[0] + hi[0]) / 2, (lo[1] + hi[1]) / 2, (lo[2] + hi[2]) / 2};
+    const double radius = std::max(1e-30, 0.5 * std::sqrt(dot(sub(hi, lo), sub(hi, lo))));
+    const double az = opts.azimuthDeg * M_PI / 180, el = opts.elevationDeg * M_PI / 180;
+    const Vec3 toEye{std::cos(el) * std::cos(az), std::cos(el) * std::sin(az), std::sin(el)};
+    const Vec3 right = normalized(cross(Vec3{0, 0, 1}, toEye));
+    const Vec3 up = cross(toEye, right);
+    const double scale = 0.95 * std::min(W, H) / (2 * radius);
+    auto project = [&](const Vec3& p) {
+        const Vec3 d = sub(p, centre);
+        return Vec3{W / 2.0 + scale * dot(d, right), H / 2.0 - scale * dot(d, up), dot(d, toEye)};
+    };
+    std::vector<Vec3> screen(g.positions.size());
+    for (std::size_t i = 0; i < g.positions.size(); ++i) screen[i] = project(g.positions[i]);
+    const Vec3 light = normalized(Vec3{toEye[0] + 0.3 * up[0] - 0.2 * right[0],
+                                       toEye[1] + 0.3 * up[1] - 0.2 * right[1],
+                                       toEye[2] + 0.3 * up[2] - 0.2 * right[2]});
+
+    double smin = std::numeric_limits<double>::max(), smax = -smin;
+    const bool useScalar = opts.scalar.size() == g.positions.size() && !g.positions.empty();
+    if (useScalar)
+        for (double s : opts.scalar)
+            if (std::isfinite(s)) {
+                smin = std::min(smin, s);
+                smax = std::max(smax, s);
+            }
+    auto vertexColor = [&](std::uint32_t v) -> std::array<double, 3> {
+        if (!useScalar) return {0.78, 0.80, 0.84};
+        const double s = opts.scalar[v];
+        if (!std::isfinite(s)) return {0.55, 0.55, 0.55};
+        return colorMap(smax > smin ? (s - smin) / (smax - smin) : 0.0);
+    };
+
+    // === Faces (fan-triangulated), two-sided Lambert shading.
+    for (std::size_t f = 0; f < g.faceCount(); ++f) {
+        const std::uint32_t n = g.faceDegree(f);
+        const std::uint32_t* c = g.faceBegin(f);
+        for (std::uint32_t k = 1; k + 1 < n; ++k) {
+            const std::uint32_t t[3] = {c[0], c[k], c[k + 1]};
+            const Vec3 nrm = normalized(cross(sub(g.positions[t[1]], g.positions[t[0]]),
+                                              sub(g.positions[t[2]], g.positions[t[0]])));
+            const double shade = 0.25 + 0.75 * std::abs(dot(nrm, light));
+            const Vec3 &a = screen[t[0]], &b = screen[t[1]], &d = screen[t[2]];
+            const double area = (b[0] - a[0]) * (d[1] - a[1]) - (b[1] - a[1]) * (d[0] - a[0]);
+            if (std::abs(area) < 1e-12) continue;
+            const int x0 = std::max(0, int(std::floor(std::min({a[0], b[0], d[0]}))));
+            const int x1 = std::min(W - 1, int(std::ceil(std::max({a[0], b[0], d[0]}))));
+            const int y0 = std::max(0, int(std::floor(std::min({a[1], b[1], d[1]}))));
+            const int y1 = std::min(H - 1, int(std::ceil(std::max({a[1], b[1], d[1]}))));
+            const auto ca = vertexColor(t[0]), cb = vertexColor(t[1]), cd = vertexColor(t[2]);
+            for (int y = y0; y <= y1; ++y)
+                for (int x = x0; x <= x1; ++x) {
+                    const double px = x + 0.5, py = y + 0.5;
+                    const double w1 = ((px - a[0]) * (d[1] - a[1]) - (py - a[1]) * (d[0] - a[0])) / area;
+                    const double w2 = ((b[0] - a[0]) * (py - a[1]) - (b[1] - a[1]) * (px - a[0])) / area;
+                    const double w0 = 1 - w1 - w2;
+                    if (w0 < 0 || w1 < 0 || w2 < 0) continue;
+                    const double z = w0 * a[2] + w1 * b[2] + w2 * d[2];
+                    std::array<double, 3> col;
+                    for (int q = 0; q < 3; ++q)
+                        col[q] = shade * (w0 * ca[q] + w1 * cb[q] + w2 * cd[q]);
+                    canvas.plot(x, y, float(z), col);
+                }
+        }
+    }
+
+    // === Points without faces: small depth-tested splats.
+    if (g.faceCount() == 0) {
+        const int r = std::max(1, int(std::lround(kSuper * 1.5)));
+        for (std::size_t i = 0; i < g.positions.size(); ++i) {
+            double shade = 0.85;
+            if (g.hasNormals()) {
+                const auto& nn = g.normals[i];
+                shade = 0.3 + 0.7 * std::abs(dot(normalized(Vec3{nn[0], nn[1], nn[2]}), light));
+            }
+            auto col = vertexColor(std::uint32_t(i));
+            if (!useScalar && g.hasColors())
+                col = {g.colors[i][0] / 255.0, g.colors[i][1] / 255.0, g.colors[i][2] / 255.0};
+            for (auto& q : col) q *= shade;
+            const Vec3& s = screen[i];
+            for (int dy = -r; dy <= r; ++dy)
+                for (int dx = -r; dx <= r; ++dx)
+                    if (dx * dx + dy * dy <= r * r)
+                        canvas.plot(int(s[0]) + dx, int(s[1]) + dy, float(s[2]), col);
+        }
+    }
+
+    // === Defect edges drawn on top (slightly biased towards the viewer).
+    if (opts.markDefects && g.fileFaces > 0) {
+        std::vector<std::array<std::uint32_t, 2>> boundary, nonmanifold;
+        defectEdges(g, boundary, nonmanifold);
+        const float bias = float(0.01 * radius);
+        auto drawEdges = [&](const std::vector<std::array<std::uint32_t, 2>>& edges,
+                             const std::array<double, 3>& col) {
+            for (const auto& e : edges) {
+                const Vec3 &a = screen[e[0]], &b = screen[e[1]];
+                const int steps = std::max(1, int(std::ceil(std::max(std::abs(b[0] - a[0]),
+                                                                     std::abs(b[1] - a[1])))));
+                for (int s = 0; s <= steps; ++s) {
+                    const double t = double(s) / steps;
+                    const double x = a[0] + t * (b[0] - a[0]), y = a[1] + t * (b[1] - a[1]);
+                    const float z = float(a[2] + t * (b[2] - a[2])) + bias;
+                    for (int dy = -kSuper; dy < kSuper; ++dy)
+                        for (int dx = -kSuper; dx < kSuper; ++dx)
+                            canvas.plot(int(x) + dx, int(y) + dy, z, col);
+                }
+            }
+        };
+        drawEdges(boundary, {0.85, 0.10, 0.10});
+        drawEdges(nonmanifold, {0.10, 0.25, 0.90});
+    }
+
+    // === Downsample and write.
+    io::Image img(opts.width, opts.height);
+    for (int y = 0; y < opts.height; ++y)
+        for (int x = 0; x < opts.width; ++x) {
+            double acc[3] = {0, 0, 0};
+            for (int sy = 0; sy < kSuper; ++sy)
+                for (int sx = 0; sx < kSuper; ++sx) {
+                    const auto& c = canvas.rgb[std::size_t(y * kSuper + sy) * W + x * kSuper + sx];
+                    for (int q = 0; q < 3; ++q) acc[q] += c[q];
+                }
+            std::uint8_t* px = img.pixel(x, y);
+            for (int q = 0; q < 3; ++q)
+                px[q] = std::uint8_t(std::clamp(acc[q] / (kSuper * kSuper), 0.0, 1.0) * 255 + 0.5);
+            px[3] = 255;
+        }
+    io::writePng(path, img);
+}
+
+} // namespace quadcrust::tools
