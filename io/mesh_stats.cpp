@@ -2,28 +2,95 @@
 /// @file mesh_stats.cpp
 /// @brief Connectivity statistics of a polygon list with no manifold assumption.
 ///
-/// Everything is derived from two flat tables instead of a half-edge structure, because the
-/// inputs are exactly the files a half-edge structure cannot hold (soups, fins, bowties):
-/// - an edge table: every corner-to-next-corner step with two distinct vertices, bucketed by its
-///   smaller vertex with a counting sort (buckets are tiny, so sorting them is cheap and beats a
-///   global sort or a hash map of edges by a wide margin on 10^7 corners);
-/// - union-find forests over vertices (components, boundary loops) and over corners (the fans
-///   around each vertex, which decide non-manifold vertices).
-/// Duplicate faces and duplicate positions use open-addressing hash sets of indices.
+/// Written by hand on flat tables rather than on OpenMesh's half-edge structure, because the
+/// inputs that matter here (soups, fins, bowties, duplicate faces) are exactly the ones a
+/// half-edge structure refuses or silently repairs. Two counting sorts by vertex carry it all:
+/// - the wedges of each vertex (its corners, as the face's previous and next vertex): sorting a
+///   vertex's few neighbours groups the uses of each edge (v, w) at its smaller end, and a tiny
+///   union-find over the wedges gives the fans around v;
+/// - the faces whose smallest vertex is v: duplicate faces can only meet in the same bucket.
+/// Buckets are small, so this beats a global sort or a hash map of edges by a wide margin on
+/// 10^7 corners, and both passes stream through the faces in file order. Union-find over
+/// vertices gives components and boundary loops; a hash set gives duplicate positions.
 #include "io/mesh_stats.h"
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <cstring>
 #include <limits>
+#include <new>
 #include <stdexcept>
 #include <string>
+#include <type_traits>
 #include <utility>
 #include <vector>
+
+#ifdef __linux__
+#include <sys/mman.h>
+#endif
 
 namespace quadcrust::io {
 
 namespace detail {
+
+/// @brief An uninitialised array of a trivially copyable type for the large scratch tables.
+/// Large ones ask Linux for transparent huge pages: with 4 KiB pages, first touching the
+/// ~200 MB of tables for 5M triangles costs as much as all the counting (0.45 s of 1.2 s
+/// measured on the project machine), with 2 MiB pages a tenth of that.
+template <typename T>
+class ScratchArray {
+    static_assert(std::is_trivially_copyable_v<T>, "ScratchArray holds plain data only");
+
+public:
+    ScratchArray() = default;
+    explicit ScratchArray(std::size_t n) { allocate(n); }
+    ScratchArray(std::size_t n, const T& value)
+    {
+        allocate(n);
+        std::fill(mData, mData + n, value);
+    }
+    ScratchArray(const ScratchArray&) = delete;
+    ScratchArray& operator=(const ScratchArray&) = delete;
+    ~ScratchArray() { release(); }
+
+    T* data() { return mData; }
+    const T* data() const { return mData; }
+    T& operator[](std::size_t i) { return mData[i]; }
+    const T& operator[](std::size_t i) const { return mData[i]; }
+    std::size_t size() const { return mSize; }
+
+    void release()
+    {
+        std::free(mData);
+        mData = nullptr;
+        mSize = 0;
+    }
+
+private:
+    void allocate(std::size_t n)
+    {
+        if (n > std::numeric_limits<std::size_t>::max() / sizeof(T)) throw std::bad_alloc();
+        std::size_t bytes = std::max<std::size_t>(n * sizeof(T), 1);
+        constexpr std::size_t kHuge = std::size_t{2} << 20;
+        void* p = nullptr;
+        if (bytes >= 2 * kHuge) {
+            bytes = (bytes + kHuge - 1) / kHuge * kHuge;
+            p = std::aligned_alloc(kHuge, bytes);
+#ifdef MADV_HUGEPAGE
+            if (p) madvise(p, bytes, MADV_HUGEPAGE); // only advice: ignoring failure is fine
+#endif
+        } else {
+            p = std::malloc(bytes);
+        }
+        if (!p) throw std::bad_alloc();
+        mData = static_cast<T*>(p);
+        mSize = n;
+    }
+
+    T* mData = nullptr;
+    std::size_t mSize = 0;
+};
 
 /// @brief Union-find with path halving; roots are the smaller index of a merged pair, which
 /// keeps the forest shallow enough in practice without a rank array.
@@ -57,7 +124,7 @@ public:
     bool isRoot(std::uint32_t x) const { return mParent[x] == x; }
 
 private:
-    std::vector<std::uint32_t> mParent;
+    ScratchArray<std::uint32_t> mParent;
 };
 
 inline std::uint64_t mix64(std::uint64_t x)
@@ -86,19 +153,41 @@ inline std::size_t tableSizeFor(std::size_t n)
     return size;
 }
 
-/// @brief One step corner -> next corner of a face with two distinct vertices, stored in the
-/// bucket of its smaller vertex `lo`.
-struct EdgeUse {
-    std::uint32_t hiDir;    ///< larger vertex << 1 | (1 if the face walks hi -> lo)
-    std::uint32_t loCorner; ///< corner (index into faceIndices) of the smaller vertex
-    std::uint32_t hiCorner; ///< corner of the larger vertex
+/// @brief One corner seen from its vertex: the vertices before and after it in its face.
+/// Corners of one face at one vertex (a face that passes a vertex twice) are stored next to
+/// each other; all but the first carry kSameFace in `prev`.
+struct Wedge {
+    std::uint32_t prev;
+    std::uint32_t next;
 };
+constexpr std::uint32_t kSameFace = 1u << 31;
 
-/// @brief A face's corners sorted by vertex, each with its corner index; small faces stay on
-/// the stack so that the per-face pass never allocates.
+/// @brief Marks a face key that is a hash of the sorted corners (faces that are not triangles)
+/// rather than the exact pair of a triangle's two larger vertices.
+constexpr std::uint64_t kHashedKey = 1ull << 63;
+
+/// @brief Sorts the short per-vertex lists: insertion sort for the usual handful of items,
+/// std::sort for the rare high-valence vertex.
+template <typename T>
+void sortShort(T* first, T* last)
+{
+    if (last - first > 16) {
+        std::sort(first, last);
+        return;
+    }
+    for (T* p = first + 1; p < last; ++p) {
+        const T x = *p;
+        T* q = p;
+        for (; q > first && x < q[-1]; --q) *q = q[-1];
+        *q = x;
+    }
+}
+
+/// @brief A face's corners sorted by vertex, each with its position in the face; faces of up
+/// to 16 corners stay on the stack, so the per-face passes do not allocate.
 class SortedCorners {
 public:
-    void assign(const std::uint32_t* idx, std::uint32_t n, std::uint32_t firstCorner)
+    void assign(const std::uint32_t* idx, std::uint32_t n)
     {
         mSize = n;
         if (n <= kInline) {
@@ -107,7 +196,7 @@ public:
             mHeap.resize(n);
             mData = mHeap.data();
         }
-        for (std::uint32_t i = 0; i < n; ++i) mData[i] = {idx[i], firstCorner + i};
+        for (std::uint32_t i = 0; i < n; ++i) mData[i] = {idx[i], i};
         if (n <= kInline) {
             for (std::uint32_t i = 1; i < n; ++i) {
                 const auto v = mData[i];
@@ -122,7 +211,8 @@ public:
 
     std::uint32_t size() const { return mSize; }
     std::uint32_t vertex(std::uint32_t i) const { return mData[i].first; }
-    std::uint32_t corner(std::uint32_t i) const { return mData[i].second; }
+    /// @brief Where the i-th smallest corner sits in the face (0-based).
+    std::uint32_t position(std::uint32_t i) const { return mData[i].second; }
 
     bool sameVertices(const SortedCorners& other) const
     {
@@ -159,7 +249,7 @@ void validate(const RawGeometry& geom)
     if (geom.fileFaces > geom.faceCount())
         fail("fileFaces " + std::to_string(geom.fileFaces) + " exceeds the face count " +
              std::to_string(geom.faceCount()));
-    // Edge-table entries pack a vertex index and a direction bit into 32 bits.
+    // Wedges keep a flag in the top bit of a vertex index.
     if (geom.vertexCount() > (std::size_t{1} << 31))
         fail("more than 2^31 vertices are not supported");
     const std::size_t nv = geom.vertexCount();
@@ -190,7 +280,7 @@ const char* kindName(GeometryKind kind)
 
 MeshStats computeStats(const RawGeometry& geom)
 {
-    using detail::EdgeUse;
+    using detail::Wedge;
     detail::validate(geom);
 
     MeshStats s;
@@ -217,73 +307,49 @@ MeshStats computeStats(const RawGeometry& geom)
         s.diagonal = std::sqrt(dx * dx + dy * dy + dz * dz);
     }
     if (nf == 0) {
-        // A point set: nothing is "referenced", but calling every point unreferenced would only
-        // say that it is a point set, which `kind` already says.
+        // A point set: calling every point "unreferenced" would only repeat what `kind` says.
         s.kind = GeometryKind::Points;
         return s;
     }
 
-    // Per-vertex flags, one byte each: used, on a boundary edge, and a saturating fan count.
-    enum : std::uint8_t { kUsed = 1, kBoundary = 2, kFanOne = 4, kFanMany = 8 };
-    std::vector<std::uint8_t> flags(nv, 0);
+    // Per-vertex flags, one byte each.
+    enum : std::uint8_t { kUsed = 1, kBoundary = 2 };
+    detail::ScratchArray<std::uint8_t> flags(nv, 0);
     detail::DisjointSets vertexSets(nv);
-    detail::DisjointSets cornerSets(corners);
-    std::vector<std::uint32_t> bucketStart(nv + 1, 0);
+    // Counting-sort buckets per vertex: its corners (wedges), and the faces whose smallest
+    // vertex it is (duplicate faces can only meet there).
+    detail::ScratchArray<std::uint32_t> wedgeStart(nv + 1, 0);
+    detail::ScratchArray<std::uint32_t> faceStart(nv + 1, 0);
     std::vector<std::uint64_t> smallDegrees(64, 0);
-
-    // Duplicate faces: hash set of face ids keyed by the sorted vertex list (a multiset, so
-    // [a,a,b] and [a,b,b] differ; that is what stats.jsonl's script does for degenerate faces).
-    const std::size_t faceTableMask = detail::tableSizeFor(nf) - 1;
-    constexpr std::uint32_t kEmpty = std::numeric_limits<std::uint32_t>::max();
-    std::vector<std::uint32_t> faceTable(faceTableMask + 1, kEmpty);
-    std::vector<std::uint64_t> faceHash(nf);
+    std::uint64_t emptyFaces = 0, polygons = 0;
     detail::SortedCorners sorted, candidate;
 
-    // === Pass over faces: degrees, used vertices, components, degenerate/duplicate faces,
-    // repeated corners, and the size of each edge bucket
+    // === Pass 1 over faces: degrees, used vertices, components, degenerate faces, bucket sizes
     for (std::size_t f = 0; f < nf; ++f) {
-        const std::uint32_t b = off[f], n = off[f + 1] - off[f];
-        const std::uint32_t* fc = idx + b;
+        const std::uint32_t n = off[f + 1] - off[f];
+        const std::uint32_t* fc = idx + off[f];
         if (n < smallDegrees.size()) ++smallDegrees[n];
         else ++s.facesByDegree[n];
-
+        if (n == 0) {
+            ++emptyFaces;
+            continue;
+        }
         for (std::uint32_t i = 0; i < n; ++i) {
             flags[fc[i]] |= kUsed;
+            ++wedgeStart[fc[i]];
             if (i) vertexSets.unite(fc[0], fc[i]);
-            const std::uint32_t a = fc[i], c = fc[i + 1 < n ? i + 1 : 0];
-            if (a != c) ++bucketStart[std::min(a, c)];
         }
-
-        sorted.assign(fc, n, b);
-        std::uint32_t distinct = n ? 1 : 0;
-        for (std::uint32_t i = 1; i < n; ++i) {
-            if (sorted.vertex(i) != sorted.vertex(i - 1)) ++distinct;
-            // A vertex met twice in one face is one wedge of that face around the vertex.
-            else cornerSets.unite(sorted.corner(i - 1), sorted.corner(i));
-        }
+        sorted.assign(fc, n);
+        std::uint32_t distinct = 1;
+        for (std::uint32_t i = 1; i < n; ++i) distinct += sorted.vertex(i) != sorted.vertex(i - 1);
         if (distinct < 3) ++s.degenerateFaces;
-
-        const std::uint64_t h = sorted.hash();
-        faceHash[f] = h;
-        for (std::size_t slot = h & faceTableMask;; slot = (slot + 1) & faceTableMask) {
-            const std::uint32_t g = faceTable[slot];
-            if (g == kEmpty) {
-                faceTable[slot] = static_cast<std::uint32_t>(f);
-                break;
-            }
-            if (faceHash[g] != h) continue;
-            candidate.assign(idx + off[g], off[g + 1] - off[g], off[g]);
-            if (candidate.sameVertices(sorted)) {
-                ++s.duplicateFaces;
-                break;
-            }
-        }
+        ++faceStart[sorted.vertex(0)];
+        if (n != 3) ++polygons;
     }
     for (std::size_t d = 0; d < smallDegrees.size(); ++d)
         if (smallDegrees[d]) s.facesByDegree[static_cast<std::uint32_t>(d)] = smallDegrees[d];
-    // Freed early: the edge table below is the peak of memory use.
-    std::vector<std::uint32_t>().swap(faceTable);
-    std::vector<std::uint64_t>().swap(faceHash);
+    s.degenerateFaces += emptyFaces;
+    if (emptyFaces > 1) s.duplicateFaces += emptyFaces - 1;
 
     std::uint64_t used = 0;
     for (std::size_t v = 0; v < nv; ++v) {
@@ -294,9 +360,10 @@ MeshStats computeStats(const RawGeometry& geom)
     s.unreferencedVertices = nv - used;
 
     // === Duplicate positions among used vertices (exact equality, so +0 == -0)
+    constexpr std::uint32_t kEmpty = std::numeric_limits<std::uint32_t>::max();
     {
         const std::size_t mask = detail::tableSizeFor(used) - 1;
-        std::vector<std::uint32_t> table(mask + 1, kEmpty);
+        detail::ScratchArray<std::uint32_t> table(mask + 1, kEmpty);
         for (std::size_t v = 0; v < nv; ++v) {
             if (!(flags[v] & kUsed)) continue;
             const auto& p = geom.positions[v];
@@ -317,83 +384,130 @@ MeshStats computeStats(const RawGeometry& geom)
         }
     }
 
-    // === Edge table: counting sort of edge uses by their smaller vertex
-    std::uint32_t total = 0;
-    for (std::size_t v = 0; v <= nv; ++v) {
-        const std::uint32_t count = bucketStart[v];
-        bucketStart[v] = total;
-        total += count;
-    }
-    std::vector<EdgeUse> uses(total);
-    {
-        std::vector<std::uint32_t> fill(bucketStart.begin(), bucketStart.end() - 1);
-        for (std::size_t f = 0; f < nf; ++f) {
-            const std::uint32_t b = off[f], e = off[f + 1];
-            for (std::uint32_t c = b; c < e; ++c) {
-                const std::uint32_t cn = c + 1 < e ? c + 1 : b;
-                const std::uint32_t a = idx[c], z = idx[cn];
-                if (a == z) continue; // a self-pair is no edge (stats.jsonl agrees)
-                if (a < z) uses[fill[a]++] = {z << 1, c, cn};
-                else uses[fill[z]++] = {(a << 1) | 1u, cn, c};
-            }
+    // === Pass 2 over faces: fill the buckets
+    // Bucket counts become end positions and the fill counts down, so that afterwards
+    // bucket v is [start[v], start[v + 1]) without a second offsets array.
+    const auto countsToEnds = [nv](detail::ScratchArray<std::uint32_t>& start) {
+        std::uint32_t sum = 0;
+        for (std::size_t v = 0; v < nv; ++v) start[v] = sum += start[v];
+        start[nv] = sum;
+        return sum;
+    };
+    countsToEnds(wedgeStart);
+    const std::uint32_t keyedFaces = countsToEnds(faceStart);
+    detail::ScratchArray<Wedge> wedges(corners);
+    detail::ScratchArray<std::uint64_t> faceKeys(keyedFaces);
+    detail::ScratchArray<std::uint32_t> faceIds(polygons ? keyedFaces : 0); // only hashed keys need them
+    for (std::size_t f = 0; f < nf; ++f) {
+        const std::uint32_t n = off[f + 1] - off[f];
+        if (n == 0) continue;
+        const std::uint32_t* fc = idx + off[f];
+        sorted.assign(fc, n);
+        for (std::uint32_t i = 0; i < n; ++i) {
+            const std::uint32_t v = sorted.vertex(i), p = sorted.position(i);
+            const std::uint32_t prev = fc[p ? p - 1 : n - 1], next = fc[p + 1 < n ? p + 1 : 0];
+            const bool sameFace = i && sorted.vertex(i - 1) == v;
+            wedges[--wedgeStart[v]] = {prev | (sameFace ? detail::kSameFace : 0u), next};
         }
+        const std::uint32_t slot = --faceStart[sorted.vertex(0)];
+        faceKeys[slot] = n == 3 ? (std::uint64_t{sorted.vertex(1)} << 32 | sorted.vertex(2))
+                                : (sorted.hash() | detail::kHashedKey);
+        if (polygons) faceIds[slot] = static_cast<std::uint32_t>(f);
     }
 
-    // === Per bucket: group the uses of one edge, classify it, join the fans it bridges
+    // === Per vertex: its edges to larger vertices, its fans, the faces it is smallest in
     vertexSets.reset(); // from here on it holds the boundary-edge graph
-    for (std::size_t lo = 0; lo < nv; ++lo) {
-        EdgeUse* const first = uses.data() + bucketStart[lo];
-        EdgeUse* const last = uses.data() + bucketStart[lo + 1];
-        if (first == last) continue;
-        const auto byHi = [](const EdgeUse& x, const EdgeUse& y) { return x.hiDir < y.hiDir; };
-        if (last - first <= 16) {
-            for (EdgeUse* p = first + 1; p < last; ++p) {
-                const EdgeUse u = *p;
-                EdgeUse* q = p;
-                for (; q > first && q[-1].hiDir > u.hiDir; --q) *q = q[-1];
-                *q = u;
-            }
-        } else {
-            std::sort(first, last, byHi);
+    std::vector<std::uint64_t> nbr;        // (w << 33 | dir << 32 | wedge) per neighbour w
+    std::vector<std::uint32_t> fanParent;  // union-find over the vertex's wedges
+    std::vector<std::pair<std::uint64_t, std::uint32_t>> keyed; // (face key, slot)
+    std::vector<std::uint32_t> distinctFaces;
+    const auto fanFind = [&fanParent](std::uint32_t x) {
+        while (fanParent[x] != x) x = fanParent[x] = fanParent[fanParent[x]];
+        return x;
+    };
+    const auto fanUnite = [&](std::uint32_t a, std::uint32_t b) {
+        a = fanFind(a);
+        b = fanFind(b);
+        if (a != b) fanParent[std::max(a, b)] = std::min(a, b);
+    };
+    for (std::uint32_t v = 0; v < nv; ++v) {
+        const Wedge* const w0 = wedges.data() + wedgeStart[v];
+        const std::uint32_t k = wedgeStart[v + 1] - wedgeStart[v];
+        if (k == 0) continue;
+
+        fanParent.resize(k);
+        nbr.clear();
+        for (std::uint32_t j = 0; j < k; ++j) {
+            fanParent[j] = j;
+            const std::uint32_t prev = w0[j].prev & ~detail::kSameFace, next = w0[j].next;
+            // A self-pair (v, v) of a degenerate face is no edge (stats.jsonl agrees).
+            if (prev != v) nbr.push_back(std::uint64_t{prev} << 33 | std::uint64_t{1} << 32 | j);
+            if (next != v) nbr.push_back(std::uint64_t{next} << 33 | j);
         }
-        for (EdgeUse* run = first; run < last;) {
-            const std::uint32_t hi = run->hiDir >> 1;
-            EdgeUse* runEnd = run;
-            std::uint64_t forward = 0, backward = 0;
-            for (; runEnd < last && (runEnd->hiDir >> 1) == hi; ++runEnd) {
-                (runEnd->hiDir & 1u) ? ++backward : ++forward;
-                // Faces on one edge are one fan around each of its two vertices.
-                cornerSets.unite(run->loCorner, runEnd->loCorner);
-                cornerSets.unite(run->hiCorner, runEnd->hiCorner);
+        for (std::uint32_t j = 0; j + 1 < k; ++j)
+            if (w0[j].prev & detail::kSameFace) fanUnite(j, j + 1);
+        detail::sortShort(nbr.data(), nbr.data() + nbr.size());
+
+        for (std::size_t r = 0; r < nbr.size();) {
+            const std::uint32_t w = static_cast<std::uint32_t>(nbr[r] >> 33);
+            std::uint64_t forward = 0, backward = 0; // v -> w, w -> v
+            std::size_t e = r;
+            for (; e < nbr.size() && (nbr[e] >> 33) == w; ++e) {
+                ((nbr[e] >> 32) & 1) ? ++backward : ++forward;
+                // Faces on one edge belong to one fan around each end of it.
+                fanUnite(static_cast<std::uint32_t>(nbr[r]), static_cast<std::uint32_t>(nbr[e]));
             }
-            const std::uint64_t count = forward + backward;
+            r = e;
+            if (w < v) continue; // counted at its smaller end
             ++s.edges;
+            const std::uint64_t count = forward + backward;
             if (count == 1) {
                 ++s.boundaryEdges;
-                vertexSets.unite(static_cast<std::uint32_t>(lo), hi);
-                flags[lo] |= kBoundary;
-                flags[hi] |= kBoundary;
+                vertexSets.unite(v, w);
+                flags[v] |= kBoundary;
+                flags[w] |= kBoundary;
             } else if (count > 2) {
                 ++s.nonmanifoldEdges;
             }
-            // stats.jsonl counts each directed edge that repeats once, however often it repeats.
+            // A directed edge that repeats counts once however often it repeats (stats.jsonl).
             s.inconsistentEdges += (forward > 1) + (backward > 1);
-            run = runEnd;
+        }
+
+        std::uint32_t fans = 0;
+        for (std::uint32_t j = 0; j < k && fans < 2; ++j) fans += fanParent[j] == j;
+        if (fans > 1) ++s.nonmanifoldVertices;
+
+        // Duplicate faces: triangle keys are exact; hashed keys are confirmed corner by corner.
+        const std::uint32_t f0 = faceStart[v], m = faceStart[v + 1] - faceStart[v];
+        if (m < 2) continue;
+        keyed.clear();
+        for (std::uint32_t i = 0; i < m; ++i) keyed.emplace_back(faceKeys[f0 + i], f0 + i);
+        detail::sortShort(keyed.data(), keyed.data() + keyed.size());
+        for (std::size_t r = 0; r < m;) {
+            std::size_t e = r + 1;
+            while (e < m && keyed[e].first == keyed[r].first) ++e;
+            if (!(keyed[r].first & detail::kHashedKey)) {
+                s.duplicateFaces += e - r - 1;
+            } else {
+                distinctFaces.clear();
+                for (std::size_t i = r; i < e; ++i) {
+                    const std::uint32_t g = faceIds[keyed[i].second];
+                    sorted.assign(idx + off[g], off[g + 1] - off[g]);
+                    bool seen = false;
+                    for (const std::uint32_t h : distinctFaces) {
+                        candidate.assign(idx + off[h], off[h + 1] - off[h]);
+                        if ((seen = candidate.sameVertices(sorted))) break;
+                    }
+                    if (seen) ++s.duplicateFaces;
+                    else distinctFaces.push_back(g);
+                }
+            }
+            r = e;
         }
     }
-    std::vector<EdgeUse>().swap(uses);
 
     for (std::size_t v = 0; v < nv; ++v)
         if ((flags[v] & kBoundary) && vertexSets.isRoot(static_cast<std::uint32_t>(v))) ++s.boundaryLoops;
-
-    // === Fans: every corner-set root is one fan of its vertex
-    for (std::uint32_t c = 0; c < corners; ++c) {
-        if (!cornerSets.isRoot(c)) continue;
-        std::uint8_t& fl = flags[idx[c]];
-        fl |= (fl & kFanOne) ? kFanMany : kFanOne;
-    }
-    for (std::size_t v = 0; v < nv; ++v)
-        if (flags[v] & kFanMany) ++s.nonmanifoldVertices;
 
     s.eulerCharacteristic = static_cast<std::int64_t>(used) - static_cast<std::int64_t>(s.edges) +
                             static_cast<std::int64_t>(nf);

@@ -11,14 +11,33 @@
 
 namespace quadcrust::io {
 
-/// @brief Statistics over the file's own faces [0, fileFaces). Definitions (the README repeats
-/// them): components = connected components of the used vertices joined by faces sharing vertex
-/// indices; an edge is an unordered pair of consecutive face corners; boundary edge = used by
-/// exactly one face; non-manifold edge = used by more than two; boundary loops = connected
-/// components of the boundary-edge graph; duplicate faces = extra faces with the vertex set of an
-/// earlier face; degenerate = fewer than three distinct vertices; inconsistent edges = directed
-/// edges occurring more than once (each extra occurrence counts); non-manifold vertex = incident
-/// faces form more than one edge-connected fan; Euler = used vertices − edges + faces.
+/// @brief Statistics over the file's own faces [0, fileFaces); faces after them are derived by
+/// the reader (range-grid triangles) and are not counted. The definitions are those of
+/// ../shared/data/stats.jsonl (its key in brackets), which was computed independently:
+/// - used vertex: referenced by at least one face corner; unreferenced = vertices − used [unref_v];
+/// - duplicate-position vertex: a used vertex whose position equals exactly (+0 == −0) that of
+///   an earlier used vertex [dup_pos_v];
+/// - components: of the used vertices, joined by faces sharing vertex indices [comps];
+/// - edge: unordered pair {a, b}, a ≠ b, of consecutive corners of a face (last → first
+///   included); a self-pair (a, a) of a degenerate face is no edge. Each occurrence in a face
+///   is one use. Boundary edge: one use [bnd_edges]; non-manifold edge: more than two uses
+///   [nonmanif_edges];
+/// - boundary loops: connected components of the graph of boundary edges [bnd_loops];
+/// - duplicate face: a face whose sorted corner list (vertex multiset) equals an earlier face's,
+///   so [0,1,2] and [2,1,0] are duplicates but degenerate [a,a,b] and [a,b,b] are not [dup_faces];
+/// - degenerate face: fewer than three distinct vertices [degen_faces];
+/// - inconsistent edges: directed edges (a → b of consecutive corners) used more than once;
+///   each such directed edge counts once, however often it repeats [same_dir_halfedges];
+/// - non-manifold vertex: a used vertex whose incident faces form more than one fan, two faces
+///   at v being in one fan when they share an edge {v, w} [nonmanif_verts];
+/// - Euler characteristic = used vertices − edges + faces [euler];
+/// - bounding box and diagonal over all positions, used or not (so a point set has one too).
+///
+/// A geometry without file faces is a point set: only vertices and the bounding box are set
+/// (unreferencedVertices and components stay 0).
+///
+/// kind: Points if fileFaces == 0; Soup if duplicatePositionVertices > 0 or
+/// nonmanifoldEdges > 0 or (components > 1 and boundaryEdges > 0); Mesh otherwise.
 struct MeshStats {
     GeometryKind kind = GeometryKind::Points;
     std::uint64_t vertices = 0;
@@ -41,7 +60,11 @@ struct MeshStats {
     double diagonal = 0;
 };
 
-/// @brief Computes all statistics in O(corners log corners).
+/// @brief Computes all statistics: O(corners) expected, plus sorting each vertex's few
+/// neighbours; about 0.5–1.2 s and 200 MB of scratch for 5M triangles on one thread.
+/// @throw std::invalid_argument if @p geom breaks RawGeometry's invariants (offsets not
+/// increasing, an index >= vertexCount(), fileFaces > faceCount()) or has more than 2^31
+/// vertices.
 MeshStats computeStats(const RawGeometry& geom);
 
 /// @brief "points", "mesh" or "soup".

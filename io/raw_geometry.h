@@ -74,7 +74,7 @@ struct RawGeometry {
 ///           shared (no vertex sits at the position of another used vertex);
 /// - soup:   faces whose vertices are unwelded (duplicate positions) or that have non-manifold
 ///           edges, or that fall apart into many components.
-/// The exact rule lives in classifyKind() (mesh_stats.h).
+/// The exact rule is computeStats() in mesh_stats.h.
 enum class GeometryKind { Points, Mesh, Soup };
 
 } // namespace quadcrust::io

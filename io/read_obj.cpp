@@ -55,7 +55,7 @@ std::string showToken(const char* p, const char* e)
         }
     }
     if (p < e && !isBlank(*p)) out += "...";
-    return out;
+    return out.empty() ? std::string("end of line") : out;
 }
 
 /// @brief Single-pass OBJ parsing state. Kept in the .cpp: no caller needs it.
@@ -76,7 +76,7 @@ public:
             throw InputError(mPath, "byte " + std::to_string(at) + ": NUL byte, not a text OBJ file");
         }
 
-        detail::ProgressPhase progress(mOpts.progress, "reading OBJ", mSize);
+        quadcrust::detail::ProgressPhase progress(mOpts.progress, "reading OBJ", mSize);
         const char* cur = mData;
         const char* const end = mData + mSize;
         std::string joined; // a logical line assembled from backslash-continued physical lines
@@ -231,17 +231,21 @@ private:
             fail("vertex has " + std::string(n == 8 ? "more than 7" : std::to_string(n)) +
                  " values, expected x y z [w] [r g b]");
         if (mGeom.positions.size() > kMaxIndex) fail("more than 2^32-1 vertices");
+        // w (`v x y z w [r g b]`) is a weight for rational curves and surfaces: meshes ignore it.
         mGeom.positions.push_back({val[0], val[1], val[2]});
 
         if (n >= 6) {
-            // The w of `v x y z w r g b` is a rational-curve weight: meshes ignore it.
             const double* rgb = val + (n - 3);
             if (mGeom.colors.size() + 1 < mGeom.positions.size())
                 mGeom.colors.resize(mGeom.positions.size() - 1, kWhite);
             std::array<std::uint8_t, 4> c{0, 0, 0, 255};
             for (int i = 0; i < 3; ++i) {
                 if (rgb[i] < 0.0 || rgb[i] > 1.0)
-                    fail("vertex colour " + std::to_string(rgb[i]) + " outside [0, 1]");
+                    {
+                    char buf[32];
+                    fail("vertex colour " + std::string(buf, std::to_chars(buf, buf + sizeof(buf), rgb[i]).ptr) +
+                         " outside [0, 1]");
+                }
                 c[i] = static_cast<std::uint8_t>(std::lround(rgb[i] * 255.0));
             }
             mGeom.colors.push_back(c);

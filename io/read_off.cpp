@@ -14,6 +14,7 @@
 #include "io/read.h"
 
 #include <array>
+#include <charconv>
 #include <cmath>
 #include <cstdint>
 #include <limits>
@@ -41,7 +42,14 @@ std::string showToken(std::string_view tok)
         }
     }
     if (tok.size() > 24) out += "...";
-    return out;
+    return out.empty() ? std::string("end of line") : out;
+}
+
+/// @brief Shortest text of a number, for messages.
+std::string showNumber(double v)
+{
+    char buf[32];
+    return std::string(buf, std::to_chars(buf, buf + sizeof(buf), v).ptr);
 }
 
 /// @brief True at the end of a line's values: newline, end of buffer or a trailing comment.
@@ -76,12 +84,12 @@ double readValue(TextScanner& s, const char* what)
     return v;
 }
 
-/// @brief True if the line at the cursor reads like an OFF face (`n` followed by n integers),
-/// used only to word the message when a file has fewer vertex lines than claimed.
+/// @brief True if the line at the cursor reads like an OFF polygon (`n` >= 3, n integers, maybe a
+/// colour), used only to word the message when a file has fewer vertex lines than claimed.
 bool looksLikeFace(TextScanner s)
 {
     std::int64_t n = 0, idx = 0;
-    if (!s.tryInt(n) || n < 1) return false;
+    if (!s.tryInt(n) || n < 3) return false;
     for (std::int64_t k = 0; k < n; ++k)
         if (!s.tryInt(idx)) return false;
     int colour = 0;
@@ -155,7 +163,7 @@ RawGeometry readOff(const char* data, std::size_t size, const std::string& path,
     geom.faceOffsets.reserve(nf + 1);
     geom.faceIndices.reserve(nf * 3);
 
-    detail::ProgressPhase progress(opts.progress, "reading OFF", nv + nf);
+    quadcrust::detail::ProgressPhase progress(opts.progress, "reading OFF", nv + nf);
     const std::string expectedValues = std::string("x y z") + (hasNormals ? " nx ny nz" : "") +
                                        (hasColors ? " r g b [a]" : "");
 
@@ -164,7 +172,7 @@ RawGeometry readOff(const char* data, std::size_t size, const std::string& path,
         if (!nextDataLine(s))
             s.fail("expected " + std::to_string(nv) + " vertices, found " + std::to_string(i));
         const char* lineStart = s.cursor();
-        std::array<double, 10> val{};
+        std::array<double, 11> val{}; // one more than the longest valid line (NCOFF with alpha)
         bool colourIsFloat = false;
         std::size_t n = 0;
         while (!atValuesEnd(s)) {
@@ -196,7 +204,7 @@ RawGeometry readOff(const char* data, std::size_t size, const std::string& path,
                 const double x = val[base + k];
                 const double hi = colourIsFloat ? 1.0 : 255.0;
                 if (x < 0.0 || x > hi)
-                    s.fail("vertex " + std::to_string(i) + " colour value " + std::to_string(x) + " outside [0, " +
+                    s.fail("vertex " + std::to_string(i) + " colour value " + showNumber(x) + " outside [0, " +
                            (colourIsFloat ? "1]" : "255]"));
                 c[k] = static_cast<std::uint8_t>(std::lround(colourIsFloat ? x * 255.0 : x));
             }
@@ -226,9 +234,11 @@ RawGeometry readOff(const char* data, std::size_t size, const std::string& path,
                 s.seek(ib);
                 s.fail("expected a vertex index, found '" + showToken(s.token()) + "'");
             }
-            if (idx < 0 || static_cast<std::uint64_t>(idx) >= nv)
-                s.fail("face index " + std::to_string(idx) + " out of range [0, " +
-                       (nv == 0 ? std::string("no vertices") : std::to_string(nv - 1)) + "]");
+            if (idx < 0 || static_cast<std::uint64_t>(idx) >= nv) {
+                if (nv == 0)
+                    s.fail("face index " + std::to_string(idx) + " refers to a vertex, but the file has no vertices");
+                s.fail("face index " + std::to_string(idx) + " out of range [0, " + std::to_string(nv - 1) + "]");
+            }
             geom.faceIndices.push_back(static_cast<std::uint32_t>(idx));
         }
         if (geom.faceIndices.size() > std::numeric_limits<std::uint32_t>::max())

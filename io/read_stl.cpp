@@ -22,9 +22,13 @@
 #include <cstdint>
 #include <cstring>
 #include <limits>
+#include <new>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
+
+#include <sys/mman.h>
 
 namespace quadcrust::io {
 
@@ -32,10 +36,6 @@ namespace {
 
 constexpr std::uint64_t kBinaryHeaderBytes = 84;
 constexpr std::uint64_t kBinaryRecordBytes = 50;
-constexpr std::uint32_t kEmptySlot = std::numeric_limits<std::uint32_t>::max();
-/// Rough upper bound of the memory one triangle can need while welding (indices, offset, three
-/// unique positions, their keys and hash slots), for the memory budget check.
-constexpr std::uint64_t kBytesPerTriangle = 12 + 4 + 3 * (24 + 24 + 8);
 
 std::uint32_t loadLE32(const unsigned char* p)
 {
@@ -43,12 +43,78 @@ std::uint32_t loadLE32(const unsigned char* p)
            (static_cast<std::uint32_t>(p[2]) << 16) | (static_cast<std::uint32_t>(p[3]) << 24);
 }
 
+// === Memory that is written once, front to back or at random
+//
+// Page faults are expensive on this machine (a paravirtualised VM): with 4 KiB pages, faulting
+// in the hash table and the output arrays took more than half the CPU time of reading a large
+// binary file (perf). Transparent huge pages (Debian enables them in "madvise" mode) cut the
+// faults 512-fold; measured in CPU time: 300 -> 860 MB/s on a welded 186 MB mesh, 40 -> 240 MB/s
+// on a soup where every corner is unique.
+
+/// @brief Requests transparent huge pages for the 2 MiB-aligned interior of a buffer that has
+/// not been touched yet. Only a hint: it changes no content, and failure is harmless.
+void adviseHugePages(const void* p, std::size_t bytes)
+{
+    constexpr std::uintptr_t kHuge = std::uintptr_t(2) << 20;
+    const std::uintptr_t b = (reinterpret_cast<std::uintptr_t>(p) + kHuge - 1) & ~(kHuge - 1);
+    const std::uintptr_t e = (reinterpret_cast<std::uintptr_t>(p) + bytes) & ~(kHuge - 1);
+    if (e > b) ::madvise(reinterpret_cast<void*>(b), e - b, MADV_HUGEPAGE);
+}
+
+/// @brief v.resize(n) of a vector about to be filled, with huge pages advised first.
+template <typename Vector>
+void resizeForFill(Vector& v, std::size_t n)
+{
+    v.reserve(n);
+    adviseHugePages(v.data(), n * sizeof(typename Vector::value_type));
+    v.resize(n);
+}
+
+/// @brief Fixed-size zero-filled array straight from the kernel (anonymous mmap): zeroing is
+/// free, and large ones get huge pages.
+template <typename T>
+class ZeroArray {
+public:
+    ZeroArray() = default;
+    explicit ZeroArray(std::size_t n)
+        : mSize(n)
+        , mBytes(n * sizeof(T))
+    {
+        void* p =
+            ::mmap(nullptr, mBytes, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
+        if (p == MAP_FAILED) throw std::bad_alloc();
+        adviseHugePages(p, mBytes);
+        mData = static_cast<T*>(p);
+    }
+    ~ZeroArray()
+    {
+        if (mData) ::munmap(mData, mBytes);
+    }
+    ZeroArray(const ZeroArray&) = delete;
+    ZeroArray& operator=(const ZeroArray&) = delete;
+    void swap(ZeroArray& o) noexcept
+    {
+        std::swap(mData, o.mData);
+        std::swap(mSize, o.mSize);
+        std::swap(mBytes, o.mBytes);
+    }
+    T& operator[](std::size_t i) { return mData[i]; }
+    const T& operator[](std::size_t i) const { return mData[i]; }
+    const T* data() const { return mData; }
+    std::size_t size() const { return mSize; }
+
+private:
+    T* mData = nullptr;
+    std::size_t mSize = 0;
+    std::size_t mBytes = 0;
+};
+
 /// @brief Welds positions given as bit patterns (uint32 for float, uint64 for double).
 ///
-/// Open addressing with linear probing over vertex ids; the keys live in one dense array in
-/// first-appearance order, so a slot costs 4 bytes and growing only re-inserts ids. This runs
-/// once per corner, so it must be cheap: std::unordered_map allocates per node and was the
-/// bottleneck of the binary reader.
+/// Open addressing with linear probing; each slot holds the key next to its vertex id, so a
+/// lookup costs one cache miss, and slotOf() lets the caller start that miss a few corners
+/// ahead. This runs once per corner and decides the reader's speed, hence no node allocation
+/// per vertex (as in std::unordered_map) and no second, dependent miss for the key.
 template <typename Word>
 class CornerWelder {
 public:
@@ -56,31 +122,53 @@ public:
 
     explicit CornerWelder(std::uint64_t expectedCorners)
     {
+        // Welded meshes have about a sixth as many vertices as corners; start there and grow
+        // for soups rather than spreading a sparse table over memory.
         std::uint64_t cap = 1024;
-        while (cap < expectedCorners / 2) cap <<= 1;
+        while (cap < expectedCorners / 3) cap <<= 1;
         rehash(cap);
     }
 
-    /// @brief Vertex id of @p key; a new id (== previous count) if it was not seen before.
+    /// @brief Vertex id of @p key; a new id (== previous size()) if it was not seen before.
     std::uint32_t insert(const Key& key)
     {
         std::uint64_t slot = hash(key) >> mShift;
         for (;;) {
-            const std::uint32_t id = mSlots[slot];
-            if (id == kEmptySlot) break;
-            if (mKeys[id] == key) return id;
+            Slot& s = mSlots[slot];
+            if (s.idPlus1 == 0) {
+                s.key = key;
+                s.idPlus1 = ++mSize;
+                if (std::uint64_t(mSize) * 2 > mSlots.size()) rehash(mSlots.size() * 2);
+                return mSize - 1;
+            }
+            if (s.key[0] == key[0] && s.key[1] == key[1] && s.key[2] == key[2])
+                return s.idPlus1 - 1;
             slot = (slot + 1) & mMask;
         }
-        const std::uint32_t id = static_cast<std::uint32_t>(mKeys.size());
-        mSlots[slot] = id;
-        mKeys.push_back(key);
-        if (mKeys.size() * 2 > mSlots.size()) rehash(mSlots.size() * 2);
-        return id;
     }
 
-    std::size_t size() const { return mKeys.size(); }
+    /// @brief Address of the slot @p key hashes to, for the caller to prefetch.
+    const void* slotOf(const Key& key) const { return mSlots.data() + (hash(key) >> mShift); }
+
+    std::uint32_t size() const { return mSize; }
+
+    /// @brief Bytes held by the table (for the memory budget).
+    std::uint64_t bytes() const { return mSlots.size() * sizeof(Slot); }
+
+    /// @brief Calls @p f(id, key) for every vertex, in table order.
+    template <typename F>
+    void forEach(F&& f) const
+    {
+        for (std::size_t i = 0; i < mSlots.size(); ++i)
+            if (mSlots[i].idPlus1 != 0) f(mSlots[i].idPlus1 - 1, mSlots[i].key);
+    }
 
 private:
+    struct Slot {
+        Key key;
+        std::uint32_t idPlus1; ///< 0 = empty, so a zero-filled table is an empty one
+    };
+
     static std::uint64_t hash(const Key& k)
     {
         // Multiply-xor mixing of the three words, then the high bits pick the slot
@@ -94,23 +182,34 @@ private:
 
     void rehash(std::uint64_t cap)
     {
-        mSlots.assign(cap, kEmptySlot);
+        ZeroArray<Slot> old(cap);
+        old.swap(mSlots);
         mMask = cap - 1;
         int bits = 0;
         while ((std::uint64_t(1) << bits) < cap) ++bits;
         mShift = 64 - bits;
-        for (std::uint32_t id = 0; id < mKeys.size(); ++id) {
-            std::uint64_t slot = hash(mKeys[id]) >> mShift;
-            while (mSlots[slot] != kEmptySlot) slot = (slot + 1) & mMask;
-            mSlots[slot] = id;
+        for (std::size_t i = 0; i < old.size(); ++i) {
+            if (old[i].idPlus1 == 0) continue;
+            std::uint64_t slot = hash(old[i].key) >> mShift;
+            while (mSlots[slot].idPlus1 != 0) slot = (slot + 1) & mMask;
+            mSlots[slot] = old[i];
         }
     }
 
-    std::vector<std::uint32_t> mSlots;
-    std::vector<Key> mKeys;
+    ZeroArray<Slot> mSlots;
+    std::uint32_t mSize = 0;
     std::uint64_t mMask = 0;
     int mShift = 64;
 };
+
+/// @brief Memory in use or committed: the budget is checked against what welding actually
+/// takes as it goes, since the vertex count (1/2 to 3 per triangle) is known only at the end.
+template <typename Word>
+std::uint64_t decodedBytes(std::uint64_t indexBytes, std::uint64_t positionCount,
+                           const CornerWelder<Word>& welder)
+{
+    return indexBytes + positionCount * sizeof(std::array<double, 3>) + welder.bytes();
+}
 
 /// @brief Fails if @p triangles corners cannot be indexed with the 32-bit CSR arrays.
 void checkTriangleCount(const std::string& path, std::uint64_t triangles)
@@ -125,7 +224,7 @@ void checkTriangleCount(const std::string& path, std::uint64_t triangles)
 void finishTriangles(RawGeometry& geom, std::uint64_t triangles, std::size_t vertices,
                      const char* format)
 {
-    geom.faceOffsets.resize(triangles + 1);
+    resizeForFill(geom.faceOffsets, triangles + 1);
     for (std::uint64_t t = 0; t <= triangles; ++t)
         geom.faceOffsets[t] = static_cast<std::uint32_t>(3 * t);
     geom.fileFaces = triangles;
@@ -140,43 +239,62 @@ RawGeometry readBinary(const unsigned char* data, std::uint64_t triangles, const
                        const ReadOptions& opts)
 {
     checkTriangleCount(path, triangles);
-    detail::checkBudget(path, triangles * kBytesPerTriangle, opts.memoryBudget);
+    // Indices and offsets are known exactly; positions and table are checked as they grow.
+    const std::uint64_t indexBytes = triangles * 16;
+    detail::checkBudget(path, indexBytes, opts.memoryBudget);
 
     RawGeometry geom;
     geom.sourcePath = path;
-    geom.faceIndices.resize(3 * triangles);
+    resizeForFill(geom.faceIndices, 3 * triangles);
     CornerWelder<std::uint32_t> welder(3 * triangles);
-    // Closed meshes have about half as many vertices as triangles; soups up to three times.
-    geom.positions.reserve(triangles / 2 + 16);
 
-    detail::ProgressPhase phase(opts.progress, "read STL", triangles);
+    quadcrust::detail::ProgressPhase phase(opts.progress, "read STL", triangles);
     const unsigned char* rec = data + kBinaryHeaderBytes;
     std::uint32_t* out = geom.faceIndices.data();
+    using Key = CornerWelder<std::uint32_t>::Key;
+    // A record is normal[3], corner[3][3] (float32 LE) and a 16-bit attribute word; the normal
+    // and the attribute (a colour in some dialects) carry nothing we keep.
+    const auto cornerKey = [](const unsigned char* c) {
+        Key key{loadLE32(c), loadLE32(c + 4), loadLE32(c + 8)};
+        for (std::uint32_t& w : key)
+            if (w == 0x80000000u) w = 0; // -0.0 welds with 0.0
+        return key;
+    };
+    constexpr std::uint64_t kAhead = 4; // triangles between prefetch and use
     for (std::uint64_t t = 0; t < triangles; ++t, rec += kBinaryRecordBytes) {
-        // A record is normal[3], corner[3][3] (float32 LE) and a 16-bit attribute word; the
-        // normal and the attribute (a colour in some dialects) carry nothing we keep.
+        if (t + kAhead < triangles) {
+            const unsigned char* next = rec + kAhead * kBinaryRecordBytes + 12;
+            // Issued here, not in a welder member: g++ 12 at -O1 and above dropped the
+            // prefetch there (checked in the generated code).
+            for (int k = 0; k < 3; ++k) __builtin_prefetch(welder.slotOf(cornerKey(next + 12 * k)));
+        }
         const unsigned char* c = rec + 12;
         for (int k = 0; k < 3; ++k, c += 12) {
-            CornerWelder<std::uint32_t>::Key key{loadLE32(c), loadLE32(c + 4), loadLE32(c + 8)};
-            for (std::uint32_t& w : key) {
+            const Key key = cornerKey(c);
+            for (std::uint32_t w : key) {
                 if ((w & 0x7F800000u) == 0x7F800000u) {
                     throw InputError(path, "triangle " + std::to_string(t) + " (byte " +
                                                std::to_string(rec - data) +
                                                "): non-finite vertex coordinate");
                 }
-                if (w == 0x80000000u) w = 0; // -0.0 welds with 0.0
             }
-            const std::size_t before = welder.size();
-            const std::uint32_t id = welder.insert(key);
-            if (welder.size() != before) {
-                float xyz[3];
-                std::memcpy(xyz, key.data(), sizeof xyz);
-                geom.positions.push_back({double(xyz[0]), double(xyz[1]), double(xyz[2])});
-            }
-            *out++ = id;
+            *out++ = welder.insert(key);
         }
-        if ((t & 0xFFFF) == 0xFFFF) phase.update(t + 1);
+        if ((t & 0xFFFF) == 0xFFFF) {
+            phase.update(t + 1);
+            detail::checkBudget(path, decodedBytes(indexBytes, welder.size(), welder),
+                                opts.memoryBudget);
+        }
     }
+    detail::checkBudget(path, decodedBytes(indexBytes, welder.size(), welder), opts.memoryBudget);
+    // Positions are filled from the table once the count is known: growing the array in the
+    // loop would copy it (and fault in its pages) a second time.
+    resizeForFill(geom.positions, welder.size());
+    welder.forEach([&](std::uint32_t id, const Key& key) {
+        float xyz[3];
+        std::memcpy(xyz, key.data(), sizeof xyz);
+        geom.positions[id] = {double(xyz[0]), double(xyz[1]), double(xyz[2])};
+    });
     finishTriangles(geom, triangles, geom.positions.size(), "stl-binary");
     return geom;
 }
@@ -199,20 +317,18 @@ class AsciiStlParser {
 public:
     AsciiStlParser(const char* data, std::size_t size, const std::string& path,
                    const ReadOptions& opts)
-        : mScan(data, size, path), mPath(path), mOpts(opts), mWelder(size / 80 + 16)
-    {}
+        : mScan(data, size, path)
+        , mPath(path)
+        , mOpts(opts)
+        , mWelder(size / 80 + 16)
+    {
+    }
 
     RawGeometry parse()
     {
-        // The shortest facet ("facet normal 0 0 0 outer loop vertex 0 0 0 ... endfacet") takes
-        // about 90 bytes, which bounds what the text can decode into.
-        detail::checkBudget(mPath,
-                            static_cast<std::uint64_t>(mScan.end() - mScan.cursor()) / 90 *
-                                kBytesPerTriangle,
-                            mOpts.memoryBudget);
         mGeom.sourcePath = mPath;
-        detail::ProgressPhase phase(mOpts.progress, "read STL",
-                                    static_cast<std::uint64_t>(mScan.end() - mScan.cursor()));
+        quadcrust::detail::ProgressPhase phase(
+            mOpts.progress, "read STL", static_cast<std::uint64_t>(mScan.end() - mScan.cursor()));
         const char* begin = mScan.cursor();
 
         std::uint64_t triangles = 0;
@@ -238,13 +354,25 @@ public:
                 mSawFacet = true;
                 parseFacet(triangles);
                 ++triangles;
-                if ((triangles & 0x3FFF) == 0)
+                if ((triangles & 0x3FFF) == 0) {
                     phase.update(static_cast<std::uint64_t>(mScan.cursor() - begin));
+                    checkBudget();
+                }
             }
         }
         if (!anySolid) mScan.fail("expected 'solid'");
+        checkBudget();
         finishTriangles(mGeom, triangles, mGeom.positions.size(), "stl-ascii");
         return std::move(mGeom);
+    }
+
+    void checkBudget() const
+    {
+        detail::checkBudget(
+            mPath,
+            decodedBytes(mGeom.faceIndices.capacity() * 4 + mGeom.faceOffsets.capacity() * 4,
+                         mGeom.positions.capacity(), mWelder),
+            mOpts.memoryBudget);
     }
 
     /// @brief True once a 'facet' keyword was seen, i.e. the text really is ASCII STL.
@@ -255,21 +383,25 @@ private:
     {
         std::string out(s.substr(0, 32));
         for (char& c : out)
-            if (static_cast<unsigned char>(c) < 0x20 || static_cast<unsigned char>(c) > 0x7E) c = '?';
+            if (static_cast<unsigned char>(c) < 0x20 || static_cast<unsigned char>(c) > 0x7E)
+                c = '?';
         return out;
     }
 
     /// @brief Next token, possibly on a later line; fails at end of file.
-    std::string_view word(const char* expected)
+    std::string_view word(std::string_view expected)
     {
         mScan.skipWhitespace();
-        if (mScan.atEnd()) mScan.fail(std::string("unexpected end of file, expected ") + expected);
+        if (mScan.atEnd()) mScan.fail("unexpected end of file, expected " + std::string(expected));
         return mScan.token();
     }
 
     void expect(std::string_view lowerWord)
     {
-        const std::string_view w = word(lowerWord.data());
+        mScan.skipWhitespace();
+        if (mScan.atEnd())
+            mScan.fail("unexpected end of file, expected '" + std::string(lowerWord) + "'");
+        const std::string_view w = mScan.token();
         if (!keywordIs(w, lowerWord)) {
             mScan.fail("expected '" + std::string(lowerWord) + "', found '" + clip(w) + "'");
         }
@@ -306,9 +438,9 @@ private:
                 if (p[k] == 0.0) p[k] = 0.0; // -0.0 welds with 0.0
                 std::memcpy(&key[k], &p[k], sizeof(double));
             }
-            const std::size_t before = mWelder.size();
+            const std::uint32_t before = mWelder.size();
             const std::uint32_t id = mWelder.insert(key);
-            if (mWelder.size() != before) mGeom.positions.push_back(p);
+            if (id == before) mGeom.positions.push_back(p);
             mGeom.faceIndices.push_back(id);
         }
         expect("endloop");
@@ -359,10 +491,10 @@ RawGeometry readStl(const char* data, std::size_t size, const std::string& path,
                                        " bytes is too short for a binary STL (84-byte header) "
                                        "and the text does not start with 'solid'");
         }
-        throw InputError(path, "binary STL header says " + std::to_string(claimed) +
-                                   " triangles (" +
-                                   std::to_string(kBinaryHeaderBytes + kBinaryRecordBytes * claimed) +
-                                   " bytes) but file has " + std::to_string(size) + " bytes");
+        throw InputError(path,
+                         "binary STL header says " + std::to_string(claimed) + " triangles (" +
+                             std::to_string(kBinaryHeaderBytes + kBinaryRecordBytes * claimed) +
+                             " bytes) but file has " + std::to_string(size) + " bytes");
     }
     AsciiStlParser parser(data, size, path, opts);
     try {
@@ -371,11 +503,11 @@ RawGeometry readStl(const char* data, std::size_t size, const std::string& path,
         if (size < kBinaryHeaderBytes || parser.sawFacet()) throw;
         // Binary files may begin with "solid" too; if the text makes no sense, the size rule
         // is the other half of the story.
-        throw InputError(path, "not a valid ASCII STL (" + e.detail() +
-                                   ") nor a binary STL (header says " + std::to_string(claimed) +
-                                   " triangles, " +
-                                   std::to_string(kBinaryHeaderBytes + kBinaryRecordBytes * claimed) +
-                                   " bytes, but file has " + std::to_string(size) + " bytes)");
+        throw InputError(
+            path, "not a valid ASCII STL (" + e.detail() + ") nor a binary STL (header says " +
+                      std::to_string(claimed) + " triangles, " +
+                      std::to_string(kBinaryHeaderBytes + kBinaryRecordBytes * claimed) +
+                      " bytes, but file has " + std::to_string(size) + " bytes)");
     }
 }
 

@@ -4,7 +4,8 @@ set -euo pipefail
 
 PACKAGES=(
   cmake g++ make pkg-config
-  libtbb-dev libeigen3-dev libpcl-dev libpng-dev
+  libtbb-dev libeigen3-dev libpcl-dev libpng-dev libopenvdb-dev
+  libopenmesh-dev libsuitesparse-dev coinor-libipopt-dev
   libcli11-dev nlohmann-json3-dev libgtest-dev
 )
 

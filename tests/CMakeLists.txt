@@ -30,7 +30,7 @@ quadcrust_add_test(io_read_test       SOURCES io/read_test.cpp       LIBS quadcr
 quadcrust_add_test(io_write_ply_test  SOURCES io/write_ply_test.cpp  LIBS quadcrust::io)
 quadcrust_add_test(io_write_obj_test  SOURCES io/write_obj_test.cpp  LIBS quadcrust::io)
 quadcrust_add_test(io_write_table_test SOURCES io/write_table_test.cpp LIBS quadcrust::io)
-quadcrust_add_test(io_mesh_stats_test SOURCES io/mesh_stats_test.cpp LIBS quadcrust::io)
+quadcrust_add_test(io_mesh_stats_test SOURCES io/mesh_stats_test.cpp LIBS quadcrust::io nlohmann_json::nlohmann_json)
 # --- voxel
 quadcrust_add_test(voxel_grid_spec_test SOURCES voxel/grid_spec_test.cpp LIBS quadcrust::voxel)
 # --- tools

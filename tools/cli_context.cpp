@@ -25,7 +25,7 @@ ProgressSink* Context::progress()
 
 void Context::say(const std::string& line) const
 {
-    if (global.json || global.quiet) return;
+    if (global.json) return;
     std::cout << line << '\n';
 }
 

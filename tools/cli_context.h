@@ -48,7 +48,7 @@ public:
     /// @brief Progress sink for long steps (null with --quiet).
     ProgressSink* progress();
 
-    /// @brief Human-readable line on stdout (suppressed by --json and --quiet).
+    /// @brief Human-readable result line on stdout (suppressed by --json; --quiet only silences stderr).
     void say(const std::string& line) const;
     /// @brief Note on stderr (suppressed by --quiet).
     void note(const std::string& line) const;

@@ -10,7 +10,9 @@ namespace quadcrust::io::detail {
 
 /// @brief Opens `<dir>/.<name>.tmp.<pid>` for writing; commit() flushes, closes and renames it to
 /// the target. If destroyed without commit() (an exception), the temporary file is removed, so a
-/// failed write never leaves a half-written output behind.
+/// failed write never leaves a half-written output behind. The temporary file is also removed
+/// when the process is stopped by SIGINT, SIGTERM or SIGHUP (handlers are installed on first use
+/// unless the program set its own).
 class AtomicFile {
 public:
     /// @throw RuntimeError if the temporary file cannot be created.
@@ -30,6 +32,7 @@ private:
     std::string mPath;
     std::string mTmp;
     std::FILE* mFile = nullptr;
+    int mSlot = -1;
 };
 
 } // namespace quadcrust::io::detail

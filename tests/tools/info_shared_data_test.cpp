@@ -81,8 +81,11 @@ TEST(InfoSharedData, CountsMatchStatsJsonl)
                       claimed);
             EXPECT_EQ(got["has_normals"].get<bool>(),
                       h["FIELDS"].get<std::string>().find("normal_x") != std::string::npos);
-            if (h["HEIGHT"] != "1") EXPECT_GT(got["skipped_nan"].get<std::uint64_t>(), 0u);
-            else EXPECT_EQ(got["skipped_nan"].get<std::uint64_t>(), 0u);
+            if (h["HEIGHT"] != "1") {
+                EXPECT_GT(got["skipped_nan"].get<std::uint64_t>(), 0u);
+            } else {
+                EXPECT_EQ(got["skipped_nan"].get<std::uint64_t>(), 0u);
+            }
             continue;
         }
         if (row.contains("points")) {
@@ -111,6 +114,8 @@ TEST(InfoSharedData, CountsMatchStatsJsonl)
         EXPECT_EQ(got["degenerate_faces"], row["degen_faces"]);
         EXPECT_EQ(got["inconsistent_edges"], row["same_dir_halfedges"]);
         EXPECT_EQ(got["euler_characteristic"], row["euler"]);
-        if (row.contains("stl_corner_verts")) EXPECT_EQ(got["stl_corners"], row["stl_corner_verts"]);
+        if (row.contains("stl_corner_verts")) {
+            EXPECT_EQ(got["stl_corners"], row["stl_corner_verts"]);
+        }
     }
 }
