@@ -14,6 +14,8 @@
 /// vertices gives components and boundary loops; a hash set gives duplicate positions.
 #include "io/mesh_stats.h"
 
+#include "io/detail/large_buffer.h"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
@@ -26,71 +28,10 @@
 #include <utility>
 #include <vector>
 
-#ifdef __linux__
-#include <sys/mman.h>
-#endif
 
 namespace quadcrust::io {
 
 namespace detail {
-
-/// @brief An uninitialised array of a trivially copyable type for the large scratch tables.
-/// Large ones ask Linux for transparent huge pages: with 4 KiB pages, first touching the
-/// ~200 MB of tables for 5M triangles costs as much as all the counting (0.45 s of 1.2 s
-/// measured on the project machine), with 2 MiB pages a tenth of that.
-template <typename T>
-class ScratchArray {
-    static_assert(std::is_trivially_copyable_v<T>, "ScratchArray holds plain data only");
-
-public:
-    ScratchArray() = default;
-    explicit ScratchArray(std::size_t n) { allocate(n); }
-    ScratchArray(std::size_t n, const T& value)
-    {
-        allocate(n);
-        std::fill(mData, mData + n, value);
-    }
-    ScratchArray(const ScratchArray&) = delete;
-    ScratchArray& operator=(const ScratchArray&) = delete;
-    ~ScratchArray() { release(); }
-
-    T* data() { return mData; }
-    const T* data() const { return mData; }
-    T& operator[](std::size_t i) { return mData[i]; }
-    const T& operator[](std::size_t i) const { return mData[i]; }
-    std::size_t size() const { return mSize; }
-
-    void release()
-    {
-        std::free(mData);
-        mData = nullptr;
-        mSize = 0;
-    }
-
-private:
-    void allocate(std::size_t n)
-    {
-        if (n > std::numeric_limits<std::size_t>::max() / sizeof(T)) throw std::bad_alloc();
-        std::size_t bytes = std::max<std::size_t>(n * sizeof(T), 1);
-        constexpr std::size_t kHuge = std::size_t{2} << 20;
-        void* p = nullptr;
-        if (bytes >= 2 * kHuge) {
-            bytes = (bytes + kHuge - 1) / kHuge * kHuge;
-            p = std::aligned_alloc(kHuge, bytes);
-#ifdef MADV_HUGEPAGE
-            if (p) madvise(p, bytes, MADV_HUGEPAGE); // only advice: ignoring failure is fine
-#endif
-        } else {
-            p = std::malloc(bytes);
-        }
-        if (!p) throw std::bad_alloc();
-        mData = static_cast<T*>(p);
-        mSize = n;
-    }
-
-    T* mData = nullptr;
-    std::size_t mSize = 0;
-};
 
 /// @brief Union-find with path halving; roots are the smaller index of a merged pair, which
 /// keeps the forest shallow enough in practice without a rank array.
@@ -124,7 +65,7 @@ public:
     bool isRoot(std::uint32_t x) const { return mParent[x] == x; }
 
 private:
-    ScratchArray<std::uint32_t> mParent;
+    LargeArray<std::uint32_t> mParent;
 };
 
 inline std::uint64_t mix64(std::uint64_t x)
@@ -314,12 +255,12 @@ MeshStats computeStats(const RawGeometry& geom)
 
     // Per-vertex flags, one byte each.
     enum : std::uint8_t { kUsed = 1, kBoundary = 2 };
-    detail::ScratchArray<std::uint8_t> flags(nv, 0);
+    detail::LargeArray<std::uint8_t> flags(nv, 0);
     detail::DisjointSets vertexSets(nv);
     // Counting-sort buckets per vertex: its corners (wedges), and the faces whose smallest
     // vertex it is (duplicate faces can only meet there).
-    detail::ScratchArray<std::uint32_t> wedgeStart(nv + 1, 0);
-    detail::ScratchArray<std::uint32_t> faceStart(nv + 1, 0);
+    detail::LargeArray<std::uint32_t> wedgeStart(nv + 1, 0);
+    detail::LargeArray<std::uint32_t> faceStart(nv + 1, 0);
     std::vector<std::uint64_t> smallDegrees(64, 0);
     std::uint64_t emptyFaces = 0, polygons = 0;
     detail::SortedCorners sorted, candidate;
@@ -363,7 +304,7 @@ MeshStats computeStats(const RawGeometry& geom)
     constexpr std::uint32_t kEmpty = std::numeric_limits<std::uint32_t>::max();
     {
         const std::size_t mask = detail::tableSizeFor(used) - 1;
-        detail::ScratchArray<std::uint32_t> table(mask + 1, kEmpty);
+        detail::LargeArray<std::uint32_t> table(mask + 1, kEmpty);
         for (std::size_t v = 0; v < nv; ++v) {
             if (!(flags[v] & kUsed)) continue;
             const auto& p = geom.positions[v];
@@ -387,7 +328,7 @@ MeshStats computeStats(const RawGeometry& geom)
     // === Pass 2 over faces: fill the buckets
     // Bucket counts become end positions and the fill counts down, so that afterwards
     // bucket v is [start[v], start[v + 1]) without a second offsets array.
-    const auto countsToEnds = [nv](detail::ScratchArray<std::uint32_t>& start) {
+    const auto countsToEnds = [nv](detail::LargeArray<std::uint32_t>& start) {
         std::uint32_t sum = 0;
         for (std::size_t v = 0; v < nv; ++v) start[v] = sum += start[v];
         start[nv] = sum;
@@ -395,9 +336,9 @@ MeshStats computeStats(const RawGeometry& geom)
     };
     countsToEnds(wedgeStart);
     const std::uint32_t keyedFaces = countsToEnds(faceStart);
-    detail::ScratchArray<Wedge> wedges(corners);
-    detail::ScratchArray<std::uint64_t> faceKeys(keyedFaces);
-    detail::ScratchArray<std::uint32_t> faceIds(polygons ? keyedFaces : 0); // only hashed keys need them
+    detail::LargeArray<Wedge> wedges(corners);
+    detail::LargeArray<std::uint64_t> faceKeys(keyedFaces);
+    detail::LargeArray<std::uint32_t> faceIds(polygons ? keyedFaces : 0); // only hashed keys need them
     for (std::size_t f = 0; f < nf; ++f) {
         const std::uint32_t n = off[f + 1] - off[f];
         if (n == 0) continue;

@@ -14,6 +14,7 @@
 /// Written by hand rather than through the PLY readers of PCL or OpenMesh (both dependencies):
 /// they parse through iostreams, report problems by printing instead of naming the record, do
 /// not bound header counts before allocating, and do not triangulate range grids.
+#include "io/detail/large_buffer.h"
 #include "io/detail/text_scanner.h"
 #include "io/errors.h"
 #include "io/progress.h"
@@ -31,7 +32,6 @@
 #include <vector>
 
 #if defined(__linux__)
-#include <sys/mman.h>
 #endif
 
 namespace quadcrust::io {
@@ -406,26 +406,6 @@ inline bool loadInt(const unsigned char* p, Type t, std::int64_t& out)
 // The little-endian paths read native bytes (Swap = false).
 static_assert(__BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__, "little-endian host expected");
 
-/// @brief reserve() that also asks Linux to back a large buffer with transparent huge pages.
-/// Writing fresh memory is page-fault bound with 4 KiB pages (measured here: ~200 MB/s with
-/// 4 KiB pages against ~2.8 GB/s with 2 MiB pages), which alone would cap the binary reader
-/// below its speed target. Only the 2 MiB-aligned interior of the allocation is advised, so no
-/// memory outside it is touched; the hint is ignored where unsupported.
-template <typename T>
-void reserveLarge(std::vector<T>& v, std::size_t n)
-{
-    v.reserve(n);
-#if defined(__linux__) && defined(MADV_HUGEPAGE)
-    constexpr std::uintptr_t kHuge = std::uintptr_t(1) << 21;
-    const std::size_t bytes = v.capacity() * sizeof(T);
-    if (bytes < 4 * kHuge) return;
-    const auto begin = reinterpret_cast<std::uintptr_t>(v.data());
-    const std::uintptr_t b = (begin + kHuge - 1) & ~(kHuge - 1);
-    const std::uintptr_t e = (begin + bytes) & ~(kHuge - 1);
-    if (e > b) ::madvise(reinterpret_cast<void*>(b), e - b, MADV_HUGEPAGE);
-#endif
-}
-
 constexpr std::uint32_t kNoSample = std::numeric_limits<std::uint32_t>::max();
 constexpr std::uint64_t kProgressBatch = 1u << 16;
 
@@ -535,12 +515,12 @@ private:
         if (e.kind == Kind::Vertex) {
             // Records arrive in order, so reserve + push_back: resize() would zero-fill first
             // and touch every output byte twice.
-            reserveLarge(mGeom.positions, e.count);
-            if (mHeader.hasNormals) reserveLarge(mGeom.normals, e.count);
-            if (mHeader.hasColors) reserveLarge(mGeom.colors, e.count);
+            detail::reserveLarge(mGeom.positions, e.count);
+            if (mHeader.hasNormals) detail::reserveLarge(mGeom.normals, e.count);
+            if (mHeader.hasColors) detail::reserveLarge(mGeom.colors, e.count);
         } else if (e.kind == Kind::Face) {
-            reserveLarge(mGeom.faceOffsets, mGeom.faceOffsets.size() + e.count);
-            reserveLarge(mGeom.faceIndices, mGeom.faceIndices.size() +
+            detail::reserveLarge(mGeom.faceOffsets, mGeom.faceOffsets.size() + e.count);
+            detail::reserveLarge(mGeom.faceIndices, mGeom.faceIndices.size() +
                                       std::min<std::uint64_t>(3 * e.count, bytesLeft() / 4));
         } else if (e.kind == Kind::RangeGrid) {
             mGrid.assign(e.count, kNoSample);
@@ -744,7 +724,7 @@ private:
         if (idx.size() + corners > std::numeric_limits<std::uint32_t>::max())
             throw InputError(mPath, "element face has more than 2^32 corners in total");
         detail::checkBudget(mPath, (idx.size() + corners) * 4 + (offs.size() + e.count) * 4, mOpts.memoryBudget);
-        reserveLarge(idx, idx.size() + corners);
+        detail::reserveLarge(idx, idx.size() + corners);
 
         p = mPos;
         std::uint32_t item[255];

@@ -13,6 +13,7 @@
 /// long and 84 + 50 * (uint32 at byte 80) equals its size; otherwise it must parse as ASCII.
 #include "io/read.h"
 
+#include "io/detail/large_buffer.h"
 #include "io/detail/text_scanner.h"
 #include "io/errors.h"
 #include "io/progress.h"
@@ -28,7 +29,6 @@
 #include <utility>
 #include <vector>
 
-#include <sys/mman.h>
 
 namespace quadcrust::io {
 
@@ -42,72 +42,6 @@ std::uint32_t loadLE32(const unsigned char* p)
     return static_cast<std::uint32_t>(p[0]) | (static_cast<std::uint32_t>(p[1]) << 8) |
            (static_cast<std::uint32_t>(p[2]) << 16) | (static_cast<std::uint32_t>(p[3]) << 24);
 }
-
-// === Memory that is written once, front to back or at random
-//
-// Page faults are expensive on this machine (a paravirtualised VM): with 4 KiB pages, faulting
-// in the hash table and the output arrays took more than half the CPU time of reading a large
-// binary file (perf). Transparent huge pages (Debian enables them in "madvise" mode) cut the
-// faults 512-fold; measured in CPU time: 300 -> 860 MB/s on a welded 186 MB mesh, 40 -> 240 MB/s
-// on a soup where every corner is unique.
-
-/// @brief Requests transparent huge pages for the 2 MiB-aligned interior of a buffer that has
-/// not been touched yet. Only a hint: it changes no content, and failure is harmless.
-void adviseHugePages(const void* p, std::size_t bytes)
-{
-    constexpr std::uintptr_t kHuge = std::uintptr_t(2) << 20;
-    const std::uintptr_t b = (reinterpret_cast<std::uintptr_t>(p) + kHuge - 1) & ~(kHuge - 1);
-    const std::uintptr_t e = (reinterpret_cast<std::uintptr_t>(p) + bytes) & ~(kHuge - 1);
-    if (e > b) ::madvise(reinterpret_cast<void*>(b), e - b, MADV_HUGEPAGE);
-}
-
-/// @brief v.resize(n) of a vector about to be filled, with huge pages advised first.
-template <typename Vector>
-void resizeForFill(Vector& v, std::size_t n)
-{
-    v.reserve(n);
-    adviseHugePages(v.data(), n * sizeof(typename Vector::value_type));
-    v.resize(n);
-}
-
-/// @brief Fixed-size zero-filled array straight from the kernel (anonymous mmap): zeroing is
-/// free, and large ones get huge pages.
-template <typename T>
-class ZeroArray {
-public:
-    ZeroArray() = default;
-    explicit ZeroArray(std::size_t n)
-        : mSize(n)
-        , mBytes(n * sizeof(T))
-    {
-        void* p =
-            ::mmap(nullptr, mBytes, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
-        if (p == MAP_FAILED) throw std::bad_alloc();
-        adviseHugePages(p, mBytes);
-        mData = static_cast<T*>(p);
-    }
-    ~ZeroArray()
-    {
-        if (mData) ::munmap(mData, mBytes);
-    }
-    ZeroArray(const ZeroArray&) = delete;
-    ZeroArray& operator=(const ZeroArray&) = delete;
-    void swap(ZeroArray& o) noexcept
-    {
-        std::swap(mData, o.mData);
-        std::swap(mSize, o.mSize);
-        std::swap(mBytes, o.mBytes);
-    }
-    T& operator[](std::size_t i) { return mData[i]; }
-    const T& operator[](std::size_t i) const { return mData[i]; }
-    const T* data() const { return mData; }
-    std::size_t size() const { return mSize; }
-
-private:
-    T* mData = nullptr;
-    std::size_t mSize = 0;
-    std::size_t mBytes = 0;
-};
 
 /// @brief Welds positions given as bit patterns (uint32 for float, uint64 for double).
 ///
@@ -182,7 +116,7 @@ private:
 
     void rehash(std::uint64_t cap)
     {
-        ZeroArray<Slot> old(cap);
+        detail::LargeArray<Slot> old(cap);
         old.swap(mSlots);
         mMask = cap - 1;
         int bits = 0;
@@ -196,7 +130,7 @@ private:
         }
     }
 
-    ZeroArray<Slot> mSlots;
+    detail::LargeArray<Slot> mSlots;
     std::uint32_t mSize = 0;
     std::uint64_t mMask = 0;
     int mShift = 64;
@@ -224,7 +158,7 @@ void checkTriangleCount(const std::string& path, std::uint64_t triangles)
 void finishTriangles(RawGeometry& geom, std::uint64_t triangles, std::size_t vertices,
                      const char* format)
 {
-    resizeForFill(geom.faceOffsets, triangles + 1);
+    detail::resizeForFill(geom.faceOffsets, triangles + 1);
     for (std::uint64_t t = 0; t <= triangles; ++t)
         geom.faceOffsets[t] = static_cast<std::uint32_t>(3 * t);
     geom.fileFaces = triangles;
@@ -245,7 +179,7 @@ RawGeometry readBinary(const unsigned char* data, std::uint64_t triangles, const
 
     RawGeometry geom;
     geom.sourcePath = path;
-    resizeForFill(geom.faceIndices, 3 * triangles);
+    detail::resizeForFill(geom.faceIndices, 3 * triangles);
     CornerWelder<std::uint32_t> welder(3 * triangles);
 
     quadcrust::detail::ProgressPhase phase(opts.progress, "read STL", triangles);
@@ -289,7 +223,7 @@ RawGeometry readBinary(const unsigned char* data, std::uint64_t triangles, const
     detail::checkBudget(path, decodedBytes(indexBytes, welder.size(), welder), opts.memoryBudget);
     // Positions are filled from the table once the count is known: growing the array in the
     // loop would copy it (and fault in its pages) a second time.
-    resizeForFill(geom.positions, welder.size());
+    detail::resizeForFill(geom.positions, welder.size());
     welder.forEach([&](std::uint32_t id, const Key& key) {
         float xyz[3];
         std::memcpy(xyz, key.data(), sizeof xyz);
