@@ -16,6 +16,16 @@ set(CMAKE_LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
 
 option(QUADCRUST_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(QUADCRUST_BUILD_BENCHMARKS "Build the benchmarks (make bench)" ON)
+option(QUADCRUST_BUILD_FUZZERS "Build the libFuzzer harnesses (clang; make fuzz)" OFF)
+set(QUADCRUST_SANITIZE "" CACHE STRING "Sanitizers for every target, e.g. address,undefined (make sanitize)")
+
+if(QUADCRUST_SANITIZE)
+  add_compile_options(-fsanitize=${QUADCRUST_SANITIZE} -fno-omit-frame-pointer -fno-sanitize-recover=all)
+  add_link_options(-fsanitize=${QUADCRUST_SANITIZE})
+endif()
+if(QUADCRUST_BUILD_FUZZERS)
+  add_compile_options(-fsanitize=fuzzer-no-link) # coverage feedback from the libraries too
+endif()
 
 # Shared data (third-party models) lives beside the checkout, never inside it.
 set(QUADCRUST_SHARED_DATA "${CMAKE_SOURCE_DIR}/../shared/data" CACHE PATH
@@ -37,4 +47,7 @@ add_subdirectory(tools)
 if(QUADCRUST_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+endif()
+if(QUADCRUST_BUILD_FUZZERS)
+  add_subdirectory(tests/fuzz)
 endif()

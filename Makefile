@@ -3,7 +3,8 @@ BUILD_DIR ?= build
 JOBS ?= $(shell nproc 2>/dev/null || echo 2)
 CMAKE_FLAGS ?= -DCMAKE_BUILD_TYPE=Release
 
-.PHONY: all deps configure build demo test bench clean
+.PHONY: all deps configure build demo test bench sanitize fuzz clean
+SECONDS ?= 60
 
 all: build
 
@@ -26,5 +27,17 @@ bench: configure
 	@cmake --build $(BUILD_DIR) -j $(JOBS) --target quadcrust_bench
 	@$(BUILD_DIR)/bin/quadcrust_bench
 
+# The whole suite under AddressSanitizer + UndefinedBehaviorSanitizer (separate build folder).
+sanitize: deps
+	@cmake -S . -B build-sanitize -DCMAKE_BUILD_TYPE=RelWithDebInfo -DQUADCRUST_BUILD_BENCHMARKS=OFF \
+	  -DQUADCRUST_SANITIZE=address,undefined >/dev/null
+	@cmake --build build-sanitize -j $(JOBS)
+	@ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 \
+	  ctest --test-dir build-sanitize --output-on-failure -j $(JOBS)
+
+# Every reader's libFuzzer harness for SECONDS seconds each (clang).
+fuzz: deps
+	@scripts/fuzz.sh $(SECONDS)
+
 clean:
-	@rm -rf $(BUILD_DIR)
+	@rm -rf $(BUILD_DIR) build-sanitize build-fuzz

@@ -1,5 +1,23 @@
 # quadcrust::geodesy — Fast Marching, STVD, paths, parameterisations (issues [G], [A]).
-# No sources yet: an interface target so that the dependency chain io <- voxel <- geodesy is final.
-add_library(quadcrust_geodesy INTERFACE)
+# Eigen, Ipopt and TBB stay private: public headers expose only project types (geodesy/vec3.h).
+find_package(Eigen3 REQUIRED NO_MODULE)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(IPOPT REQUIRED IMPORTED_TARGET ipopt)
+
+add_library(quadcrust_geodesy STATIC
+  surface_mesh.cpp
+  surface_norm.cpp
+  surface_distance.cpp
+  detail/chain_measure.cpp
+  dijkstra.cpp
+  stvd.cpp
+  stvd_meta_graph.cpp
+  lanthier.cpp
+  discrete_metric.cpp
+  mesh_fast_marching.cpp
+)
 add_library(quadcrust::geodesy ALIAS quadcrust_geodesy)
-target_link_libraries(quadcrust_geodesy INTERFACE quadcrust::voxel)
+target_include_directories(quadcrust_geodesy PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(quadcrust_geodesy
+  PUBLIC quadcrust::voxel
+  PRIVATE Eigen3::Eigen PkgConfig::IPOPT TBB::tbb quadcrust_warnings)

@@ -112,6 +112,7 @@ constexpr std::uint64_t kHashedKey = 1ull << 63;
 template <typename T>
 void sortShort(T* first, T* last)
 {
+    if (last - first < 2) return; // also keeps `first + 1` off an empty (possibly null) range
     if (last - first > 16) {
         std::sort(first, last);
         return;

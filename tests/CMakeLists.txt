@@ -31,8 +31,19 @@ quadcrust_add_test(io_write_ply_test  SOURCES io/write_ply_test.cpp  LIBS quadcr
 quadcrust_add_test(io_write_obj_test  SOURCES io/write_obj_test.cpp  LIBS quadcrust::io)
 quadcrust_add_test(io_write_table_test SOURCES io/write_table_test.cpp LIBS quadcrust::io)
 quadcrust_add_test(io_mesh_stats_test SOURCES io/mesh_stats_test.cpp LIBS quadcrust::io nlohmann_json::nlohmann_json)
+quadcrust_add_test(io_fuzz_regressions_test SOURCES io/fuzz_regressions_test.cpp LIBS quadcrust::io)
+target_compile_definitions(io_fuzz_regressions_test PRIVATE QUADCRUST_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 # --- voxel
 quadcrust_add_test(voxel_grid_spec_test SOURCES voxel/grid_spec_test.cpp LIBS quadcrust::voxel)
+# --- geodesy
+quadcrust_add_test(geodesy_surface_mesh_test SOURCES geodesy/surface_mesh_test.cpp LIBS quadcrust::geodesy)
+quadcrust_add_test(geodesy_surface_norm_test SOURCES geodesy/surface_norm_test.cpp LIBS quadcrust::geodesy)
+quadcrust_add_test(geodesy_dijkstra_test SOURCES geodesy/dijkstra_test.cpp LIBS quadcrust::geodesy)
+quadcrust_add_test(geodesy_stvd_test SOURCES geodesy/stvd_test.cpp LIBS quadcrust::geodesy)
+quadcrust_add_test(geodesy_stvd_meta_graph_test SOURCES geodesy/stvd_meta_graph_test.cpp LIBS quadcrust::geodesy)
+quadcrust_add_test(geodesy_lanthier_test SOURCES geodesy/lanthier_test.cpp LIBS quadcrust::geodesy)
+quadcrust_add_test(geodesy_mesh_fast_marching_test SOURCES geodesy/mesh_fast_marching_test.cpp LIBS quadcrust::geodesy)
+quadcrust_add_test(geodesy_distance_cli_test SOURCES geodesy/distance_cli_test.cpp LIBS quadcrust::io nlohmann_json::nlohmann_json)
 # --- tools
 quadcrust_add_test(tools_info_shared_data_test SOURCES tools/info_shared_data_test.cpp LIBS nlohmann_json::nlohmann_json)
 quadcrust_add_test(tools_cli_test     SOURCES tools/cli_test.cpp LIBS nlohmann_json::nlohmann_json quadcrust::io)

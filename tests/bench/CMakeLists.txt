@@ -2,3 +2,9 @@
 add_executable(quadcrust_bench EXCLUDE_FROM_ALL read_bench.cpp)
 target_link_libraries(quadcrust_bench PRIVATE quadcrust::io TBB::tbb quadcrust_warnings)
 set_target_properties(quadcrust_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+
+# The anisotropic geodesics study of issue [A]: error vs runtime table + PNG, refinement table.
+add_executable(quadcrust_geodesy_bench EXCLUDE_FROM_ALL geodesy_bench.cpp)
+target_compile_definitions(quadcrust_geodesy_bench PRIVATE QUADCRUST_SHARED_DATA="${QUADCRUST_SHARED_DATA}")
+target_link_libraries(quadcrust_geodesy_bench PRIVATE quadcrust::geodesy quadcrust::io quadcrust_warnings)
+set_target_properties(quadcrust_geodesy_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)

@@ -1,0 +1,199 @@
+// SPDX-License-Identifier: MPL-2.0
+/// @file stvd_meta_graph.cpp
+/// @brief Meta-graph variant of Short-Term Vector Dijkstra (thesis 5.2.1 on top of 9.6).
+#include "geodesy/stvd_meta_graph.h"
+
+#include "geodesy/detail/chain_measure.h"
+#include "io/errors.h"
+#include "io/progress.h"
+
+#include <algorithm>
+#include <limits>
+#include <queue>
+#include <string>
+
+namespace quadcrust::geodesy {
+
+StvdMetaGraph::StvdMetaGraph(const SurfaceNorm& norm, int k, std::size_t maxChainEntries)
+    : mMesh(&norm.mesh()), mK(k)
+{
+    if (k < 1) throw InputError("", "STVD depth k must be >= 1, got " + std::to_string(k));
+    const SurfaceMesh& mesh = *mMesh;
+    const std::size_t nv = mesh.vertexCount();
+    // Chain offsets are 32-bit.
+    maxChainEntries = std::min<std::size_t>(maxChainEntries, std::numeric_limits<std::uint32_t>::max() - 1);
+    const detail::SlotMetric metric(norm);
+    detail::ChainUnfolder chain(metric, k);
+
+    struct Candidate {
+        std::uint32_t origin;
+        double weight;
+        std::vector<std::uint32_t> slots; // travel order origin → end
+    };
+    struct Record {
+        std::uint32_t origin, target, chainOffset, chainLength;
+        double weight;
+    };
+    std::vector<Record> records;
+    std::vector<std::uint32_t> chainTmp;
+    std::vector<int> ring(nv, -1);
+    std::vector<std::uint32_t> local(nv, kNone), touched, frontier, nextFrontier;
+    std::vector<Candidate> cands;
+
+    for (std::uint32_t d = 0; d < nv; ++d) {
+        // === Rings 0..k around d (hop distance)
+        touched.assign(1, d);
+        ring[d] = 0;
+        frontier.assign(1, d);
+        for (int r = 1; r <= k && !frontier.empty(); ++r) {
+            nextFrontier.clear();
+            for (std::uint32_t u : frontier)
+                for (std::uint32_t s = mesh.slotBegin(u); s < mesh.slotEnd(u); ++s) {
+                    const std::uint32_t x = mesh.slotTarget(s);
+                    if (ring[x] >= 0) continue;
+                    ring[x] = r;
+                    touched.push_back(x);
+                    nextFrontier.push_back(x);
+                }
+            frontier.swap(nextFrontier);
+        }
+
+        // === Enumerate ring-monotone chains ending at d, keep the lightest per origin
+        cands.clear();
+        auto record = [&](std::uint32_t x, double w) {
+            if (local[x] == kNone) {
+                local[x] = static_cast<std::uint32_t>(cands.size());
+                cands.push_back({x, std::numeric_limits<double>::infinity(), {}});
+            }
+            Candidate& c = cands[local[x]];
+            if (!(w < c.weight)) return;
+            c.weight = w;
+            c.slots.clear();
+            for (int j = chain.size() - 1; j >= 0; --j) c.slots.push_back(chain.slot(j));
+        };
+        auto dfs = [&](auto&& self, std::uint32_t cur, int depth) -> void {
+            for (std::uint32_t s = mesh.slotBegin(cur); s < mesh.slotEnd(cur); ++s) {
+                const std::uint32_t x = mesh.slotTarget(s);
+                if (ring[x] != depth + 1) continue;
+                const std::uint32_t travel = mesh.slotTwin(s); // x → cur
+                if (depth == 0) chain.start(travel);
+                else chain.extend(travel);
+                // One edge: Dijkstra's weight exactly, as in plain STVD.
+                record(x, depth == 0 ? metric.weight[travel] : chain.measure());
+                if (depth + 1 < k) self(self, x, depth + 1);
+                chain.pop();
+            }
+        };
+        dfs(dfs, d, 0);
+
+        for (const Candidate& c : cands) {
+            if (chainTmp.size() + c.slots.size() > maxChainEntries)
+                throw RuntimeError("", "STVD meta-graph with k = " + std::to_string(k) +
+                                           " needs more than " + std::to_string(maxChainEntries) +
+                                           " chain entries; use a smaller k or plain STVD");
+            records.push_back({c.origin, d, static_cast<std::uint32_t>(chainTmp.size()),
+                               static_cast<std::uint32_t>(c.slots.size()), c.weight});
+            chainTmp.insert(chainTmp.end(), c.slots.begin(), c.slots.end());
+        }
+        for (std::uint32_t x : touched) {
+            ring[x] = -1;
+            local[x] = kNone;
+        }
+    }
+
+    // === CSR by origin; a counting sort keeps targets ascending within each origin
+    mOffsets.assign(nv + 1, 0);
+    for (const Record& r : records) ++mOffsets[r.origin + 1];
+    for (std::size_t v = 0; v < nv; ++v) mOffsets[v + 1] += mOffsets[v];
+    const std::size_t ne = records.size();
+    mOrigin.resize(ne);
+    mTarget.resize(ne);
+    mWeight.resize(ne);
+    mChainOffsets.assign(ne + 1, 0);
+    std::vector<std::uint32_t> order(ne);
+    {
+        std::vector<std::uint32_t> fill(mOffsets.begin(), mOffsets.end() - 1);
+        for (std::uint32_t i = 0; i < ne; ++i) order[fill[records[i].origin]++] = i;
+    }
+    mChain.reserve(chainTmp.size());
+    for (std::size_t e = 0; e < ne; ++e) {
+        const Record& r = records[order[e]];
+        mOrigin[e] = r.origin;
+        mTarget[e] = r.target;
+        mWeight[e] = r.weight;
+        mChain.insert(mChain.end(), chainTmp.begin() + r.chainOffset,
+                      chainTmp.begin() + r.chainOffset + r.chainLength);
+        mChainOffsets[e + 1] = static_cast<std::uint32_t>(mChain.size());
+    }
+    mForbidden.assign(ne, 0);
+}
+
+std::size_t StvdMetaGraph::forbidMeshEdges(const std::vector<char>& meshEdgeMask)
+{
+    if (meshEdgeMask.size() != mMesh->edgeCount())
+        throw InputError("", "meta-graph: edge mask has " + std::to_string(meshEdgeMask.size()) +
+                                 " entries for " + std::to_string(mMesh->edgeCount()) + " edges");
+    std::size_t count = 0;
+    for (std::uint32_t e = 0; e < mTarget.size(); ++e) {
+        if (mForbidden[e]) continue;
+        for (const std::uint32_t* s = chainBegin(e); s != chainEnd(e); ++s)
+            if (meshEdgeMask[mMesh->slotEdge(*s)]) {
+                mForbidden[e] = 1;
+                ++count;
+                break;
+            }
+    }
+    return count;
+}
+
+void StvdMetaGraph::clearForbidden() { std::fill(mForbidden.begin(), mForbidden.end(), 0); }
+
+MetaGraphResult StvdMetaGraph::distance(const std::vector<std::uint32_t>& sources,
+                                        const MetaGraphQuery& query, ProgressSink* progress) const
+{
+    detail::checkSources(*mMesh, sources);
+    if (!query.sourceFlags.empty() && query.sourceFlags.size() != sources.size())
+        throw InputError("", "meta-graph: " + std::to_string(query.sourceFlags.size()) +
+                                 " source flags for " + std::to_string(sources.size()) + " sources");
+    const std::size_t nv = mMesh->vertexCount();
+    MetaGraphResult r;
+    r.distance.assign(nv, std::numeric_limits<double>::infinity());
+    r.predecessor.assign(nv, kNone);
+    r.predecessorMetaEdge.assign(nv, kNone);
+    r.flags.assign(nv, 0);
+    std::vector<char> final(nv, 0);
+    using Item = std::pair<double, std::uint32_t>;
+    std::priority_queue<Item, std::vector<Item>, std::greater<>> queue;
+    for (std::size_t i = 0; i < sources.size(); ++i) {
+        r.distance[sources[i]] = 0;
+        if (!query.sourceFlags.empty()) r.flags[sources[i]] = query.sourceFlags[i];
+        queue.push({0.0, sources[i]});
+    }
+    ::quadcrust::detail::ProgressPhase phase(progress, "stvd meta-graph", nv);
+    std::uint64_t settled = 0;
+    while (!queue.empty()) {
+        const auto [d, v] = queue.top();
+        queue.pop();
+        if (final[v]) continue;
+        final[v] = 1;
+        if ((++settled & 4095) == 0) phase.update(settled);
+        for (std::uint32_t e = mOffsets[v]; e < mOffsets[v + 1]; ++e) {
+            const std::uint32_t w = mTarget[e];
+            if (final[w] || mForbidden[e]) continue;
+            VertexFlags to = r.flags[v];
+            if (query.transition && !query.transition(e, r.flags[v], to)) continue;
+            const double cand = d + mWeight[e];
+            if (cand < r.distance[w]) {
+                r.distance[w] = cand;
+                r.predecessor[w] = v;
+                r.predecessorMetaEdge[w] = e;
+                r.flags[w] = to;
+                queue.push({cand, w});
+            }
+        }
+    }
+    detail::summarize(r);
+    return r;
+}
+
+} // namespace quadcrust::geodesy

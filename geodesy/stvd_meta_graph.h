@@ -1,0 +1,92 @@
+// SPDX-License-Identifier: MPL-2.0
+/// @file stvd_meta_graph.h
+/// @brief STVD on a precomputed meta-graph of k-disc edge chains (thesis 5.2.1): every chain of
+/// up to k mesh edges becomes one meta-edge weighted by the STVD chain measurement, and the
+/// propagation reduces to Dijkstra on that graph. The graph is exposed so that callers (the dual
+/// loops of stage 2) can forbid meta-edges and carry per-vertex flags such as loop whiskers.
+#pragma once
+
+#include "geodesy/surface_distance.h"
+
+#include <cstddef>
+#include <cstdint>
+#include <functional>
+#include <vector>
+
+namespace quadcrust::geodesy {
+
+/// @brief Bit flags a front vertex carries (e.g. two whisker flags per existing loop).
+using VertexFlags = std::uint64_t;
+
+/// @brief Hooks of one meta-graph propagation.
+struct MetaGraphQuery {
+    /// Called before relaxing meta-edge @p metaEdge out of a final vertex whose flags are
+    /// @p from; returns false to forbid the step. @p to starts as @p from and becomes the flags
+    /// of the target if the step improves it. Empty: every non-forbidden step is allowed.
+    std::function<bool(std::uint32_t metaEdge, VertexFlags from, VertexFlags& to)> transition;
+    /// Flags of the sources (empty: all zero; else one per source).
+    std::vector<VertexFlags> sourceFlags;
+};
+
+/// @brief Distances plus the meta-graph propagation tree and the flags each vertex ended with.
+struct MetaGraphResult : SurfaceDistanceResult {
+    std::vector<std::uint32_t> predecessorMetaEdge; ///< kNone for sources and unreached vertices
+    std::vector<VertexFlags> flags;
+};
+
+/// @brief The meta-graph of all k-disc edge chains of a SurfaceMesh under a norm.
+///
+/// Which chains: for each end vertex d, every chain d = c_0 ← c_1 ← … ← c_i (i ≤ k) whose
+/// vertex c_j lies in the j-th ring of d, i.e. hop-shortest chains; these are the "k-disc
+/// edges" of thesis Figure 5.7, and they keep the graph size polynomial in k (all simple chains
+/// grow like 5^k). Between two vertices only the chain with the smallest measured length is
+/// kept, together with its mesh half-edges so a path can be mapped back to mesh edges. For
+/// k = 1 the graph is the edge graph with Dijkstra's weights exactly.
+class StvdMetaGraph {
+public:
+    /// @param maxChainEntries refuse (RuntimeError) graphs whose chains would hold more
+    ///        half-edge entries than this (4 bytes each), instead of exhausting memory
+    /// @throw InputError if k < 1
+    StvdMetaGraph(const SurfaceNorm& norm, int k, std::size_t maxChainEntries = std::size_t(1) << 27);
+
+    int k() const { return mK; }
+    const SurfaceMesh& mesh() const { return *mMesh; }
+    std::size_t metaEdgeCount() const { return mTarget.size(); }
+
+    /// @name Outgoing meta-edges of vertex @p v: ids [edgeBegin(v), edgeEnd(v)), sorted by target.
+    /// @{
+    std::uint32_t edgeBegin(std::uint32_t v) const { return mOffsets[v]; }
+    std::uint32_t edgeEnd(std::uint32_t v) const { return mOffsets[v + 1]; }
+    std::uint32_t origin(std::uint32_t e) const { return mOrigin[e]; }
+    std::uint32_t target(std::uint32_t e) const { return mTarget[e]; }
+    double weight(std::uint32_t e) const { return mWeight[e]; }
+    /// @brief Mesh half-edges (SurfaceMesh slots) of the chain in travel order origin → target.
+    const std::uint32_t* chainBegin(std::uint32_t e) const { return mChain.data() + mChainOffsets[e]; }
+    const std::uint32_t* chainEnd(std::uint32_t e) const { return mChain.data() + mChainOffsets[e + 1]; }
+    /// @}
+
+    /// @name Forbidden meta-edges (persist across queries until cleared).
+    /// @{
+    void setForbidden(std::uint32_t e, bool forbidden) { mForbidden[e] = forbidden ? 1 : 0; }
+    bool forbidden(std::uint32_t e) const { return mForbidden[e] != 0; }
+    /// @brief Forbids every meta-edge whose chain uses a mesh edge with a non-zero mask entry.
+    /// @param meshEdgeMask one entry per mesh edge (SurfaceMesh edge ids)
+    /// @return number of meta-edges newly forbidden
+    std::size_t forbidMeshEdges(const std::vector<char>& meshEdgeMask);
+    void clearForbidden();
+    /// @}
+
+    /// @brief Dijkstra on the meta-graph from @p sources.
+    /// @throw InputError for bad sources or a sourceFlags count that differs from the sources
+    MetaGraphResult distance(const std::vector<std::uint32_t>& sources, const MetaGraphQuery& query = {},
+                             ProgressSink* progress = nullptr) const;
+
+private:
+    const SurfaceMesh* mMesh;
+    int mK;
+    std::vector<std::uint32_t> mOffsets, mOrigin, mTarget, mChainOffsets, mChain;
+    std::vector<double> mWeight;
+    std::vector<char> mForbidden;
+};
+
+} // namespace quadcrust::geodesy

@@ -1,0 +1,246 @@
+// SPDX-License-Identifier: MPL-2.0
+/// @file surface_mesh.cpp
+/// @brief Builds SurfaceMesh adjacency and 1-ring polar angles from RawGeometry polygons.
+#include "geodesy/surface_mesh.h"
+
+#include "io/errors.h"
+#include "io/raw_geometry.h"
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+
+namespace quadcrust::geodesy {
+
+namespace {
+
+constexpr double kTwoPi = 6.283185307179586476925286766559;
+
+/// @brief Any unit vector perpendicular to unit @p n.
+Vec3 perpendicular(const Vec3& n)
+{
+    const Vec3 a = std::abs(n[0]) < 0.9 ? Vec3{1, 0, 0} : Vec3{0, 1, 0};
+    return normalized(cross(n, a));
+}
+
+} // namespace
+
+SurfaceMesh::SurfaceMesh(const io::RawGeometry& geom)
+{
+    const std::size_t nv = geom.vertexCount();
+    if (nv >= kNone || geom.faceIndices.size() >= kNone)
+        throw InputError(geom.sourcePath, "too many elements for 32-bit geodesy mesh indices");
+    mPositions.resize(nv);
+    for (std::size_t i = 0; i < nv; ++i) {
+        const auto& p = geom.positions[i];
+        if (!std::isfinite(p[0]) || !std::isfinite(p[1]) || !std::isfinite(p[2]))
+            throw InputError(geom.sourcePath,
+                             "vertex " + std::to_string(i) + " has a non-finite coordinate");
+        mPositions[i] = {p[0], p[1], p[2]};
+    }
+
+    // === Fan-triangulate the polygons
+    for (std::size_t f = 0; f < geom.faceCount(); ++f) {
+        const std::uint32_t deg = geom.faceDegree(f);
+        const std::uint32_t* idx = geom.faceBegin(f);
+        for (std::uint32_t c = 0; c < deg; ++c)
+            if (idx[c] >= nv)
+                throw InputError(geom.sourcePath, "face " + std::to_string(f) + ": index " +
+                                                      std::to_string(idx[c]) + " out of range [0, " +
+                                                      std::to_string(nv) + ")");
+        for (std::uint32_t c = 1; c + 1 < deg; ++c) {
+            const std::uint32_t a = idx[0], b = idx[c], d = idx[c + 1];
+            if (a == b || b == d || a == d) continue; // spans no area and adds no edge
+            mTriangles.push_back({a, b, d});
+            mSourceFace.push_back(static_cast<std::uint32_t>(f));
+        }
+    }
+    const std::size_t nf = mTriangles.size();
+
+    // === Unique edges and edge-face incidence
+    struct Corner {
+        std::uint64_t key;
+        std::uint32_t face;
+        std::uint32_t local;
+    };
+    std::vector<Corner> corners;
+    corners.reserve(3 * nf);
+    for (std::uint32_t f = 0; f < nf; ++f)
+        for (std::uint32_t i = 0; i < 3; ++i) {
+            std::uint64_t a = mTriangles[f][i], b = mTriangles[f][(i + 1) % 3];
+            if (a > b) std::swap(a, b);
+            corners.push_back({(a << 32) | b, f, i});
+        }
+    std::sort(corners.begin(), corners.end(), [](const Corner& x, const Corner& y) {
+        return x.key != y.key ? x.key < y.key : x.face != y.face ? x.face < y.face : x.local < y.local;
+    });
+    mFaceEdges.resize(nf);
+    mEdgeFaceOffsets.push_back(0);
+    for (std::size_t i = 0; i < corners.size();) {
+        const std::uint64_t key = corners[i].key;
+        const auto e = static_cast<std::uint32_t>(mEdges.size());
+        mEdges.push_back({static_cast<std::uint32_t>(key >> 32), static_cast<std::uint32_t>(key)});
+        for (; i < corners.size() && corners[i].key == key; ++i) {
+            mFaceEdges[corners[i].face][corners[i].local] = e;
+            mEdgeFaces.push_back(corners[i].face);
+        }
+        mEdgeFaceOffsets.push_back(static_cast<std::uint32_t>(mEdgeFaces.size()));
+    }
+    const std::size_t ne = mEdges.size();
+
+    // === Slots (outgoing half-edges), sorted by target for findSlot and determinism
+    mSlotOffsets.assign(nv + 1, 0);
+    for (const auto& e : mEdges) {
+        ++mSlotOffsets[e[0] + 1];
+        ++mSlotOffsets[e[1] + 1];
+    }
+    for (std::size_t v = 0; v < nv; ++v) mSlotOffsets[v + 1] += mSlotOffsets[v];
+    mSlotTarget.resize(2 * ne);
+    mSlotEdge.resize(2 * ne);
+    {
+        std::vector<std::uint32_t> fill(mSlotOffsets.begin(), mSlotOffsets.end() - 1);
+        // Edges are sorted by (first, second); inserting in that order leaves each vertex's
+        // slots sorted by target for the "first" side, so sort afterwards for both sides.
+        for (std::uint32_t e = 0; e < ne; ++e) {
+            const auto [a, b] = mEdges[e];
+            mSlotTarget[fill[a]] = b;
+            mSlotEdge[fill[a]++] = e;
+            mSlotTarget[fill[b]] = a;
+            mSlotEdge[fill[b]++] = e;
+        }
+        std::vector<std::pair<std::uint32_t, std::uint32_t>> tmp;
+        for (std::size_t v = 0; v < nv; ++v) {
+            tmp.clear();
+            for (std::uint32_t s = mSlotOffsets[v]; s < mSlotOffsets[v + 1]; ++s)
+                tmp.emplace_back(mSlotTarget[s], mSlotEdge[s]);
+            std::sort(tmp.begin(), tmp.end());
+            for (std::uint32_t s = mSlotOffsets[v], i = 0; s < mSlotOffsets[v + 1]; ++s, ++i) {
+                mSlotTarget[s] = tmp[i].first;
+                mSlotEdge[s] = tmp[i].second;
+            }
+        }
+    }
+    mSlotTwin.resize(2 * ne);
+    for (std::uint32_t v = 0; v < nv; ++v)
+        for (std::uint32_t s = mSlotOffsets[v]; s < mSlotOffsets[v + 1]; ++s)
+            mSlotTwin[s] = findSlot(mSlotTarget[s], v);
+
+    // === Vertex-face incidence
+    mVertexFaceOffsets.assign(nv + 1, 0);
+    for (const auto& t : mTriangles)
+        for (std::uint32_t c : t) ++mVertexFaceOffsets[c + 1];
+    for (std::size_t v = 0; v < nv; ++v) mVertexFaceOffsets[v + 1] += mVertexFaceOffsets[v];
+    mVertexFaces.resize(3 * nf);
+    {
+        std::vector<std::uint32_t> fill(mVertexFaceOffsets.begin(), mVertexFaceOffsets.end() - 1);
+        for (std::uint32_t f = 0; f < nf; ++f)
+            for (std::uint32_t c : mTriangles[f]) mVertexFaces[fill[c]++] = f;
+    }
+
+    // === Normals
+    mFaceNormals.resize(nf);
+    mVertexNormals.assign(nv, Vec3{0, 0, 0});
+    for (std::uint32_t f = 0; f < nf; ++f) {
+        const auto& t = mTriangles[f];
+        const Vec3 n = cross(mPositions[t[1]] - mPositions[t[0]], mPositions[t[2]] - mPositions[t[0]]);
+        mFaceNormals[f] = normalized(n);
+        for (std::uint32_t c : t) mVertexNormals[c] = mVertexNormals[c] + n; // area weighted
+    }
+    for (auto& n : mVertexNormals) n = normalized(n);
+    mEdgeNormals.resize(ne);
+    for (std::uint32_t e = 0; e < ne; ++e) {
+        Vec3 n{0, 0, 0};
+        for (std::uint32_t i = mEdgeFaceOffsets[e]; i < mEdgeFaceOffsets[e + 1]; ++i)
+            n = n + mFaceNormals[mEdgeFaces[i]];
+        if (norm(n) < 1e-12) n = mVertexNormals[mEdges[e][0]] + mVertexNormals[mEdges[e][1]];
+        const Vec3 d = normalized(mPositions[mEdges[e][1]] - mPositions[mEdges[e][0]]);
+        n = n - dot(n, d) * d; // exactly perpendicular to the edge
+        if (norm(n) < 1e-12) n = perpendicular(d);
+        mEdgeNormals[e] = normalized(n);
+    }
+
+    // === 1-ring polar angles
+    mSlotAngle.assign(2 * ne, 0.0);
+    mRingAngle.assign(nv, kTwoPi);
+    std::vector<std::uint32_t> next, prevCount;
+    std::vector<double> corner;
+    for (std::uint32_t v = 0; v < nv; ++v) {
+        const std::uint32_t s0 = mSlotOffsets[v], deg = mSlotOffsets[v + 1] - s0;
+        if (deg == 0) continue;
+        next.assign(deg, kNone);
+        prevCount.assign(deg, 0);
+        corner.assign(deg, 0.0);
+        bool fan = true;
+        for (std::uint32_t i = mVertexFaceOffsets[v]; i < mVertexFaceOffsets[v + 1] && fan; ++i) {
+            const auto& t = mTriangles[mVertexFaces[i]];
+            const int p = t[0] == v ? 0 : t[1] == v ? 1 : 2;
+            const std::uint32_t a = t[(p + 1) % 3], b = t[(p + 2) % 3];
+            const std::uint32_t la = findSlot(v, a) - s0, lb = findSlot(v, b) - s0;
+            if (next[la] != kNone) fan = false; // two faces leave a on the same side
+            next[la] = lb;
+            ++prevCount[lb];
+            const Vec3 da = mPositions[a] - mPositions[v], db = mPositions[b] - mPositions[v];
+            corner[la] = std::atan2(norm(cross(da, db)), dot(da, db));
+        }
+        std::uint32_t start = 0, starts = 0;
+        for (std::uint32_t l = 0; l < deg && fan; ++l) {
+            if (prevCount[l] > 1) fan = false;
+            if (prevCount[l] == 0) {
+                start = l;
+                ++starts;
+            }
+        }
+        const std::uint32_t faces = mVertexFaceOffsets[v + 1] - mVertexFaceOffsets[v];
+        const bool cycle = starts == 0 && faces == deg;
+        const bool chain = starts == 1 && faces + 1 == deg;
+        if (fan && (cycle || chain)) {
+            // Walk the fan; it must visit every neighbour exactly once.
+            double sum = 0;
+            std::uint32_t l = start, visited = 0;
+            while (visited <= deg) {
+                mSlotAngle[s0 + l] = sum;
+                ++visited;
+                if (next[l] == kNone) break; // end of a boundary fan
+                sum += corner[l];
+                l = next[l];
+                if (l == start) break; // closed fan: sum is the full ring angle
+            }
+            if (visited == deg) {
+                if (cycle && sum > 0) {
+                    const double scale = kTwoPi / sum;
+                    for (std::uint32_t s = s0; s < s0 + deg; ++s) mSlotAngle[s] *= scale;
+                } else if (chain) {
+                    mRingAngle[v] = sum;
+                }
+                continue;
+            }
+        }
+        // Fallback: project onto the tangent plane of the vertex normal.
+        Vec3 n = mVertexNormals[v];
+        if (norm(n) == 0) n = {0, 0, 1};
+        const Vec3 t1 = perpendicular(n), t2 = cross(n, t1);
+        for (std::uint32_t s = s0; s < s0 + deg; ++s) {
+            const Vec3 d = mPositions[mSlotTarget[s]] - mPositions[v];
+            double a = std::atan2(dot(d, t2), dot(d, t1));
+            mSlotAngle[s] = a < 0 ? a + kTwoPi : a;
+        }
+    }
+}
+
+std::uint32_t SurfaceMesh::findSlot(std::uint32_t a, std::uint32_t b) const
+{
+    const auto first = mSlotTarget.begin() + mSlotOffsets[a];
+    const auto last = mSlotTarget.begin() + mSlotOffsets[a + 1];
+    const auto it = std::lower_bound(first, last, b);
+    return it != last && *it == b ? static_cast<std::uint32_t>(it - mSlotTarget.begin()) : kNone;
+}
+
+double SurfaceMesh::meanEdgeLength() const
+{
+    if (mEdges.empty()) return 0;
+    double sum = 0;
+    for (const auto& e : mEdges) sum += norm(mPositions[e[1]] - mPositions[e[0]]);
+    return sum / static_cast<double>(mEdges.size());
+}
+
+} // namespace quadcrust::geodesy

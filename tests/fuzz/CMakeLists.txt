@@ -1,0 +1,12 @@
+# libFuzzer harnesses, one per reader (`make fuzz SECONDS=N`); built with clang only.
+if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+  message(FATAL_ERROR "fuzzers need clang: configure with CXX=clang++ (make fuzz does)")
+endif()
+foreach(fmt obj off ply stl xyz pcd)
+  add_executable(fuzz_read_${fmt} fuzz_read.cpp)
+  target_compile_definitions(fuzz_read_${fmt} PRIVATE QUADCRUST_FUZZ_FORMAT="${fmt}")
+  target_compile_options(fuzz_read_${fmt} PRIVATE -fsanitize=fuzzer)
+  target_link_options(fuzz_read_${fmt} PRIVATE -fsanitize=fuzzer)
+  target_link_libraries(fuzz_read_${fmt} PRIVATE quadcrust::io)
+  set_target_properties(fuzz_read_${fmt} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/fuzz)
+endforeach()

@@ -1,0 +1,159 @@
+// SPDX-License-Identifier: MPL-2.0
+/// @file distance_cli_test.cpp
+/// @brief `quadcrust distance --domain mesh`: outputs, JSON keys, usage and input errors.
+#include "tests/support/test_data.h"
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+#include <string>
+
+using nlohmann::json;
+using quadcrust::test::readFile;
+using quadcrust::test::runCli;
+using quadcrust::test::tempDir;
+using quadcrust::test::writeTempFile;
+
+namespace {
+
+/// (n+1)² vertices on the unit square, 2n² triangles; optionally a second, disjoint copy.
+std::string planeOff(int n, bool twoComponents = false)
+{
+    const int copies = twoComponents ? 2 : 1;
+    const int nv = (n + 1) * (n + 1), nf = 2 * n * n;
+    std::ostringstream s;
+    s << "OFF\n" << copies * nv << " " << copies * nf << " 0\n";
+    for (int c = 0; c < copies; ++c)
+        for (int j = 0; j <= n; ++j)
+            for (int i = 0; i <= n; ++i) s << double(i) / n + 3 * c << " " << double(j) / n << " 0\n";
+    for (int c = 0; c < copies; ++c)
+        for (int j = 0; j < n; ++j)
+            for (int i = 0; i < n; ++i) {
+                const int a = c * nv + j * (n + 1) + i, b = a + 1, d = a + n + 1, e = d + 1;
+                s << "3 " << a << " " << b << " " << e << "\n3 " << a << " " << e << " " << d << "\n";
+            }
+    return s.str();
+}
+
+std::vector<std::string> lines(const std::string& text)
+{
+    std::vector<std::string> out;
+    std::istringstream in(text);
+    for (std::string l; std::getline(in, l);) out.push_back(l);
+    return out;
+}
+
+void expectUsageError(const std::vector<std::string>& args, const std::string& mention)
+{
+    const auto r = runCli(args);
+    EXPECT_EQ(r.exitCode, 2) << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+    EXPECT_NE(r.err.find(mention), std::string::npos) << r.err;
+}
+
+} // namespace
+
+TEST(DistanceCli, StvdOnPlaneWritesTxtAndJson)
+{
+    const std::string in = writeTempFile("plane.off", planeOff(8));
+    const std::string out = tempDir() + "/d.txt";
+    const auto r = runCli({"distance", in, "--domain", "mesh", "--method", "stvd", "--k", "30",
+                           "--source-vertex", "0", "-o", out, "--json"});
+    ASSERT_EQ(r.exitCode, 0) << r.err;
+    const json j = json::parse(r.out);
+    EXPECT_EQ(j["reached"], 81);
+    EXPECT_EQ(j["unreached"], 0);
+    EXPECT_NEAR(j["max_distance"].get<double>(), std::sqrt(2.0), 1e-9); // STVD is exact here
+    EXPECT_TRUE(j["seconds"].contains("distance"));
+    const auto l = lines(readFile(out));
+    ASSERT_EQ(l.size(), 81u);
+    EXPECT_EQ(std::stod(l[0]), 0.0);
+    EXPECT_NEAR(std::stod(l[8]), 1.0, 1e-12); // vertex (1, 0)
+}
+
+TEST(DistanceCli, AllMethodsAndOutputFormats)
+{
+    const std::string in = writeTempFile("plane2.off", planeOff(6));
+    const std::string dir = tempDir();
+    for (const char* method : {"dijkstra", "stvd", "lanthier", "fmm"}) {
+        const auto r = runCli({"distance", in, "--domain", "mesh", "--method", method, "--metric",
+                               "field:10", "--source-vertex", "3", "-o", dir + "/m.csv", "--json"});
+        ASSERT_EQ(r.exitCode, 0) << method << ": " << r.err;
+        const auto l = lines(readFile(dir + "/m.csv"));
+        ASSERT_EQ(l.size(), 50u) << method;
+        EXPECT_EQ(l[0], "x,y,z,distance");
+    }
+    auto r = runCli({"distance", in, "--domain", "mesh", "--metric", "curvature:20",
+                     "--source-vertex", "3", "-o", dir + "/m.ply"});
+    ASSERT_EQ(r.exitCode, 0) << r.err;
+    EXPECT_NE(readFile(dir + "/m.ply").find("property float distance"), std::string::npos);
+}
+
+TEST(DistanceCli, UnreachedVerticesAreInf)
+{
+    const std::string in = writeTempFile("two.off", planeOff(3, true));
+    const std::string out = tempDir() + "/two.txt";
+    const auto r = runCli({"distance", in, "--domain", "mesh", "--method", "dijkstra",
+                           "--source-vertex", "0", "-o", out, "--json"});
+    ASSERT_EQ(r.exitCode, 0) << r.err;
+    const json j = json::parse(r.out);
+    EXPECT_EQ(j["reached"], 16);
+    EXPECT_EQ(j["unreached"], 16);
+    const auto l = lines(readFile(out));
+    ASSERT_EQ(l.size(), 32u);
+    EXPECT_EQ(l[31], "inf");
+}
+
+TEST(DistanceCli, FieldFileFromVertices)
+{
+    const std::string in = writeTempFile("plane3.off", planeOff(4));
+    std::string field = "# one vector per vertex\n";
+    for (int i = 0; i < 25; ++i) field += "1, 0, 0\n";
+    const std::string ff = writeTempFile("field.txt", field);
+    const std::string out = tempDir() + "/f.txt";
+    auto r = runCli({"distance", in, "--domain", "mesh", "--method", "dijkstra", "--metric",
+                     "field:5:" + ff, "--source-vertex", "0", "-o", out});
+    ASSERT_EQ(r.exitCode, 0) << r.err;
+    const auto l = lines(readFile(out));
+    EXPECT_NEAR(std::stod(l[4]), 1.0, 1e-12);  // along the field
+    EXPECT_NEAR(std::stod(l[20]), 5.0, 1e-12); // across it: γ times longer
+    const std::string bad = writeTempFile("field_bad.txt", "1 0 0\n0 1 0\n");
+    r = runCli({"distance", in, "--domain", "mesh", "--metric", "field:5:" + bad,
+                "--source-vertex", "0", "-o", out});
+    EXPECT_EQ(r.exitCode, 3) << r.err;
+    EXPECT_NE(r.err.find("2 field vectors, expected 25"), std::string::npos) << r.err;
+    const std::string garbage = writeTempFile("field_garbage.txt", "1 0 zz\n");
+    r = runCli({"distance", in, "--domain", "mesh", "--metric", "field:5:" + garbage,
+                "--source-vertex", "0", "-o", out});
+    EXPECT_EQ(r.exitCode, 3) << r.err;
+    EXPECT_NE(r.err.find("line 1"), std::string::npos) << r.err;
+}
+
+TEST(DistanceCli, UsageAndInputErrors)
+{
+    const std::string in = writeTempFile("plane4.off", planeOff(2));
+    const std::string out = tempDir() + "/e.txt";
+    expectUsageError({"distance", in, "--source-vertex", "0", "-o", out}, "not available yet");
+    expectUsageError({"distance", in, "--domain", "crust", "--source-vertex", "0", "-o", out},
+                     "not available yet");
+    expectUsageError({"distance", in, "--domain", "mesh", "--method", "fmm", "--repair", "magic",
+                      "--source-vertex", "0", "-o", out}, "--repair");
+    expectUsageError({"distance", in, "--domain", "mesh", "--method", "heat", "--source-vertex", "0",
+                      "-o", out}, "heat");
+    expectUsageError({"distance", in, "--domain", "mesh", "--metric", "field:0.5",
+                      "--source-vertex", "0", "-o", out}, "GAMMA");
+    expectUsageError({"distance", in, "--domain", "mesh", "--metric", "tensor:3",
+                      "--source-vertex", "0", "-o", out}, "--metric");
+    expectUsageError({"distance", in, "--domain", "mesh", "-o", out}, "--source-vertex");
+    expectUsageError({"distance", in, "--domain", "mesh", "--source-vertex", "0", "-o",
+                      tempDir() + "/e.obj"}, ".txt");
+    expectUsageError({"distance", in, "--domain", "mesh", "--k", "0", "--source-vertex", "0",
+                      "-o", out}, "--k");
+    const auto r = runCli({"distance", in, "--domain", "mesh", "--source-vertex", "9", "-o", out});
+    EXPECT_EQ(r.exitCode, 3) << r.err;
+    EXPECT_NE(r.err.find("--source-vertex 9 out of range [0, 9)"), std::string::npos) << r.err;
+    EXPECT_TRUE(readFile(out).empty()); // nothing written on failure
+}
