@@ -35,6 +35,12 @@ quadcrust_add_test(io_fuzz_regressions_test SOURCES io/fuzz_regressions_test.cpp
 target_compile_definitions(io_fuzz_regressions_test PRIVATE QUADCRUST_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 # --- voxel
 quadcrust_add_test(voxel_grid_spec_test SOURCES voxel/grid_spec_test.cpp LIBS quadcrust::voxel)
+# --- layout
+quadcrust_add_test(layout_triangle_mesh_domain_test SOURCES layout/triangle_mesh_domain_test.cpp LIBS quadcrust::layout)
+quadcrust_add_test(layout_curvature_test     SOURCES layout/curvature_test.cpp     LIBS quadcrust::layout TBB::tbb)
+quadcrust_add_test(layout_cross_field_test   SOURCES layout/cross_field_test.cpp   LIBS quadcrust::layout TBB::tbb)
+quadcrust_add_test(layout_singularities_test SOURCES layout/singularities_test.cpp LIBS quadcrust::layout TBB::tbb nlohmann_json::nlohmann_json)
+quadcrust_add_test(layout_field_cli_test    SOURCES layout/field_cli_test.cpp    LIBS quadcrust::io nlohmann_json::nlohmann_json)
 # --- geodesy
 quadcrust_add_test(geodesy_surface_mesh_test SOURCES geodesy/surface_mesh_test.cpp LIBS quadcrust::geodesy)
 quadcrust_add_test(geodesy_surface_norm_test SOURCES geodesy/surface_norm_test.cpp LIBS quadcrust::geodesy)

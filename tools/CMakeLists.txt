@@ -8,6 +8,7 @@ add_executable(quadcrust
   progress_bar.cpp
   cmd_info.cpp
   cmd_demo.cpp
+  cmd_field.cpp
   cmd_distance.cpp
   render.cpp
 )

@@ -89,6 +89,7 @@ void addGlobalOptions(CLI::App& app, Context& ctx);
 /// @{
 void addInfoCommand(CLI::App& app, Context& ctx);
 void addDemoCommand(CLI::App& app, Context& ctx);
+void addFieldCommand(CLI::App& app, Context& ctx);
 void addDistanceCommand(CLI::App& app, Context& ctx);
 /// @}
 

@@ -41,6 +41,7 @@ int main(int argc, char** argv)
     tools::addGlobalOptions(app, ctx);
     tools::addInfoCommand(app, ctx);
     tools::addDemoCommand(app, ctx);
+    tools::addFieldCommand(app, ctx);
     tools::addDistanceCommand(app, ctx);
 
     try {

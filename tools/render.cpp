@@ -222,6 +222,35 @@ void renderToPng(const std::string& path, const io::RawGeometry& g, const Render
         drawEdges(nonmanifold, {0.10, 0.25, 0.90});
     }
 
+    // === Overlay segments and dots (slightly biased towards the viewer, like defect edges).
+    if (!opts.segments.empty() || !opts.dots.empty()) {
+        const float bias = float(0.01 * radius);
+        for (const auto& sg : opts.segments) {
+            const Vec3 a = project(sg.a), b = project(sg.b);
+            const int steps = std::max(1, int(std::ceil(std::max(std::abs(b[0] - a[0]), std::abs(b[1] - a[1])))));
+            for (int s = 0; s <= steps; ++s) {
+                const double t = double(s) / steps;
+                const int x = int(a[0] + t * (b[0] - a[0])), y = int(a[1] + t * (b[1] - a[1]));
+                const float z = float(a[2] + t * (b[2] - a[2])) + bias;
+                for (int dy = 0; dy < kSuper; ++dy)
+                    for (int dx = 0; dx < kSuper; ++dx) canvas.plot(x + dx, y + dy, z, sg.rgb);
+            }
+        }
+        for (const auto& dot : opts.dots) {
+            const Vec3 c = project(dot.p);
+            const int r = std::max(1, int(std::lround(dot.radiusPx * kSuper)));
+            const float z = float(c[2]) + 2 * bias;
+            for (int dy = -r; dy <= r; ++dy)
+                for (int dx = -r; dx <= r; ++dx)
+                    if (dx * dx + dy * dy <= r * r) {
+                        // A dark rim keeps dots visible on any surface colour.
+                        const bool rim = dx * dx + dy * dy > (r - kSuper) * (r - kSuper);
+                        canvas.plot(int(c[0]) + dx, int(c[1]) + dy, z,
+                                    rim ? std::array<double, 3>{0.1, 0.1, 0.1} : dot.rgb);
+                    }
+        }
+    }
+
     // === Downsample and write.
     io::Image img(opts.width, opts.height);
     for (int y = 0; y < opts.height; ++y)

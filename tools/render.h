@@ -6,6 +6,7 @@
 
 #include "io/raw_geometry.h"
 
+#include <array>
 #include <string>
 #include <vector>
 
@@ -20,6 +21,20 @@ struct RenderOptions {
     bool markDefects = false; ///< boundary edges red, non-manifold edges blue
     /// One value per vertex (e.g. a distance), drawn with a colour map; inf/NaN drawn grey.
     std::vector<double> scalar;
+
+    /// @brief A 3D line segment drawn over the surface (e.g. one arm of a field cross).
+    struct Segment {
+        std::array<double, 3> a{}, b{}; ///< end points (model units)
+        std::array<double, 3> rgb{};    ///< colour, components in [0, 1]
+    };
+    /// @brief A round dot drawn over the surface (e.g. a singularity).
+    struct Dot {
+        std::array<double, 3> p{};      ///< centre (model units)
+        std::array<double, 3> rgb{};    ///< colour, components in [0, 1]
+        double radiusPx = 5;            ///< radius in output pixels
+    };
+    std::vector<Segment> segments; ///< drawn after faces and defect edges, depth-tested
+    std::vector<Dot> dots;         ///< drawn last, depth-tested
 };
 
 /// @brief Renders @p geom and writes the PNG atomically.
