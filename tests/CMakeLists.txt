@@ -35,6 +35,15 @@ quadcrust_add_test(io_fuzz_regressions_test SOURCES io/fuzz_regressions_test.cpp
 target_compile_definitions(io_fuzz_regressions_test PRIVATE QUADCRUST_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 # --- voxel
 quadcrust_add_test(voxel_grid_spec_test SOURCES voxel/grid_spec_test.cpp LIBS quadcrust::voxel)
+quadcrust_add_test(voxel_triangle_box_test SOURCES voxel/triangle_box_test.cpp LIBS quadcrust::voxel)
+quadcrust_add_test(voxel_simple_point_test SOURCES voxel/simple_point_test.cpp LIBS quadcrust::voxel)
+quadcrust_add_test(voxel_crust_test SOURCES voxel/crust_test.cpp LIBS quadcrust::voxel)
+quadcrust_add_test(voxel_morphology_test SOURCES voxel/morphology_test.cpp LIBS quadcrust::voxel)
+quadcrust_add_test(voxel_node_complex_test SOURCES voxel/node_complex_test.cpp LIBS quadcrust::voxel)
+quadcrust_add_test(voxel_tiling_test SOURCES voxel/tiling_test.cpp LIBS quadcrust::voxel)
+quadcrust_add_test(voxel_normals_test SOURCES voxel/normals_test.cpp LIBS quadcrust::voxel)
+quadcrust_add_test(voxel_crust_io_test SOURCES voxel/crust_io_test.cpp LIBS quadcrust::voxel)
+quadcrust_add_test(voxel_voxelize_test SOURCES voxel/voxelize_test.cpp LIBS quadcrust::voxel)
 # --- layout
 quadcrust_add_test(layout_triangle_mesh_domain_test SOURCES layout/triangle_mesh_domain_test.cpp LIBS quadcrust::layout)
 quadcrust_add_test(layout_curvature_test     SOURCES layout/curvature_test.cpp     LIBS quadcrust::layout TBB::tbb)

@@ -1,0 +1,287 @@
+// SPDX-License-Identifier: MPL-2.0
+/// @file normals.cpp
+/// @brief Node normals: gathering incident normals, sign-invariant averaging with the cone test
+/// of 10.2.1, PCA for bare point sets, and orientation by propagation (see normals.h).
+#include "voxel/normals.h"
+
+#include "io/raw_geometry.h"
+#include "voxel/crust.h"
+#include "voxel/node_complex.h"
+
+#include <Eigen/Eigenvalues> // PCA of point neighbourhoods
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <cmath>
+#include <queue>
+
+namespace quadcrust::voxel {
+
+namespace {
+
+using Vec = std::array<double, 3>;
+
+double dot(const Vec& a, const Vec& b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
+
+bool normalize(Vec& v)
+{
+    const double n = std::sqrt(dot(v, v));
+    if (!(n > 0) || !std::isfinite(n)) return false;
+    for (double& c : v) c /= n;
+    return true;
+}
+
+// Newell's normal: robust for non-planar and nearly degenerate polygons.
+Vec faceNormal(const io::RawGeometry& g, std::size_t f)
+{
+    Vec n{0, 0, 0};
+    const std::uint32_t d = g.faceDegree(f);
+    const std::uint32_t* idx = g.faceBegin(f);
+    for (std::uint32_t i = 0; i < d; ++i) {
+        const auto& p = g.positions[idx[i]];
+        const auto& q = g.positions[idx[(i + 1) % d]];
+        n[0] += (p[1] - q[1]) * (p[2] + q[2]);
+        n[1] += (p[2] - q[2]) * (p[0] + q[0]);
+        n[2] += (p[0] - q[0]) * (p[1] + q[1]);
+    }
+    if (!normalize(n)) return {0, 0, 0};
+    return n;
+}
+
+// Sign-invariant alignment: starting from the most central normal (largest Σ_j |n_i · n_j|),
+// grow a maximum spanning tree on |n_i · n_j| (Prim) and flip each normal to agree with the
+// tree neighbour it is attached by. Normals at right angles (box edges) are attached last and
+// never flipped against each other; a consistently oriented set is left unchanged.
+void alignSigns(std::vector<Vec>& ns)
+{
+    const std::size_t k = ns.size();
+    std::size_t root = 0;
+    double bestScore = -1;
+    for (std::size_t i = 0; i < k; ++i) {
+        double score = 0;
+        for (const Vec& m : ns) score += std::fabs(dot(ns[i], m));
+        if (score > bestScore) {
+            bestScore = score;
+            root = i;
+        }
+    }
+    std::vector<char> done(k, 0);
+    std::vector<double> link(k, -1);       // best |dot| to the tree
+    std::vector<std::size_t> parent(k, root);
+    done[root] = 1;
+    for (std::size_t i = 0; i < k; ++i)
+        if (!done[i]) link[i] = std::fabs(dot(ns[i], ns[root]));
+    for (std::size_t step = 1; step < k; ++step) {
+        std::size_t j = k;
+        for (std::size_t i = 0; i < k; ++i)
+            if (!done[i] && (j == k || link[i] > link[j])) j = i;
+        if (dot(ns[j], ns[parent[j]]) < -1e-9)
+            for (double& c : ns[j]) c = -c;
+        done[j] = 1;
+        for (std::size_t i = 0; i < k; ++i) {
+            if (done[i]) continue;
+            const double d = std::fabs(dot(ns[i], ns[j]));
+            if (d > link[i]) {
+                link[i] = d;
+                parent[i] = j;
+            }
+        }
+    }
+}
+
+struct NodeResult {
+    Vec normal{0, 0, 0};
+    double vote = 0; // agreement with the input signs (Σ n_i · normal)
+    enum { Empty, Incoherent, Stored } status = Empty;
+};
+
+// Average and cone test of one node's incident normals (10.2.1).
+NodeResult combine(std::vector<Vec>& ns, NormalOrientation orientation, double minDot)
+{
+    NodeResult r;
+    if (ns.empty()) return r;
+    Vec inputSum{0, 0, 0};
+    for (const Vec& n : ns)
+        for (int k = 0; k < 3; ++k) inputSum[k] += n[k];
+    if (orientation == NormalOrientation::Propagate) alignSigns(ns);
+    for (std::size_t i = 0; i < ns.size(); ++i)
+        for (std::size_t j = i + 1; j < ns.size(); ++j)
+            if (dot(ns[i], ns[j]) <= minDot) {
+                r.status = NodeResult::Incoherent;
+                return r;
+            }
+    Vec sum{0, 0, 0};
+    for (const Vec& n : ns)
+        for (int k = 0; k < 3; ++k) sum[k] += n[k];
+    if (!normalize(sum)) {
+        r.status = NodeResult::Incoherent;
+        return r;
+    }
+    r.normal = sum;
+    r.vote = dot(inputSum, sum);
+    r.status = NodeResult::Stored;
+    return r;
+}
+
+// PCA normal of the points in the cells within @p radius of the node's corner.
+NodeResult pcaNormal(const io::RawGeometry& g, const Crust& crust, const CellCoord& nodeCell, int radius, int minPoints)
+{
+    NodeResult r;
+    // The node sits at corner nodeCell + 1; the cells within `radius` of it along each axis
+    // are nodeCell + 1 - radius .. nodeCell + radius.
+    Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+    std::vector<Eigen::Vector3d> pts;
+    for (int dx = 1 - radius; dx <= radius; ++dx)
+        for (int dy = 1 - radius; dy <= radius; ++dy)
+            for (int dz = 1 - radius; dz <= radius; ++dz) {
+                const std::int64_t si = crust.solidIndex({nodeCell[0] + dx, nodeCell[1] + dy, nodeCell[2] + dz});
+                if (si < 0) continue;
+                for (std::uint32_t v : crust.verticesInCell(std::size_t(si))) {
+                    const auto& p = g.positions[v];
+                    pts.emplace_back(p[0], p[1], p[2]);
+                    mean += pts.back();
+                }
+            }
+    if (int(pts.size()) < minPoints) return r;
+    mean /= double(pts.size());
+    Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+    for (const auto& p : pts) cov += (p - mean) * (p - mean).transpose();
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es;
+    es.computeDirect(cov);
+    const Eigen::Vector3d ev = es.eigenvalues();
+    if (!(ev[1] > 1e-12 * ev.sum())) { // collinear or coincident points: no plane
+        r.status = NodeResult::Incoherent;
+        return r;
+    }
+    const Eigen::Vector3d n = es.eigenvectors().col(0);
+    r.normal = {n[0], n[1], n[2]};
+    r.status = NodeResult::Stored;
+    return r;
+}
+
+} // namespace
+
+NodeNormals computeNodeNormals(const io::RawGeometry& geom, const Crust& crust, const NodeComplex& nodes,
+                               const NodeNormalOptions& opts)
+{
+    NodeNormals out;
+    const std::size_t n = nodes.size();
+    out.normals.assign(n, {0, 0, 0});
+    const bool useFaces = geom.faceCount() > 0 && crust.hasFaceRecords();
+    const bool useVertexNormals = !useFaces && geom.hasNormals() && crust.hasVertexRecords();
+    const bool usePca = !useFaces && !useVertexNormals && crust.hasVertexRecords();
+    out.source = useFaces ? "faces" : useVertexNormals ? "vertex normals" : usePca ? "pca" : "";
+    if (!useFaces && !useVertexNormals && !usePca) {
+        out.empty = n;
+        return out;
+    }
+    std::vector<Vec> faceN;
+    if (useFaces) {
+        faceN.resize(geom.faceCount());
+        tbb::parallel_for(tbb::blocked_range<std::size_t>(0, faceN.size(), 1024), [&](const tbb::blocked_range<std::size_t>& r) {
+            for (std::size_t f = r.begin(); f < r.end(); ++f) faceN[f] = faceNormal(geom, f);
+        });
+    }
+    const double minDot = std::cos(opts.maxPairAngle);
+
+    // === Per node: incident normals, average, cone test
+    std::vector<NodeResult> res(n);
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 512), [&](const tbb::blocked_range<std::size_t>& r) {
+        std::vector<std::uint32_t> ids;
+        std::vector<Vec> ns;
+        for (std::size_t i = r.begin(); i < r.end(); ++i) {
+            const CellCoord c = nodes.cell(NodeComplex::NodeId(i));
+            if (usePca) {
+                res[i] = pcaNormal(geom, crust, c, opts.pcaRadius, opts.pcaMinPoints);
+                continue;
+            }
+            // The 8 cells incident to the node's corner c + 1: c + {0,1}³.
+            ids.clear();
+            for (int d = 0; d < 8; ++d) {
+                const std::int64_t si = crust.solidIndex({c[0] + (d & 1), c[1] + (d >> 1 & 1), c[2] + (d >> 2 & 1)});
+                if (si < 0) continue;
+                const auto row = useFaces ? crust.facesInCell(std::size_t(si)) : crust.verticesInCell(std::size_t(si));
+                ids.insert(ids.end(), row.begin(), row.end());
+            }
+            std::sort(ids.begin(), ids.end());
+            ids.erase(std::unique(ids.begin(), ids.end()), ids.end());
+            ns.clear();
+            for (std::uint32_t id : ids) {
+                Vec v;
+                if (useFaces) {
+                    v = faceN[id];
+                } else {
+                    const auto& vn = geom.normals[id];
+                    v = {vn[0], vn[1], vn[2]};
+                    if (!normalize(v)) continue;
+                }
+                if (v[0] != 0 || v[1] != 0 || v[2] != 0) ns.push_back(v);
+            }
+            res[i] = combine(ns, opts.orientation, minDot);
+        }
+    });
+
+    // === Orientation by propagation over the node graph (Hoppe et al. 1992): a maximum
+    // spanning tree on |n_a · n_b| grown by Prim from the lowest unvisited node id, so that flat
+    // regions are traversed before creases are crossed. Ties break by node id: deterministic.
+    if (opts.orientation == NormalOrientation::Propagate) {
+        struct Arc {
+            double weight;
+            NodeComplex::NodeId to, from;
+            bool operator<(const Arc& o) const // max-heap on weight, then smaller node id first
+            {
+                if (weight != o.weight) return weight < o.weight;
+                if (to != o.to) return to > o.to;
+                return from > o.from;
+            }
+        };
+        std::vector<char> visited(n, 0);
+        std::priority_queue<Arc> heap;
+        std::vector<NodeComplex::NodeId> members;
+        auto push = [&](NodeComplex::NodeId a) {
+            for (NodeComplex::NodeId b : nodes.neighbors(a))
+                if (b != NodeComplex::kNoNode && !visited[b] && res[b].status == NodeResult::Stored)
+                    heap.push({std::fabs(dot(res[a].normal, res[b].normal)), b, a});
+        };
+        for (std::size_t s = 0; s < n; ++s) {
+            if (res[s].status != NodeResult::Stored || visited[s]) continue;
+            ++out.regions;
+            members.assign(1, NodeComplex::NodeId(s));
+            visited[s] = 1;
+            double vote = res[s].vote;
+            push(NodeComplex::NodeId(s));
+            while (!heap.empty()) {
+                const Arc e = heap.top();
+                heap.pop();
+                if (visited[e.to]) continue;
+                visited[e.to] = 1;
+                if (dot(res[e.from].normal, res[e.to].normal) < -1e-9) {
+                    for (double& c : res[e.to].normal) c = -c;
+                    res[e.to].vote = -res[e.to].vote;
+                    ++out.flipped;
+                }
+                vote += res[e.to].vote;
+                members.push_back(e.to);
+                push(e.to);
+            }
+            if (vote < 0)
+                for (NodeComplex::NodeId a : members)
+                    for (double& c : res[a].normal) c = -c;
+        }
+    }
+
+    for (std::size_t i = 0; i < n; ++i) {
+        switch (res[i].status) {
+        case NodeResult::Stored:
+            out.normals[i] = {float(res[i].normal[0]), float(res[i].normal[1]), float(res[i].normal[2])};
+            ++out.stored;
+            break;
+        case NodeResult::Incoherent: ++out.incoherent; break;
+        case NodeResult::Empty: ++out.empty; break;
+        }
+    }
+    return out;
+}
+
+} // namespace quadcrust::voxel
