@@ -4,11 +4,7 @@
 #include "geodesy/dijkstra.h"
 
 #include "geodesy/detail/chain_measure.h"
-#include "io/progress.h"
-
-#include <functional>
-#include <limits>
-#include <queue>
+#include "geodesy/detail/label_setting.h"
 
 namespace quadcrust::geodesy {
 
@@ -20,36 +16,15 @@ SurfaceDistanceResult edgeDijkstra(const SurfaceNorm& norm, const std::vector<st
     const detail::SlotMetric metric(norm);
     const std::size_t nv = mesh.vertexCount();
 
-    SurfaceDistanceResult r;
-    r.distance.assign(nv, std::numeric_limits<double>::infinity());
-    r.predecessor.assign(nv, kNone);
-    std::vector<char> final(nv, 0);
-    using Item = std::pair<double, std::uint32_t>;
-    std::priority_queue<Item, std::vector<Item>, std::greater<>> queue;
-    for (std::uint32_t s : sources) {
-        r.distance[s] = 0;
-        queue.push({0.0, s});
-    }
-    ::quadcrust::detail::ProgressPhase phase(progress, "dijkstra", nv);
-    std::uint64_t settled = 0;
-    while (!queue.empty()) {
-        const auto [d, v] = queue.top();
-        queue.pop();
-        if (final[v]) continue;
-        final[v] = 1;
-        if ((++settled & 4095) == 0) phase.update(settled);
+    detail::LabelSetting search(nv);
+    search.run(sources, progress, "dijkstra", [&](std::uint32_t v, double d, auto& offer) {
         for (std::uint32_t s = mesh.slotBegin(v); s < mesh.slotEnd(v); ++s) {
             const std::uint32_t w = mesh.slotTarget(s);
-            if (final[w]) continue;
-            const double cand = d + metric.weight[s];
-            if (cand < r.distance[w]) {
-                r.distance[w] = cand;
-                r.predecessor[w] = v;
-                queue.push({cand, w});
-            }
+            if (!search.final[w]) offer(w, d + metric.weight[s], v);
         }
-    }
-    detail::summarize(r);
+    });
+    SurfaceDistanceResult r;
+    search.moveInto(r);
     return r;
 }
 

@@ -3,13 +3,10 @@
 /// @brief Lanthier's Steiner-point graph, implicit (edges generated per face when a node settles).
 #include "geodesy/lanthier.h"
 
+#include "geodesy/detail/label_setting.h"
 #include "geodesy/surface_norm.h"
 #include "io/errors.h"
-#include "io/progress.h"
 
-#include <functional>
-#include <limits>
-#include <queue>
 #include <string>
 
 namespace quadcrust::geodesy {
@@ -39,14 +36,9 @@ SurfaceDistanceResult lanthierDistance(const SurfaceNorm& norm, const std::vecto
         return mesh.position(ed[0]) + t * (mesh.position(ed[1]) - mesh.position(ed[0]));
     };
 
-    std::vector<double> dist(nodes, std::numeric_limits<double>::infinity());
-    std::vector<char> final(nodes, 0);
-    using Item = std::pair<double, std::uint32_t>;
-    std::priority_queue<Item, std::vector<Item>, std::greater<>> queue;
-    for (std::uint32_t src : sources) {
-        dist[src] = 0;
-        queue.push({0.0, src});
-    }
+    // No predecessors: the tree runs through Steiner points, which the result does not show.
+    detail::LabelSetting search(nodes, false);
+    const std::vector<char>& final = search.final;
 
     // Boundary nodes of a face with the face-edge(s) they lie on (bit i = face edge i).
     struct BoundaryNode {
@@ -63,7 +55,7 @@ SurfaceDistanceResult lanthierDistance(const SurfaceNorm& norm, const std::vecto
             for (std::uint64_t j = 0; j < s; ++j)
                 boundary.push_back({static_cast<std::uint32_t>(nv + fe[i] * s + j), 1u << i});
     };
-    auto relaxFace = [&](std::uint32_t f, std::uint32_t x, double dx) {
+    auto relaxFace = [&](std::uint32_t f, std::uint32_t x, double dx, auto& offer) {
         gatherBoundary(f);
         unsigned xEdges = 0;
         for (const auto& b : boundary)
@@ -81,34 +73,23 @@ SurfaceDistanceResult lanthierDistance(const SurfaceNorm& norm, const std::vecto
             } else {
                 w = norm.faceNorm(f, d);
             }
-            const double cand = dx + w;
-            if (cand < dist[b.id]) {
-                dist[b.id] = cand;
-                queue.push({cand, b.id});
-            }
+            offer(b.id, dx + w, x);
         }
     };
 
-    ::quadcrust::detail::ProgressPhase phase(opts.progress, "lanthier", nodes);
-    std::uint64_t settled = 0;
-    while (!queue.empty()) {
-        const auto [d, x] = queue.top();
-        queue.pop();
-        if (final[x]) continue;
-        final[x] = 1;
-        if ((++settled & 4095) == 0) phase.update(settled);
+    search.run(sources, opts.progress, "lanthier", [&](std::uint32_t x, double d, auto& offer) {
         if (x < nv) {
             for (std::uint32_t i = mesh.vertexFaceBegin(x); i < mesh.vertexFaceEnd(x); ++i)
-                relaxFace(mesh.vertexFace(i), x, d);
+                relaxFace(mesh.vertexFace(i), x, d, offer);
         } else {
             const auto e = static_cast<std::uint32_t>((x - nv) / s);
             for (std::uint32_t i = mesh.edgeFaceBegin(e); i < mesh.edgeFaceEnd(e); ++i)
-                relaxFace(mesh.edgeFace(i), x, d);
+                relaxFace(mesh.edgeFace(i), x, d, offer);
         }
-    }
+    });
 
     SurfaceDistanceResult r;
-    r.distance.assign(dist.begin(), dist.begin() + static_cast<std::ptrdiff_t>(nv));
+    r.distance.assign(search.distance.begin(), search.distance.begin() + static_cast<std::ptrdiff_t>(nv));
     r.predecessor.assign(nv, kNone);
     detail::summarize(r);
     return r;

@@ -3,14 +3,12 @@
 /// @brief Kimmel–Sethian Fast Marching on intrinsic edge lengths (thesis 9.5).
 #include "geodesy/mesh_fast_marching.h"
 
+#include "geodesy/detail/label_setting.h"
 #include "geodesy/surface_norm.h"
 #include "io/errors.h"
-#include "io/progress.h"
 
 #include <cmath>
-#include <functional>
 #include <limits>
-#include <queue>
 #include <string>
 
 namespace quadcrust::geodesy {
@@ -47,30 +45,9 @@ MeshFastMarchingResult meshFastMarching(const SurfaceMesh& mesh, const std::vect
                                  std::to_string(mesh.edgeCount()) + " edges");
     const std::size_t nv = mesh.vertexCount();
     MeshFastMarchingResult r;
-    r.distance.assign(nv, std::numeric_limits<double>::infinity());
-    r.predecessor.assign(nv, kNone);
-    std::vector<char> final(nv, 0);
-    using Item = std::pair<double, std::uint32_t>;
-    std::priority_queue<Item, std::vector<Item>, std::greater<>> queue;
-    for (std::uint32_t s : sources) {
-        r.distance[s] = 0;
-        queue.push({0.0, s});
-    }
-    auto offer = [&](std::uint32_t w, double t, std::uint32_t from) {
-        if (t < r.distance[w]) {
-            r.distance[w] = t;
-            r.predecessor[w] = from;
-            queue.push({t, w});
-        }
-    };
-    ::quadcrust::detail::ProgressPhase phase(progress, "fast marching", nv);
-    std::uint64_t settled = 0;
-    while (!queue.empty()) {
-        const auto [d, v] = queue.top();
-        queue.pop();
-        if (final[v]) continue;
-        final[v] = 1;
-        if ((++settled & 4095) == 0) phase.update(settled);
+    detail::LabelSetting search(nv);
+    const std::vector<char>& final = search.final;
+    search.run(sources, progress, "fast marching", [&](std::uint32_t v, double d, auto& offer) {
         // Edge updates keep every vertex reachable even where no triangle update is valid.
         for (std::uint32_t s = mesh.slotBegin(v); s < mesh.slotEnd(v); ++s) {
             const std::uint32_t w = mesh.slotTarget(s);
@@ -91,13 +68,13 @@ MeshFastMarchingResult meshFastMarching(const SurfaceMesh& mesh, const std::vect
                 const double c = side == 0 ? lv1 : l2v;
                 const double b = side == 0 ? l2v : lv1; // |v, target|
                 const double a = l12;
-                const double u = triangleUpdate(d, r.distance[other], a, b, c);
+                const double u = triangleUpdate(d, search.distance[other], a, b, c);
                 if (std::isnan(u)) ++r.edgeFallbacks;
                 else offer(target, u, v);
             }
         }
-    }
-    detail::summarize(r);
+    });
+    search.moveInto(r);
     return r;
 }
 

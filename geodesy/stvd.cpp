@@ -4,12 +4,9 @@
 #include "geodesy/stvd.h"
 
 #include "geodesy/detail/chain_measure.h"
+#include "geodesy/detail/label_setting.h"
 #include "io/errors.h"
-#include "io/progress.h"
 
-#include <functional>
-#include <limits>
-#include <queue>
 #include <string>
 
 namespace quadcrust::geodesy {
@@ -28,31 +25,15 @@ SurfaceDistanceResult StvdSolver::distance(const std::vector<std::uint32_t>& sou
     const std::size_t nv = mesh.vertexCount();
     const int k = opts.k;
 
-    SurfaceDistanceResult r;
-    r.distance.assign(nv, std::numeric_limits<double>::infinity());
-    r.predecessor.assign(nv, kNone);
     // The implicit memory variant of 9.6: the chain is gathered by a short back-trace over the
     // predecessor half-edges, which only ever run through final vertices.
     std::vector<std::uint32_t> predSlot(nv, kNone); // slot v → v.pred
-    std::vector<char> final(nv, 0);
-    using Item = std::pair<double, std::uint32_t>;
-    std::priority_queue<Item, std::vector<Item>, std::greater<>> queue;
-    for (std::uint32_t s : sources) {
-        r.distance[s] = 0;
-        queue.push({0.0, s});
-    }
     detail::ChainUnfolder chain(metric, k);
-    ::quadcrust::detail::ProgressPhase phase(opts.progress, "stvd", nv);
-    std::uint64_t settled = 0;
-    while (!queue.empty()) {
-        const auto [d, v] = queue.top();
-        queue.pop();
-        if (final[v]) continue;
-        final[v] = 1;
-        if ((++settled & 4095) == 0) phase.update(settled);
+    detail::LabelSetting search(nv);
+    search.run(sources, opts.progress, "stvd", [&](std::uint32_t v, double d, auto& offer) {
         for (std::uint32_t s = mesh.slotBegin(v); s < mesh.slotEnd(v); ++s) {
             const std::uint32_t w = mesh.slotTarget(s);
-            if (final[w]) continue;
+            if (search.final[w]) continue;
             // === update_dist(v, w) with w.pred temporarily v
             // i = 1 is the edge (v, w) itself: use its exact edge weight, so k = 1 is Dijkstra.
             double best = d + metric.weight[s];
@@ -65,19 +46,15 @@ SurfaceDistanceResult StvdSolver::distance(const std::vector<std::uint32_t>& sou
                     if (ps == kNone) break;
                     chain.extend(mesh.slotTwin(ps));
                     cur = mesh.slotTarget(ps);
-                    const double cand = r.distance[cur] + chain.measure();
+                    const double cand = search.distance[cur] + chain.measure();
                     if (cand < best) best = cand;
                 }
             }
-            if (best < r.distance[w]) {
-                r.distance[w] = best;
-                r.predecessor[w] = v;
-                predSlot[w] = mesh.slotTwin(s);
-                queue.push({best, w});
-            }
+            if (offer(w, best, v)) predSlot[w] = mesh.slotTwin(s);
         }
-    }
-    detail::summarize(r);
+    });
+    SurfaceDistanceResult r;
+    search.moveInto(r);
     return r;
 }
 

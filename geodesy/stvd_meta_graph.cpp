@@ -4,12 +4,11 @@
 #include "geodesy/stvd_meta_graph.h"
 
 #include "geodesy/detail/chain_measure.h"
+#include "geodesy/detail/label_setting.h"
 #include "io/errors.h"
-#include "io/progress.h"
 
 #include <algorithm>
 #include <limits>
-#include <queue>
 #include <string>
 
 namespace quadcrust::geodesy {
@@ -157,42 +156,24 @@ MetaGraphResult StvdMetaGraph::distance(const std::vector<std::uint32_t>& source
                                  " source flags for " + std::to_string(sources.size()) + " sources");
     const std::size_t nv = mMesh->vertexCount();
     MetaGraphResult r;
-    r.distance.assign(nv, std::numeric_limits<double>::infinity());
-    r.predecessor.assign(nv, kNone);
     r.predecessorMetaEdge.assign(nv, kNone);
     r.flags.assign(nv, 0);
-    std::vector<char> final(nv, 0);
-    using Item = std::pair<double, std::uint32_t>;
-    std::priority_queue<Item, std::vector<Item>, std::greater<>> queue;
-    for (std::size_t i = 0; i < sources.size(); ++i) {
-        r.distance[sources[i]] = 0;
-        if (!query.sourceFlags.empty()) r.flags[sources[i]] = query.sourceFlags[i];
-        queue.push({0.0, sources[i]});
-    }
-    ::quadcrust::detail::ProgressPhase phase(progress, "stvd meta-graph", nv);
-    std::uint64_t settled = 0;
-    while (!queue.empty()) {
-        const auto [d, v] = queue.top();
-        queue.pop();
-        if (final[v]) continue;
-        final[v] = 1;
-        if ((++settled & 4095) == 0) phase.update(settled);
+    if (!query.sourceFlags.empty())
+        for (std::size_t i = 0; i < sources.size(); ++i) r.flags[sources[i]] = query.sourceFlags[i];
+    detail::LabelSetting search(nv);
+    search.run(sources, progress, "stvd meta-graph", [&](std::uint32_t v, double d, auto& offer) {
         for (std::uint32_t e = mOffsets[v]; e < mOffsets[v + 1]; ++e) {
             const std::uint32_t w = mTarget[e];
-            if (final[w] || mForbidden[e]) continue;
+            if (search.final[w] || mForbidden[e]) continue;
             VertexFlags to = r.flags[v];
             if (query.transition && !query.transition(e, r.flags[v], to)) continue;
-            const double cand = d + mWeight[e];
-            if (cand < r.distance[w]) {
-                r.distance[w] = cand;
-                r.predecessor[w] = v;
+            if (offer(w, d + mWeight[e], v)) {
                 r.predecessorMetaEdge[w] = e;
                 r.flags[w] = to;
-                queue.push({cand, w});
             }
         }
-    }
-    detail::summarize(r);
+    });
+    search.moveInto(r);
     return r;
 }
 

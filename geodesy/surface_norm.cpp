@@ -51,22 +51,43 @@ Vec3 projectToPlane(const Vec3& d, const Vec3& n)
 
 // === SurfaceNorm defaults
 
+namespace {
+
+/// @brief Mean of @p sn's face norms of @p v over the incidence range [@p begin, @p end),
+/// whose i-th face is @p face(i); the plain Euclidean norm where the range is empty.
+template <class FaceAt>
+double meanFaceNorm(const SurfaceNorm& sn, std::uint32_t begin, std::uint32_t end, FaceAt face, const Vec3& v)
+{
+    if (begin == end) return norm(v);
+    double sum = 0;
+    for (std::uint32_t i = begin; i < end; ++i) sum += sn.faceNorm(face(i), v);
+    return sum / static_cast<double>(end - begin);
+}
+
+/// @brief Mean of @p faceTensors over the incidence range [@p begin, @p end), whose i-th face is
+/// @p face(i); the identity where the range is empty.
+template <class FaceAt>
+Sym3 meanFaceTensor(const std::vector<Sym3>& faceTensors, std::uint32_t begin, std::uint32_t end, FaceAt face)
+{
+    if (begin == end) return Sym3{1, 0, 0, 1, 0, 1};
+    Sym3 acc{};
+    for (std::uint32_t i = begin; i < end; ++i) addTo(acc, faceTensors[face(i)]);
+    for (int j = 0; j < 6; ++j) acc[j] /= static_cast<double>(end - begin);
+    return acc;
+}
+
+} // namespace
+
 double SurfaceNorm::edgeNorm(std::uint32_t e, const Vec3& v) const
 {
-    const std::uint32_t b = mMesh->edgeFaceBegin(e), end = mMesh->edgeFaceEnd(e);
-    if (b == end) return norm(v);
-    double sum = 0;
-    for (std::uint32_t i = b; i < end; ++i) sum += faceNorm(mMesh->edgeFace(i), v);
-    return sum / static_cast<double>(end - b);
+    return meanFaceNorm(*this, mMesh->edgeFaceBegin(e), mMesh->edgeFaceEnd(e),
+                        [&](std::uint32_t i) { return mMesh->edgeFace(i); }, v);
 }
 
 double SurfaceNorm::vertexNorm(std::uint32_t vtx, const Vec3& v) const
 {
-    const std::uint32_t b = mMesh->vertexFaceBegin(vtx), end = mMesh->vertexFaceEnd(vtx);
-    if (b == end) return norm(v);
-    double sum = 0;
-    for (std::uint32_t i = b; i < end; ++i) sum += faceNorm(mMesh->vertexFace(i), v);
-    return sum / static_cast<double>(end - b);
+    return meanFaceNorm(*this, mMesh->vertexFaceBegin(vtx), mMesh->vertexFaceEnd(vtx),
+                        [&](std::uint32_t i) { return mMesh->vertexFace(i); }, v);
 }
 
 bool SurfaceNorm::edgeTensor(std::uint32_t, Sym3&) const { return false; }
@@ -86,22 +107,14 @@ TensorNorm::TensorNorm(const SurfaceMesh& mesh, std::vector<Sym3> faceTensors, d
         throw InputError("", "tensor norm: " + std::to_string(mFace.size()) +
                                  " tensors for " + std::to_string(mesh.faceCount()) + " faces");
     checkGamma(gamma);
-    mEdge.assign(mesh.edgeCount(), Sym3{1, 0, 0, 1, 0, 1});
-    for (std::uint32_t e = 0; e < mesh.edgeCount(); ++e) {
-        const std::uint32_t b = mesh.edgeFaceBegin(e), end = mesh.edgeFaceEnd(e);
-        if (b == end) continue;
-        Sym3 acc{};
-        for (std::uint32_t i = b; i < end; ++i) addTo(acc, mFace[mesh.edgeFace(i)]);
-        for (int j = 0; j < 6; ++j) mEdge[e][j] = acc[j] / static_cast<double>(end - b);
-    }
-    mVertex.assign(mesh.vertexCount(), Sym3{1, 0, 0, 1, 0, 1});
-    for (std::uint32_t v = 0; v < mesh.vertexCount(); ++v) {
-        const std::uint32_t b = mesh.vertexFaceBegin(v), end = mesh.vertexFaceEnd(v);
-        if (b == end) continue;
-        Sym3 acc{};
-        for (std::uint32_t i = b; i < end; ++i) addTo(acc, mFace[mesh.vertexFace(i)]);
-        for (int j = 0; j < 6; ++j) mVertex[v][j] = acc[j] / static_cast<double>(end - b);
-    }
+    mEdge.resize(mesh.edgeCount());
+    for (std::uint32_t e = 0; e < mesh.edgeCount(); ++e)
+        mEdge[e] = meanFaceTensor(mFace, mesh.edgeFaceBegin(e), mesh.edgeFaceEnd(e),
+                                  [&](std::uint32_t i) { return mesh.edgeFace(i); });
+    mVertex.resize(mesh.vertexCount());
+    for (std::uint32_t v = 0; v < mesh.vertexCount(); ++v)
+        mVertex[v] = meanFaceTensor(mFace, mesh.vertexFaceBegin(v), mesh.vertexFaceEnd(v),
+                                    [&](std::uint32_t i) { return mesh.vertexFace(i); });
 }
 
 double TensorNorm::faceNorm(std::uint32_t f, const Vec3& v) const

@@ -8,7 +8,7 @@ target_include_directories(quadcrust_test_support PUBLIC ${PROJECT_SOURCE_DIR})
 target_compile_definitions(quadcrust_test_support PRIVATE
   QUADCRUST_SHARED_DATA="${QUADCRUST_SHARED_DATA}"
   QUADCRUST_CLI="$<TARGET_FILE:quadcrust>")
-target_link_libraries(quadcrust_test_support PUBLIC GTest::gtest quadcrust::io PRIVATE quadcrust_warnings)
+target_link_libraries(quadcrust_test_support PUBLIC GTest::gtest quadcrust::io nlohmann_json::nlohmann_json PRIVATE quadcrust_warnings)
 add_dependencies(quadcrust_test_support quadcrust)
 
 # quadcrust_add_test(NAME SOURCES... LIBS ...)
@@ -61,6 +61,7 @@ quadcrust_add_test(geodesy_mesh_fast_marching_test SOURCES geodesy/mesh_fast_mar
 quadcrust_add_test(geodesy_distance_cli_test SOURCES geodesy/distance_cli_test.cpp LIBS quadcrust::io nlohmann_json::nlohmann_json)
 # --- tools
 quadcrust_add_test(tools_info_shared_data_test SOURCES tools/info_shared_data_test.cpp LIBS nlohmann_json::nlohmann_json)
+quadcrust_add_test(tools_voxelize_cli_test SOURCES tools/voxelize_cli_test.cpp LIBS nlohmann_json::nlohmann_json quadcrust::voxel)
 quadcrust_add_test(tools_cli_test     SOURCES tools/cli_test.cpp LIBS nlohmann_json::nlohmann_json quadcrust::io)
 
 if(QUADCRUST_BUILD_BENCHMARKS)

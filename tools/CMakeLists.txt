@@ -8,6 +8,7 @@ add_executable(quadcrust
   progress_bar.cpp
   cmd_info.cpp
   cmd_demo.cpp
+  cmd_voxelize.cpp
   cmd_field.cpp
   cmd_distance.cpp
   render.cpp
@@ -15,4 +16,4 @@ add_executable(quadcrust
 target_compile_definitions(quadcrust PRIVATE QUADCRUST_VERSION="${PROJECT_VERSION}")
 target_include_directories(quadcrust PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(quadcrust PRIVATE
-  quadcrust::layout quadcrust::geodesy quadcrust::io TBB::tbb CLI11::CLI11 nlohmann_json::nlohmann_json quadcrust_warnings)
+  quadcrust::layout quadcrust::geodesy quadcrust::voxel quadcrust::io TBB::tbb CLI11::CLI11 nlohmann_json::nlohmann_json quadcrust_warnings)

@@ -41,14 +41,17 @@ Context::PhaseTimer::PhaseTimer(Context& ctx, std::string name)
 
 Context::PhaseTimer::~PhaseTimer()
 {
-    const double s =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - mStart).count();
-    for (auto& [name, total] : mCtx.mSeconds)
-        if (name == mName) {
+    mCtx.addSeconds(mName, std::chrono::duration<double>(std::chrono::steady_clock::now() - mStart).count());
+}
+
+void Context::addSeconds(const std::string& phaseName, double s)
+{
+    for (auto& [name, total] : mSeconds)
+        if (name == phaseName) {
             total += s;
             return;
         }
-    mCtx.mSeconds.emplace_back(mName, s);
+    mSeconds.emplace_back(phaseName, s);
 }
 
 void Context::finish()

@@ -67,6 +67,8 @@ public:
         std::chrono::steady_clock::time_point mStart;
     };
     PhaseTimer phase(std::string name) { return PhaseTimer(*this, std::move(name)); }
+    /// @brief Adds @p seconds to `seconds.<name>` (phases timed inside a library call).
+    void addSeconds(const std::string& name, double seconds);
 
     /// @brief Prints the JSON summary when --json was given.
     void finish();
@@ -91,6 +93,7 @@ void addInfoCommand(CLI::App& app, Context& ctx);
 void addDemoCommand(CLI::App& app, Context& ctx);
 void addFieldCommand(CLI::App& app, Context& ctx);
 void addDistanceCommand(CLI::App& app, Context& ctx);
+void addVoxelizeCommand(CLI::App& app, Context& ctx);
 /// @}
 
 } // namespace quadcrust::tools

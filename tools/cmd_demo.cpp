@@ -5,7 +5,8 @@
 /// The example is a torus damaged the way real inputs are (holes, an unwelded crack, a flipped
 /// patch, duplicated faces, a loose patch). The demo writes it in two formats, reads it back
 /// through the readers users' files go through, reports its statistics and draws previews.
-/// Later stages (crust, geodesics, layout) extend this job as they land.
+/// It then builds the crust with gap bridging. Later stages (crust geodesics, decals, layout)
+/// extend this job as they land.
 #include "io/detail/atomic_file.h"
 #include "io/errors.h"
 #include "io/mesh_stats.h"
@@ -14,6 +15,8 @@
 #include "io/write.h"
 #include "tools/cli_context.h"
 #include "tools/render.h"
+#include "voxel/crust_io.h"
+#include "voxel/voxelize.h"
 
 #include <CLI/CLI.hpp>
 
@@ -98,9 +101,37 @@ void addDemoCommand(CLI::App& app, Context& ctx)
                 renderToPng(png, fromPly, ro);
             }
 
-            ctx.result["outputs"] = {ply, obj, infoPath, png};
+            // === The crust: voxels meeting the model, with the holes and the crack bridged.
+            const std::string vdb = dir + "broken_torus_crust.vdb";
+            voxel::VoxelizeResult crust;
+            {
+                voxel::VoxelizeOptions vo;
+                vo.resolution = 128;
+                vo.closeGaps = voxel::gapWidthFromPercent(voxel::boundingBox(fromPly), 5.0);
+                vo.progress = ctx.progress();
+                crust = voxel::voxelize(fromPly, vo);
+                ctx.addSeconds("rasterise", crust.seconds.rasterise);
+                ctx.addSeconds("dilate", crust.seconds.dilate);
+                ctx.addSeconds("erode", crust.seconds.erode);
+                auto t = ctx.phase("write");
+                voxel::CrustFileInfo info;
+                info.resolution = crust.resolution;
+                info.closeGaps = crust.closeGaps;
+                info.gamma = crust.gamma;
+                info.source = ply;
+                info.inputHash = voxel::inputHash(fromPly);
+                voxel::writeCrustVdb(vdb, crust.crust, info);
+            }
+            ctx.result["crust"] = {{"resolution", crust.resolution}, {"voxel_size", crust.voxelSize},
+                                   {"solid_cells", crust.solidCells}, {"bridge_cells", crust.bridgeCells},
+                                   {"nodes", crust.nodes}, {"gamma", crust.gamma},
+                                   {"close_gaps", crust.closeGaps}};
+            ctx.say("crust at resolution 128: " + std::to_string(crust.solidCells) + " solid cells, " +
+                    std::to_string(crust.bridgeCells) + " bridge cells closing gaps up to 5% of the diagonal");
+
+            ctx.result["outputs"] = {ply, obj, infoPath, png, vdb};
             ctx.result["model"] = info;
-            ctx.result["ran"] = {"generate", "write", "read", "statistics", "preview"};
+            ctx.result["ran"] = {"generate", "write", "read", "statistics", "preview", "voxelize"};
             ctx.say("read back: " + std::string(io::kindName(stats.kind)) + ", " +
                     std::to_string(stats.components) + " components, " +
                     std::to_string(stats.boundaryLoops) + " boundary loops, " +
@@ -111,6 +142,7 @@ void addDemoCommand(CLI::App& app, Context& ctx)
             ctx.say("  broken_torus.ply, broken_torus.obj  the example model");
             ctx.say("  info.json                           its statistics (quadcrust info --json)");
             ctx.say("  broken_torus.png                    preview: boundary edges red, non-manifold blue");
+            ctx.say("  broken_torus_crust.vdb              its crust with bridged gaps (OpenVDB)");
         };
     });
 }

@@ -40,6 +40,7 @@ int main(int argc, char** argv)
     app.fallthrough();
     tools::addGlobalOptions(app, ctx);
     tools::addInfoCommand(app, ctx);
+    tools::addVoxelizeCommand(app, ctx);
     tools::addDemoCommand(app, ctx);
     tools::addFieldCommand(app, ctx);
     tools::addDistanceCommand(app, ctx);

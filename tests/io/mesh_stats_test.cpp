@@ -579,20 +579,11 @@ TEST(MeshStats, MatchesBruteForceOnRandomSoups)
 
 // === Shared models against stats.jsonl
 
-std::vector<nlohmann::json> sharedStats(const std::string& dir)
-{
-    std::ifstream in(dir + "/stats.jsonl");
-    std::vector<nlohmann::json> rows;
-    for (std::string line; std::getline(in, line);)
-        if (!line.empty()) rows.push_back(nlohmann::json::parse(line));
-    return rows;
-}
-
 TEST(MeshStatsSharedData, EveryModelWithFacesMatchesStatsJsonl)
 {
     const std::string dir = quadcrust::test::sharedDataDir();
     if (dir.empty()) return;
-    const auto rows = sharedStats(dir);
+    const auto rows = quadcrust::test::sharedStats();
     ASSERT_GE(rows.size(), 30u) << "stats.jsonl is missing or short in " << dir;
     std::size_t checked = 0;
     for (const auto& row : rows) {

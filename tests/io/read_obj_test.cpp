@@ -30,22 +30,11 @@ RawGeometry parse(const std::string& text, const ReadOptions& opts = {})
 /// @brief Expects readObj to throw InputError whose detail contains every one of @p parts.
 void expectError(const std::string& text, const std::vector<std::string>& parts)
 {
-    try {
-        parse(text);
-        ADD_FAILURE() << "no InputError for:\n" << text;
-    } catch (const InputError& e) {
-        EXPECT_EQ(e.file(), "mem.obj");
-        EXPECT_EQ(std::string(e.detail()).find('\n'), std::string::npos) << e.detail();
-        for (const auto& p : parts) EXPECT_NE(e.detail().find(p), std::string::npos) << "'" << p << "' not in: " << e.detail();
-    }
+    SCOPED_TRACE("input:\n" + text);
+    test::expectInputError([&] { parse(text); }, "mem.obj", parts);
 }
 
-std::vector<std::vector<std::uint32_t>> faces(const RawGeometry& g)
-{
-    std::vector<std::vector<std::uint32_t>> out;
-    for (std::size_t f = 0; f < g.faceCount(); ++f) out.emplace_back(g.faceBegin(f), g.faceBegin(f) + g.faceDegree(f));
-    return out;
-}
+using test::facesOf;
 
 using Faces = std::vector<std::vector<std::uint32_t>>;
 
@@ -67,7 +56,7 @@ TEST(ReadObj, EveryIndexFormAlsoMixedInOneFace)
     EXPECT_EQ(g.report.format, "obj");
     EXPECT_EQ(g.vertexCount(), 4u);
     EXPECT_EQ(g.report.texcoords, 4u);
-    EXPECT_EQ(faces(g), (Faces{{0, 1, 2}, {0, 2, 3}, {0, 1, 2}, {0, 1, 2, 3}, {3, 2, 1, 0}}));
+    EXPECT_EQ(facesOf(g), (Faces{{0, 1, 2}, {0, 2, 3}, {0, 1, 2}, {0, 1, 2, 3}, {3, 2, 1, 0}}));
     EXPECT_EQ(g.fileFaces, 5u);
     EXPECT_EQ(g.positions[2], (std::array<double, 3>{1, 1, 0}));
 }
@@ -81,14 +70,14 @@ TEST(ReadObj, NegativeIndicesAreRelativeToTheLinesBefore)
                              "f -4/-2/-1 -2/-1/-1 -1/-1/-1\n"
                              "v 5 5 5\n"; // defined after the faces: does not shift them
     const RawGeometry g = parse(text);
-    EXPECT_EQ(faces(g), (Faces{{0, 1, 2}, {0, 2, 3}}));
+    EXPECT_EQ(facesOf(g), (Faces{{0, 1, 2}, {0, 2, 3}}));
     EXPECT_EQ(g.vertexCount(), 5u);
 }
 
 TEST(ReadObj, PositiveIndicesMayReferToLaterVertices)
 {
     const RawGeometry g = parse("f 1 2 3\nv 0 0 0\nv 1 0 0\nv 0 1 0\n");
-    EXPECT_EQ(faces(g), (Faces{{0, 1, 2}}));
+    EXPECT_EQ(facesOf(g), (Faces{{0, 1, 2}}));
 }
 
 TEST(ReadObj, PolygonWithSevenCornersAndDegenerateFacesAreKept)
@@ -99,10 +88,10 @@ TEST(ReadObj, PolygonWithSevenCornersAndDegenerateFacesAreKept)
     const RawGeometry g = parse(text);
     ASSERT_EQ(g.faceCount(), 4u);
     EXPECT_EQ(g.faceDegree(0), 7u);
-    EXPECT_EQ(faces(g)[0], (std::vector<std::uint32_t>{0, 1, 2, 3, 4, 5, 6}));
-    EXPECT_EQ(faces(g)[1], (std::vector<std::uint32_t>{0, 1}));
-    EXPECT_EQ(faces(g)[2], (std::vector<std::uint32_t>{2}));
-    EXPECT_EQ(faces(g)[3], (std::vector<std::uint32_t>{0, 0, 0}));
+    EXPECT_EQ(facesOf(g)[0], (std::vector<std::uint32_t>{0, 1, 2, 3, 4, 5, 6}));
+    EXPECT_EQ(facesOf(g)[1], (std::vector<std::uint32_t>{0, 1}));
+    EXPECT_EQ(facesOf(g)[2], (std::vector<std::uint32_t>{2}));
+    EXPECT_EQ(facesOf(g)[3], (std::vector<std::uint32_t>{0, 0, 0}));
 }
 
 TEST(ReadObj, LineAndPointElementsAreCountedNotFaces)
@@ -122,7 +111,7 @@ TEST(ReadObj, IgnoredKeywordsCommentsAndTrailingComments)
     const RawGeometry g = parse(text);
     ASSERT_EQ(g.vertexCount(), 3u);
     EXPECT_EQ(g.positions[1], (std::array<double, 3>{4, 5, 6}));
-    EXPECT_EQ(faces(g), (Faces{{0, 1, 2}}));
+    EXPECT_EQ(facesOf(g), (Faces{{0, 1, 2}}));
 }
 
 TEST(ReadObj, NumberFormsParseExactly)
@@ -209,7 +198,7 @@ TEST(ReadObj, BackslashContinuesALine)
     const RawGeometry g = parse(text.substr(0, text.find("v 0 0 nan")));
     ASSERT_EQ(g.vertexCount(), 4u);
     EXPECT_EQ(g.positions[1], (std::array<double, 3>{1, 0, 0}));
-    EXPECT_EQ(faces(g), (Faces{{0, 1, 2, 3}}));
+    EXPECT_EQ(facesOf(g), (Faces{{0, 1, 2, 3}}));
 }
 
 TEST(ReadObj, CrlfAndMissingFinalNewline)
@@ -217,7 +206,7 @@ TEST(ReadObj, CrlfAndMissingFinalNewline)
     const RawGeometry g = parse("v 0 0 0\r\nv 1 0 0\r\nv 0 1 0.5\r\nf 1/1/1 2 3\r\nvt 0 0\r\nvn 0 0 1\r\nf 1 2 3");
     ASSERT_EQ(g.vertexCount(), 3u);
     EXPECT_EQ(g.positions[2][2], 0.5);
-    EXPECT_EQ(faces(g), (Faces{{0, 1, 2}, {0, 1, 2}}));
+    EXPECT_EQ(facesOf(g), (Faces{{0, 1, 2}, {0, 1, 2}}));
     const RawGeometry t = parse("v 0 0 0\nv 1 0 0\nv 0 1 0.25");
     ASSERT_EQ(t.vertexCount(), 3u);
     EXPECT_EQ(t.positions[2][2], 0.25);
@@ -328,18 +317,6 @@ TEST(ReadObj, ProgressAndMemoryBudget)
 
 // === Shared models against stats.jsonl
 
-nlohmann::json statsFor(const std::string& dataDir, const std::string& file)
-{
-    std::ifstream in(dataDir + "/stats.jsonl");
-    std::string line;
-    while (std::getline(in, line)) {
-        auto j = nlohmann::json::parse(line);
-        if (j.value("file", "") == file) return j;
-    }
-    ADD_FAILURE() << file << " not in stats.jsonl";
-    return {};
-}
-
 std::map<std::string, std::uint64_t> facesByDegree(const RawGeometry& g)
 {
     std::map<std::string, std::uint64_t> m;
@@ -358,7 +335,7 @@ void checkAgainstStats(const std::string& file)
 {
     const std::string dir = test::sharedDataDir();
     if (dir.empty()) return;
-    const auto stats = statsFor(dir, file);
+    const auto stats = test::statsFor(file);
     if (stats.is_null()) return;
     const RawGeometry g = readShared(dir, file);
     EXPECT_EQ(g.vertexCount(), stats.at("V").get<std::uint64_t>()) << file;

@@ -25,24 +25,13 @@ RawGeometry parse(const std::string& text)
 
 void expectError(const std::string& text, const std::vector<std::string>& parts)
 {
-    try {
-        parse(text);
-        ADD_FAILURE() << "no InputError for:\n" << text;
-    } catch (const InputError& e) {
-        EXPECT_EQ(e.file(), "mem.off");
-        EXPECT_EQ(e.detail().find('\n'), std::string::npos) << e.detail();
-        for (const auto& p : parts) EXPECT_NE(e.detail().find(p), std::string::npos) << "'" << p << "' not in: " << e.detail();
-    }
+    SCOPED_TRACE("input:\n" + text);
+    test::expectInputError([&] { parse(text); }, "mem.off", parts);
 }
 
 using Faces = std::vector<std::vector<std::uint32_t>>;
 
-Faces faces(const RawGeometry& g)
-{
-    Faces out;
-    for (std::size_t f = 0; f < g.faceCount(); ++f) out.emplace_back(g.faceBegin(f), g.faceBegin(f) + g.faceDegree(f));
-    return out;
-}
+using test::facesOf;
 
 const char* kCubeVertices = "0 0 0\n1 0 0\n1 1 0\n0 1 0\n0 0 1\n1 0 1\n1 1 1\n0 1 1\n";
 const char* kCubeFaces = "4 0 3 2 1\n4 4 5 6 7\n4 0 1 5 4\n4 1 2 6 5\n4 2 3 7 6\n4 3 0 4 7\n";
@@ -57,7 +46,7 @@ TEST(ReadOff, PlainCube)
     EXPECT_EQ(g.sourcePath, "mem.off");
     ASSERT_EQ(g.vertexCount(), 8u);
     EXPECT_EQ(g.positions[6], (std::array<double, 3>{1, 1, 1}));
-    EXPECT_EQ(faces(g), kCube);
+    EXPECT_EQ(facesOf(g), kCube);
     EXPECT_EQ(g.fileFaces, 6u);
     EXPECT_FALSE(g.hasNormals());
     EXPECT_FALSE(g.hasColors());
@@ -65,9 +54,9 @@ TEST(ReadOff, PlainCube)
 
 TEST(ReadOff, CountsOnTheHeaderLineOrAfterComments)
 {
-    EXPECT_EQ(faces(parse(std::string("OFF 8 6 0\n") + kCubeVertices + kCubeFaces)), kCube);
-    EXPECT_EQ(faces(parse(std::string("OFF 8 6\n") + kCubeVertices + kCubeFaces)), kCube); // no edge count
-    EXPECT_EQ(faces(parse(std::string("# made by hand\n\n#another\nOFF # the keyword\n# counts next\n\n8 6 0 # counts\n") +
+    EXPECT_EQ(facesOf(parse(std::string("OFF 8 6 0\n") + kCubeVertices + kCubeFaces)), kCube);
+    EXPECT_EQ(facesOf(parse(std::string("OFF 8 6\n") + kCubeVertices + kCubeFaces)), kCube); // no edge count
+    EXPECT_EQ(facesOf(parse(std::string("# made by hand\n\n#another\nOFF # the keyword\n# counts next\n\n8 6 0 # counts\n") +
                           kCubeVertices + kCubeFaces)),
               kCube);
 }
@@ -80,7 +69,7 @@ TEST(ReadOff, CommentsAndBlankLinesAnywhere)
     const RawGeometry g = parse(text);
     ASSERT_EQ(g.vertexCount(), 4u);
     EXPECT_EQ(g.positions[2], (std::array<double, 3>{1, 1, 0.5}));
-    EXPECT_EQ(faces(g), (Faces{{0, 1, 2}, {0, 2, 3}}));
+    EXPECT_EQ(facesOf(g), (Faces{{0, 1, 2}, {0, 2, 3}}));
 }
 
 TEST(ReadOff, CrlfTabsMissingFinalNewlineAndNumberForms)
@@ -89,7 +78,7 @@ TEST(ReadOff, CrlfTabsMissingFinalNewlineAndNumberForms)
     ASSERT_EQ(g.vertexCount(), 3u);
     EXPECT_EQ(g.positions[0], (std::array<double, 3>{1.5, -2e-3, 0.25}));
     EXPECT_EQ(g.positions[1][0], 100.0);
-    EXPECT_EQ(faces(g), (Faces{{0, 1, 2}}));
+    EXPECT_EQ(facesOf(g), (Faces{{0, 1, 2}}));
 }
 
 TEST(ReadOff, MixedDegreesDegenerateFacesAndFaceColoursIgnored)
@@ -97,7 +86,7 @@ TEST(ReadOff, MixedDegreesDegenerateFacesAndFaceColoursIgnored)
     const std::string text = "OFF\n5 4 0\n0 0 0\n1 0 0\n1 1 0\n0 1 0\n2 2 2\n"
                              "4 0 1 2 3 255 0 0\n3 0 2 4 0.5 0.5 0.5 1\n2 3 4\n1 4\n";
     const RawGeometry g = parse(text);
-    EXPECT_EQ(faces(g), (Faces{{0, 1, 2, 3}, {0, 2, 4}, {3, 4}, {4}}));
+    EXPECT_EQ(facesOf(g), (Faces{{0, 1, 2, 3}, {0, 2, 4}, {3, 4}, {4}}));
 }
 
 TEST(ReadOff, ColouredVerticesIntegerAndFloatWithOptionalAlpha)
@@ -216,23 +205,11 @@ TEST(ReadOff, HeaderProblems)
 
 // === Shared models against stats.jsonl
 
-nlohmann::json statsFor(const std::string& dataDir, const std::string& file)
-{
-    std::ifstream in(dataDir + "/stats.jsonl");
-    std::string line;
-    while (std::getline(in, line)) {
-        auto j = nlohmann::json::parse(line);
-        if (j.value("file", "") == file) return j;
-    }
-    ADD_FAILURE() << file << " not in stats.jsonl";
-    return {};
-}
-
 void checkAgainstStats(const std::string& file)
 {
     const std::string dir = test::sharedDataDir();
     if (dir.empty()) return;
-    const auto stats = statsFor(dir, file);
+    const auto stats = test::statsFor(file);
     if (stats.is_null()) return;
     const std::string path = dir + "/" + file;
     detail::FileBuffer buf(path);

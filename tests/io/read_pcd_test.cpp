@@ -21,26 +21,13 @@ using quadcrust::InputError;
 using quadcrust::io::RawGeometry;
 using quadcrust::io::readPcd;
 using quadcrust::test::writeTempFile;
+using quadcrust::test::inputErrorDetail;
 
 namespace {
 
 using P = std::array<double, 3>;
 using N = std::array<float, 3>;
 using C = std::array<std::uint8_t, 4>;
-
-std::string errorOf(const std::function<void()>& f)
-{
-    try {
-        f();
-    } catch (const InputError& e) {
-        return e.detail();
-    } catch (const std::exception& e) {
-        ADD_FAILURE() << "expected InputError, got " << e.what();
-        return {};
-    }
-    ADD_FAILURE() << "expected InputError, nothing thrown";
-    return {};
-}
 
 bool contains(const std::string& s, const std::string& part)
 {
@@ -230,17 +217,17 @@ TEST(ReadPcd, BinaryCompressedWrittenByTheTest)
     std::string block = compressedBlock(raw);
     std::string wrongSize = block;
     wrongSize[4] = static_cast<char>(wrongSize[4] + 4);
-    EXPECT_TRUE(contains(errorOf([&] { readPcd(writeTempFile("lzf1.pcd", head + wrongSize)); }),
+    EXPECT_TRUE(contains(inputErrorDetail([&] { readPcd(writeTempFile("lzf1.pcd", head + wrongSize)); }),
                          "says 68 uncompressed bytes but POINTS x record size is 64"));
     std::string tooLong = block;
     tooLong[1] = '\x10';
-    EXPECT_TRUE(contains(errorOf([&] { readPcd(writeTempFile("lzf2.pcd", head + tooLong)); }),
+    EXPECT_TRUE(contains(inputErrorDetail([&] { readPcd(writeTempFile("lzf2.pcd", head + tooLong)); }),
                          "compressed bytes but only 66 follow"));
     std::string corrupt = block;
     corrupt[8] = '\xE0'; // a back-reference before the start of the output
-    EXPECT_EQ(errorOf([&] { readPcd(writeTempFile("lzf3.pcd", head + corrupt)); }),
+    EXPECT_EQ(inputErrorDetail([&] { readPcd(writeTempFile("lzf3.pcd", head + corrupt)); }),
               "corrupt binary_compressed (LZF) data");
-    EXPECT_TRUE(contains(errorOf([&] { readPcd(writeTempFile("lzf4.pcd", head + "\x01\x00")); }),
+    EXPECT_TRUE(contains(inputErrorDetail([&] { readPcd(writeTempFile("lzf4.pcd", head + "\x01\x00")); }),
                          "binary_compressed data is truncated"));
     // 10 compressed bytes can never expand to 64 MB.
     const std::string hugeHead = header("x y z rgb", "4 4 4 4", "F F F F", "1 1 1 1", 4194304, 1,
@@ -249,7 +236,7 @@ TEST(ReadPcd, BinaryCompressedWrittenByTheTest)
     put(hugeBlock, std::uint32_t(10));
     put(hugeBlock, std::uint32_t(4194304u * 16u));
     hugeBlock.append(10, '\0');
-    EXPECT_TRUE(contains(errorOf([&] { readPcd(writeTempFile("lzf5.pcd", hugeHead + hugeBlock)); }),
+    EXPECT_TRUE(contains(inputErrorDetail([&] { readPcd(writeTempFile("lzf5.pcd", hugeHead + hugeBlock)); }),
                          "cannot expand"));
 }
 
@@ -257,66 +244,66 @@ TEST(ReadPcd, BinaryCompressedWrittenByTheTest)
 
 TEST(ReadPcd, MissingOrInconsistentHeaderLinesFail)
 {
-    EXPECT_EQ(errorOf([] {
+    EXPECT_EQ(inputErrorDetail([] {
                   readPcd(writeTempFile("nofields.pcd",
                                         "VERSION 0.7\nSIZE 4 4 4\nTYPE F F F\nWIDTH 1\n"
                                         "HEIGHT 1\nPOINTS 1\nDATA ascii\n1 2 3\n"));
               }),
               "line 2: SIZE before FIELDS");
-    EXPECT_EQ(errorOf([] {
+    EXPECT_EQ(inputErrorDetail([] {
                   readPcd(writeTempFile("nofields2.pcd",
                                         "VERSION 0.7\nWIDTH 1\nHEIGHT 1\nPOINTS 1\n"
                                         "DATA ascii\n1 2 3\n"));
               }),
               "PCD header has no FIELDS line");
-    EXPECT_EQ(errorOf([] {
+    EXPECT_EQ(inputErrorDetail([] {
                   readPcd(writeTempFile("nopoints.pcd",
                                         "FIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nWIDTH 1\n"
                                         "HEIGHT 1\nDATA ascii\n1 2 3\n"));
               }),
               "PCD header has no POINTS line");
-    EXPECT_EQ(errorOf([] {
+    EXPECT_EQ(inputErrorDetail([] {
                   readPcd(writeTempFile(
                       "wh.pcd", header("x y z", "4 4 4", "F F F", "1 1 1", 5, 1, 10, "ascii")));
               }),
               "PCD header: POINTS 10 != WIDTH 5 x HEIGHT 1");
-    EXPECT_EQ(errorOf([] {
+    EXPECT_EQ(inputErrorDetail([] {
                   readPcd(writeTempFile(
                       "sizes.pcd", header("x y z", "4 4", "F F F", "1 1 1", 1, 1, 1, "ascii")));
               }),
               "line 4: SIZE has 2 entries but FIELDS has 3");
-    EXPECT_EQ(errorOf([] {
+    EXPECT_EQ(inputErrorDetail([] {
                   readPcd(writeTempFile(
                       "type.pcd", header("x y z", "4 4 2", "F F F", "1 1 1", 1, 1, 1, "ascii")));
               }),
               "line 5: TYPE 'F' with SIZE 2 of field 'z' (expected F with 4/8, or I/U)");
-    EXPECT_EQ(errorOf([] {
+    EXPECT_EQ(inputErrorDetail([] {
                   readPcd(writeTempFile(
                       "count.pcd", header("x y z", "4 4 4", "F F F", "1 0 1", 1, 1, 1, "ascii")));
               }),
               "line 6: COUNT of field 'y' must be in [1, 1048576], found '0'");
-    EXPECT_EQ(errorOf([] {
+    EXPECT_EQ(inputErrorDetail([] {
                   readPcd(writeTempFile(
                       "noxyz.pcd",
                       header("a b c", "4 4 4", "F F F", "1 1 1", 1, 1, 1, "ascii") + "1 2 3\n"));
               }),
               "PCD header has no 'x' field (FIELDS must include x y z)");
     EXPECT_EQ(
-        errorOf([] {
+        inputErrorDetail([] {
             readPcd(writeTempFile("enc.pcd",
                                   header("x y z", "4 4 4", "F F F", "1 1 1", 1, 1, 1, "BINARY")));
         }),
         "line 11: unknown DATA encoding 'BINARY' (expected ascii, binary or binary_compressed)");
-    EXPECT_EQ(errorOf([] { readPcd(writeTempFile("nodata.pcd", "FIELDS x y z\nSIZE 4 4 4\n")); }),
+    EXPECT_EQ(inputErrorDetail([] { readPcd(writeTempFile("nodata.pcd", "FIELDS x y z\nSIZE 4 4 4\n")); }),
               "PCD header ends (line 2) without a DATA line");
-    EXPECT_EQ(errorOf([] { readPcd(writeTempFile("empty.pcd", "")); }), "file is empty");
-    EXPECT_TRUE(contains(errorOf([] { readPcd(quadcrust::test::tempDir() + "/missing.pcd"); }),
+    EXPECT_EQ(inputErrorDetail([] { readPcd(writeTempFile("empty.pcd", "")); }), "file is empty");
+    EXPECT_TRUE(contains(inputErrorDetail([] { readPcd(quadcrust::test::tempDir() + "/missing.pcd"); }),
                          "cannot open"));
 }
 
 TEST(ReadPcd, AbsurdPointCountsFailFast)
 {
-    EXPECT_EQ(errorOf([] {
+    EXPECT_EQ(inputErrorDetail([] {
                   readPcd(writeTempFile(
                       "tera.pcd",
                       "FIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\n"
@@ -325,13 +312,13 @@ TEST(ReadPcd, AbsurdPointCountsFailFast)
               "line 7: POINTS needs one integer in [0, 2^32), found '1000000000000'");
     // 4e9 fits the field but not the file: refused before anything is allocated.
     EXPECT_TRUE(contains(
-        errorOf([] {
+        inputErrorDetail([] {
             readPcd(writeTempFile("giga.pcd", header("x y z", "4 4 4", "F F F", "1 1 1",
                                                      4000000000u, 1, 4000000000u, "binary") +
                                                   std::string(100, '\0')));
         }),
         "claims 4000000000 points of 12 bytes (48000000000 bytes) but only 100 bytes"));
-    EXPECT_TRUE(contains(errorOf([] {
+    EXPECT_TRUE(contains(inputErrorDetail([] {
                              readPcd(writeTempFile("gigaa.pcd",
                                                    header("x y z", "4 4 4", "F F F", "1 1 1",
                                                           4000000000u, 1, 4000000000u, "ascii") +
@@ -345,7 +332,7 @@ TEST(ReadPcd, TruncatedBinaryDataFails)
     std::string data;
     for (int i = 0; i < 10; ++i) put(data, float(i));
     const std::string file = header("x y z", "4 4 4", "F F F", "1 1 1", 4, 1, 4, "binary") + data;
-    EXPECT_EQ(errorOf([&] { readPcd(writeTempFile("trunc.pcd", file)); }),
+    EXPECT_EQ(inputErrorDetail([&] { readPcd(writeTempFile("trunc.pcd", file)); }),
               "PCD header claims 4 points of 12 bytes (48 bytes) but only 40 bytes of binary data "
               "follow (truncated file?)");
 }
@@ -353,33 +340,33 @@ TEST(ReadPcd, TruncatedBinaryDataFails)
 TEST(ReadPcd, GarbageInHeaderOrAfterItFails)
 {
     const std::string head = header("x y z", "4 4 4", "F F F", "1 1 1", 2, 1, 2, "ascii");
-    EXPECT_EQ(errorOf([&] { readPcd(writeTempFile("g1.pcd", head + "hello world\n")); }),
+    EXPECT_EQ(inputErrorDetail([&] { readPcd(writeTempFile("g1.pcd", head + "hello world\n")); }),
               "line 12: 'hello' is not a number");
-    EXPECT_EQ(errorOf([&] {
+    EXPECT_EQ(inputErrorDetail([&] {
                   readPcd(writeTempFile(
                       "g2.pcd", head + std::string("\x89PNG\r\n\x1a\n\0\0\0\0\0\0\0\0", 16)));
               }),
               "line 12: '?PNG' is not a number");
-    EXPECT_EQ(errorOf([&] { readPcd(writeTempFile("g3.pcd", head + "1 2 3\n4    5\n")); }),
+    EXPECT_EQ(inputErrorDetail([&] { readPcd(writeTempFile("g3.pcd", head + "1 2 3\n4    5\n")); }),
               "line 13: 2 values, but the fields need 3");
-    EXPECT_EQ(errorOf([&] { readPcd(writeTempFile("g4.pcd", head + "1.000 2.000 3.000\n")); }),
+    EXPECT_EQ(inputErrorDetail([&] { readPcd(writeTempFile("g4.pcd", head + "1.000 2.000 3.000\n")); }),
               "PCD data has 1 points but POINTS says 2 (truncated file?)");
     // Too short to hold POINTS lines at all: caught by the size bound before any parsing.
     EXPECT_EQ(
-        errorOf([&] { readPcd(writeTempFile("g4b.pcd", head + "1 2 3\n")); }),
+        inputErrorDetail([&] { readPcd(writeTempFile("g4b.pcd", head + "1 2 3\n")); }),
         "header claims 2 points but only 7 bytes of data follow (truncated or corrupt header)");
-    EXPECT_EQ(errorOf([&] { readPcd(writeTempFile("g5.pcd", head + "1 2 3\n4 5 6\n7 8 9\n")); }),
+    EXPECT_EQ(inputErrorDetail([&] { readPcd(writeTempFile("g5.pcd", head + "1 2 3\n4 5 6\n7 8 9\n")); }),
               "line 14: more data lines than POINTS 2");
-    EXPECT_EQ(errorOf([&] { readPcd(writeTempFile("g6.pcd", head + "1 2 3\n   \n4 5 6\n")); }),
+    EXPECT_EQ(inputErrorDetail([&] { readPcd(writeTempFile("g6.pcd", head + "1 2 3\n   \n4 5 6\n")); }),
               "line 13: 0 values, but the fields need 3");
     EXPECT_EQ(
-        errorOf([&] { readPcd(writeTempFile("g7.pcd", "VERSION 0.7\nFIELDS x y z\nBOGUS 1\n")); }),
+        inputErrorDetail([&] { readPcd(writeTempFile("g7.pcd", "VERSION 0.7\nFIELDS x y z\nBOGUS 1\n")); }),
         "line 3: unknown PCD header keyword 'BOGUS'");
-    EXPECT_EQ(errorOf([&] {
+    EXPECT_EQ(inputErrorDetail([&] {
                   readPcd(writeTempFile("g8.pcd", std::string("VERSION 0.7\nFIE\0LDS x\n", 22)));
               }),
               "line 2: binary bytes in the PCD header (corrupt file, or not a PCD file)");
-    EXPECT_EQ(errorOf([&] { readPcd(writeTempFile("g9.pcd", head + "1 2 3\n4 5 inf\n")); }),
+    EXPECT_EQ(inputErrorDetail([&] { readPcd(writeTempFile("g9.pcd", head + "1 2 3\n4 5 inf\n")); }),
               "point 1: infinite coordinate");
     // Trailing blank lines after the last point are fine.
     EXPECT_EQ(readPcd(writeTempFile("g10.pcd", head + "1 2 3\n4 5 6\n\n  \n")).vertexCount(), 2u);
@@ -395,7 +382,7 @@ TEST(ReadPcd, PclStaysQuietOnErrors)
     const std::string path = writeTempFile("quiet.pcd", head + block);
     testing::internal::CaptureStderr();
     testing::internal::CaptureStdout();
-    const std::string msg = errorOf([&] { readPcd(path); });
+    const std::string msg = inputErrorDetail([&] { readPcd(path); });
     const std::string out = testing::internal::GetCapturedStdout();
     const std::string err = testing::internal::GetCapturedStderr();
     EXPECT_EQ(msg, "corrupt binary_compressed (LZF) data");

@@ -8,6 +8,7 @@
 #include "tests/support/test_data.h"
 
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 
 #include <algorithm>
 #include <array>
@@ -47,37 +48,14 @@ RawGeometry readString(const std::string& s, const std::string& name = "test.ply
     return readPly(s.data(), s.size(), name);
 }
 
-/// Runs readPly and returns the InputError detail; fails the test if nothing is thrown.
-std::string errorOf(const std::string& s)
-{
-    try {
-        readString(s);
-    } catch (const InputError& e) {
-        EXPECT_EQ(e.file(), "test.ply");
-        EXPECT_EQ(std::string(e.detail()).find('\n'), std::string::npos) << e.detail();
-        return e.detail();
-    } catch (const std::exception& e) {
-        ADD_FAILURE() << "expected InputError, got " << e.what();
-        return {};
-    }
-    ADD_FAILURE() << "expected InputError, nothing thrown";
-    return {};
-}
-
 #define EXPECT_ERROR_HAS(text, ...)                                                                \
     do {                                                                                           \
-        const std::string msg_ = errorOf(text);                                                    \
+        const std::string msg_ = test::inputErrorDetail([&] { readString(text); }, "test.ply");     \
         for (const std::string& part_ : std::vector<std::string>{__VA_ARGS__})                     \
             EXPECT_NE(msg_.find(part_), std::string::npos) << "message: " << msg_ << "\nmissing: " << part_; \
     } while (0)
 
-std::vector<std::vector<std::uint32_t>> facesOf(const RawGeometry& g)
-{
-    std::vector<std::vector<std::uint32_t>> out;
-    for (std::size_t f = 0; f < g.faceCount(); ++f)
-        out.emplace_back(g.faceBegin(f), g.faceBegin(f) + g.faceDegree(f));
-    return out;
-}
+using test::facesOf;
 
 void expectSameGeometry(const RawGeometry& a, const RawGeometry& b)
 {
@@ -570,39 +548,21 @@ TEST(ReadPly, RangeGridErrors)
 
 // === Shared models
 
-/// Counts of one file from stats.jsonl (a tiny parser for its flat lines).
+/// Counts of one file from stats.jsonl.
 struct Stats {
     long long V = -1, F = -1;
     std::map<int, long long> facesByDeg;
 };
 
-Stats statsFor(const std::string& dir, const std::string& file)
+Stats statsFor(const std::string& file)
 {
-    std::ifstream in(dir + "/stats.jsonl");
-    std::string line;
+    const nlohmann::json row = test::statsFor(file);
     Stats s;
-    auto number = [&](const std::string& key) -> long long {
-        const std::size_t p = line.find("\"" + key + "\": ");
-        return p == std::string::npos ? -1 : std::stoll(line.substr(p + key.size() + 4));
-    };
-    while (std::getline(in, line)) {
-        if (line.find("\"file\": \"" + file + "\"") == std::string::npos) continue;
-        s.V = number("V");
-        s.F = number("F");
-        const std::size_t p = line.find("\"faces_by_deg\": {");
-        if (p != std::string::npos) {
-            std::size_t q = p + 17;
-            while (q < line.size() && line[q] != '}') {
-                const std::size_t k = line.find('"', q);
-                if (k == std::string::npos || k > line.find('}', q)) break;
-                const int deg = std::stoi(line.substr(k + 1));
-                const std::size_t colon = line.find(':', k);
-                s.facesByDeg[deg] = std::stoll(line.substr(colon + 1));
-                q = line.find_first_of(",}", colon);
-                if (line[q] == ',') ++q;
-            }
-        }
-    }
+    if (!row.is_object()) return s;
+    s.V = row.value("V", -1LL);
+    s.F = row.value("F", -1LL);
+    if (row.contains("faces_by_deg"))
+        for (const auto& [deg, count] : row.at("faces_by_deg").items()) s.facesByDeg[std::stoi(deg)] = count.get<long long>();
     return s;
 }
 
@@ -613,9 +573,9 @@ RawGeometry readShared(const std::string& dir, const std::string& file)
     return readPly(data.data(), data.size(), file);
 }
 
-void expectMatchesStats(const std::string& dir, const std::string& file, const RawGeometry& g)
+void expectMatchesStats(const std::string& file, const RawGeometry& g)
 {
-    const Stats s = statsFor(dir, file);
+    const Stats s = statsFor(file);
     ASSERT_GE(s.V, 0) << file << " not in stats.jsonl";
     EXPECT_EQ(static_cast<long long>(g.vertexCount()), s.V) << file;
     EXPECT_EQ(static_cast<long long>(g.fileFaces), s.F) << file;
@@ -634,7 +594,7 @@ TEST(ReadPlyShared, StanfordRangeScan)
     EXPECT_EQ(g.fileFaces, 0u);
     EXPECT_GT(g.report.rangeGridTriangles, 70000u);
     EXPECT_EQ(g.faceCount(), g.report.rangeGridTriangles);
-    EXPECT_EQ(statsFor(dir, "scans/stanford_bun000.ply").V, 40256);
+    EXPECT_EQ(statsFor("scans/stanford_bun000.ply").V, 40256);
     // Every triangle is a real triangle of distinct samples, and they face the scanner (+z).
     std::size_t facing = 0;
     for (std::size_t f = 0; f < g.faceCount(); ++f) {
@@ -663,7 +623,7 @@ TEST(ReadPlyShared, BinaryModelsMatchStats)
         EXPECT_EQ(g.report.format, "ply-binary-le");
         EXPECT_EQ(g.report.rangeGridTriangles, 0u);
         EXPECT_EQ(g.faceCount(), g.fileFaces);
-        expectMatchesStats(dir, file, g);
+        expectMatchesStats(file, g);
     }
     const RawGeometry bob = readShared(dir, "clean/bob_small.ply");
     EXPECT_EQ(bob.vertexCount(), 250u);

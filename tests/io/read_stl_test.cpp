@@ -8,6 +8,7 @@
 #include "tests/support/test_data.h"
 
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 
 #include <array>
 #include <cmath>
@@ -21,6 +22,7 @@
 using quadcrust::InputError;
 using quadcrust::io::RawGeometry;
 using quadcrust::io::readStl;
+using quadcrust::test::inputErrorDetail;
 
 namespace {
 
@@ -66,21 +68,6 @@ std::string asciiStl(const std::vector<Tri>& tris, const std::string& name = "te
 RawGeometry read(const std::string& bytes, const std::string& path = "mem.stl")
 {
     return readStl(bytes.data(), bytes.size(), path);
-}
-
-/// @brief The InputError detail of @p f, or a test failure if it does not throw one.
-std::string errorOf(const std::function<void()>& f)
-{
-    try {
-        f();
-    } catch (const InputError& e) {
-        return e.detail();
-    } catch (const std::exception& e) {
-        ADD_FAILURE() << "expected InputError, got " << e.what();
-        return {};
-    }
-    ADD_FAILURE() << "expected InputError, nothing thrown";
-    return {};
 }
 
 /// A tetrahedron: 4 triangles, 4 distinct corners, coordinates exact in float.
@@ -195,12 +182,12 @@ TEST(ReadStl, TruncatedBinaryFailsWithTheSizeRule)
 {
     std::string bytes = binaryStl(std::vector<Tri>(1000, kTetra[0]));
     bytes.resize(4000);
-    EXPECT_EQ(errorOf([&] { read(bytes); }),
+    EXPECT_EQ(inputErrorDetail([&] { read(bytes); }),
               "binary STL header says 1000 triangles (50084 bytes) but file has 4000 bytes");
     // One byte of padding breaks the rule as well: never guess.
     std::string padded = binaryStl(kTetra) + '\0';
     EXPECT_NE(
-        errorOf([&] { read(padded); }).find("header says 4 triangles (284 bytes) but file has 285"),
+        inputErrorDetail([&] { read(padded); }).find("header says 4 triangles (284 bytes) but file has 285"),
         std::string::npos);
 }
 
@@ -209,7 +196,7 @@ TEST(ReadStl, AbsurdTriangleCountFailsFast)
     std::string bytes = binaryStl({}, "", 1000000000u);
     bytes.resize(100, '\x7f');
     EXPECT_EQ(
-        errorOf([&] { read(bytes); }),
+        inputErrorDetail([&] { read(bytes); }),
         "binary STL header says 1000000000 triangles (50000000084 bytes) but file has 100 bytes");
 }
 
@@ -217,7 +204,7 @@ TEST(ReadStl, BinaryStartingWithSolidButWrongSizeExplainsBoth)
 {
     std::string bytes = binaryStl(kTetra, "solid part");
     bytes.pop_back();
-    const std::string msg = errorOf([&] { read(bytes); });
+    const std::string msg = inputErrorDetail([&] { read(bytes); });
     EXPECT_NE(msg.find("not a valid ASCII STL (line 1"), std::string::npos) << msg;
     EXPECT_NE(msg.find("header says 4 triangles, 284 bytes, but file has 283 bytes"),
               std::string::npos)
@@ -226,9 +213,9 @@ TEST(ReadStl, BinaryStartingWithSolidButWrongSizeExplainsBoth)
 
 TEST(ReadStl, TooShortAndEmptyInputsFail)
 {
-    EXPECT_NE(errorOf([] { read(""); }).find("0 bytes is too short for a binary STL"),
+    EXPECT_NE(inputErrorDetail([] { read(""); }).find("0 bytes is too short for a binary STL"),
               std::string::npos);
-    EXPECT_NE(errorOf([] { read("hello"); }).find("does not start with 'solid'"),
+    EXPECT_NE(inputErrorDetail([] { read("hello"); }).find("does not start with 'solid'"),
               std::string::npos);
 }
 
@@ -236,16 +223,16 @@ TEST(ReadStl, NonFiniteCoordinatesNameTheTriangle)
 {
     std::vector<Tri> tris = kTetra;
     tris[2][1][2] = std::numeric_limits<float>::quiet_NaN();
-    EXPECT_EQ(errorOf([&] { read(binaryStl(tris)); }),
+    EXPECT_EQ(inputErrorDetail([&] { read(binaryStl(tris)); }),
               "triangle 2 (byte 184): non-finite vertex coordinate");
     tris[2][1][2] = std::numeric_limits<float>::infinity();
-    EXPECT_EQ(errorOf([&] { read(binaryStl(tris)); }),
+    EXPECT_EQ(inputErrorDetail([&] { read(binaryStl(tris)); }),
               "triangle 2 (byte 184): non-finite vertex coordinate");
 
     std::string text = asciiStl(kTetra);
     const std::size_t at = text.find("vertex 0 0 1.5");
     text.replace(at, 14, "vertex 0 0 nan");
-    EXPECT_EQ(errorOf([&] { read(text); }), "line 12: triangle 1: non-finite vertex coordinate");
+    EXPECT_EQ(inputErrorDetail([&] { read(text); }), "line 12: triangle 1: non-finite vertex coordinate");
 }
 
 TEST(ReadStl, AsciiSyntaxErrorsGiveTheLine)
@@ -253,22 +240,22 @@ TEST(ReadStl, AsciiSyntaxErrorsGiveTheLine)
     std::string text = asciiStl(kTetra);
     // Drop the first "endloop": the parser then meets "endfacet" on line 7.
     text.erase(text.find("    endloop\n"), 12);
-    EXPECT_EQ(errorOf([&] { read(text); }), "line 7: expected 'endloop', found 'endfacet'");
+    EXPECT_EQ(inputErrorDetail([&] { read(text); }), "line 7: expected 'endloop', found 'endfacet'");
 
     std::string noEnd = asciiStl(kTetra);
     noEnd.resize(noEnd.find("endsolid"));
-    EXPECT_EQ(errorOf([&] { read(noEnd); }),
+    EXPECT_EQ(inputErrorDetail([&] { read(noEnd); }),
               "line 30: unexpected end of file, expected 'facet' or 'endsolid'");
 
     std::string badNumber = asciiStl(kTetra);
     badNumber.replace(badNumber.find("vertex 1 0 0"), 12, "vertex 1 x 0");
-    EXPECT_EQ(errorOf([&] { read(badNumber); }),
+    EXPECT_EQ(inputErrorDetail([&] { read(badNumber); }),
               "line 5: triangle 0: expected a number for vertex coordinate, found 'x'");
 
     EXPECT_EQ(
-        errorOf([] { read("solid a\nendsolid a\nsolid b\nfacet normal 0 0 1\nouter loop\n"); }),
+        inputErrorDetail([] { read("solid a\nendsolid a\nsolid b\nfacet normal 0 0 1\nouter loop\n"); }),
         "line 6: unexpected end of file, expected 'vertex'");
-    EXPECT_EQ(errorOf([] { read("solid a\nendsolid a\ngarbage\n"); }),
+    EXPECT_EQ(inputErrorDetail([] { read("solid a\nendsolid a\ngarbage\n"); }),
               "line 3: expected 'solid' or end of file, found 'garbage'");
 }
 
@@ -296,7 +283,7 @@ TEST(ReadStl, MemoryBudgetRefusesLargeFiles)
 {
     quadcrust::io::ReadOptions opts;
     const auto budgetError = [&](const std::string& bytes) {
-        return errorOf([&] { readStl(bytes.data(), bytes.size(), "mem.stl", opts); });
+        return inputErrorDetail([&] { readStl(bytes.data(), bytes.size(), "mem.stl", opts); });
     };
     // Indices alone (16 bytes a triangle) exceed 1000 bytes: refused before decoding.
     opts.memoryBudget = 1000;
@@ -322,29 +309,10 @@ TEST(ReadStl, MemoryBudgetRefusesLargeFiles)
 
 // === Shared third-party models against stats.jsonl
 
-namespace {
-
-/// @brief Integer value of "key" in the stats.jsonl line of @p file (-1 if absent).
-long long statOf(const std::string& stats, const std::string& file, const std::string& key)
-{
-    const std::size_t at = stats.find("\"file\": \"" + file + "\"");
-    if (at == std::string::npos) return -1;
-    const std::size_t b =
-        stats.rfind('\n', at) == std::string::npos ? 0 : stats.rfind('\n', at) + 1;
-    const std::size_t e = stats.find('\n', at);
-    const std::string line = stats.substr(b, e - b);
-    const std::size_t k = line.find("\"" + key + "\": ");
-    if (k == std::string::npos) return -1;
-    return std::stoll(line.substr(k + key.size() + 4));
-}
-
-} // namespace
-
 TEST(ReadStl, SharedModelsMatchIndependentCounts)
 {
     const std::string dir = quadcrust::test::sharedDataDir();
     if (dir.empty()) return;
-    const std::string stats = quadcrust::test::readFile(dir + "/stats.jsonl");
     const struct {
         const char* file;
         const char* format;
@@ -362,9 +330,11 @@ TEST(ReadStl, SharedModelsMatchIndependentCounts)
         const std::string bytes = quadcrust::test::readFile(dir + "/" + m.file);
         ASSERT_FALSE(bytes.empty());
         const RawGeometry g = readStl(bytes.data(), bytes.size(), m.file);
-        const long long v = statOf(stats, m.file, "V");
-        const long long f = statOf(stats, m.file, "F");
-        const long long corners = statOf(stats, m.file, "stl_corner_verts");
+        const nlohmann::json stats = quadcrust::test::statsFor(m.file);
+        const auto statOf = [&](const char* key) { return stats.is_object() ? stats.value(key, -1LL) : -1LL; };
+        const long long v = statOf("V");
+        const long long f = statOf("F");
+        const long long corners = statOf("stl_corner_verts");
         ASSERT_GT(v, 0);
         EXPECT_EQ(g.report.format, m.format);
         EXPECT_EQ(static_cast<long long>(g.vertexCount()), v);

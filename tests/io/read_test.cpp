@@ -22,22 +22,9 @@ using quadcrust::io::Format;
 using quadcrust::io::formatFromExtension;
 using quadcrust::io::RawGeometry;
 using quadcrust::test::writeTempFile;
+using quadcrust::test::inputErrorDetail;
 
 namespace {
-
-std::string errorOf(const std::function<void()>& f)
-{
-    try {
-        f();
-    } catch (const InputError& e) {
-        return e.detail();
-    } catch (const std::exception& e) {
-        ADD_FAILURE() << "expected InputError, got " << e.what();
-        return {};
-    }
-    ADD_FAILURE() << "expected InputError, nothing thrown";
-    return {};
-}
 
 RawGeometry readFile(const std::string& name, const std::string& content)
 {
@@ -133,11 +120,11 @@ TEST(Read, UnknownExtensionIsReadByContent)
 
 TEST(Read, UnknownExtensionWithUnrecognisedContentFails)
 {
-    EXPECT_EQ(errorOf([] { readFile("data.foo", "hello world\n"); }),
+    EXPECT_EQ(inputErrorDetail([] { readFile("data.foo", "hello world\n"); }),
               "unrecognised format (extension '.foo'); expected one of obj, off, ply, stl, pcd, "
               "xyz/pwn/csv");
     EXPECT_EQ(
-        errorOf([] { readFile("noext", "1 2 3\n"); }),
+        inputErrorDetail([] { readFile("noext", "1 2 3\n"); }),
         "unrecognised format (no extension); expected one of obj, off, ply, stl, pcd, xyz/pwn/csv");
 }
 
@@ -146,17 +133,17 @@ TEST(Read, KnownExtensionWithDisagreeingContentGetsTheReadersOwnMessage)
     // A truncated binary STL: no other format claims it, so the STL reader explains the size.
     std::string stl = binaryStlTriangle("");
     stl.resize(120);
-    EXPECT_EQ(errorOf([&] { readFile("cut.stl", stl); }),
+    EXPECT_EQ(inputErrorDetail([&] { readFile("cut.stl", stl); }),
               "binary STL header says 1 triangles (134 bytes) but file has 120 bytes");
-    EXPECT_FALSE(errorOf([] { readFile("bad.ply", "plyx\n"); }).empty());
-    EXPECT_FALSE(errorOf([] { readFile("bad.pcd", "garbage\n"); }).empty());
+    EXPECT_FALSE(inputErrorDetail([] { readFile("bad.ply", "plyx\n"); }).empty());
+    EXPECT_FALSE(inputErrorDetail([] { readFile("bad.pcd", "garbage\n"); }).empty());
 }
 
 TEST(Read, EmptyMissingAndDirectoryFail)
 {
-    EXPECT_EQ(errorOf([] { readFile("empty.obj", ""); }), "file is empty");
-    EXPECT_EQ(errorOf([] { readFile("empty.foo", ""); }), "file is empty");
-    EXPECT_EQ(errorOf([] { readFile("empty.pcd", ""); }), "file is empty");
+    EXPECT_EQ(inputErrorDetail([] { readFile("empty.obj", ""); }), "file is empty");
+    EXPECT_EQ(inputErrorDetail([] { readFile("empty.foo", ""); }), "file is empty");
+    EXPECT_EQ(inputErrorDetail([] { readFile("empty.pcd", ""); }), "file is empty");
     const std::string missing = quadcrust::test::tempDir() + "/does_not_exist.obj";
     try {
         quadcrust::io::read(missing);
@@ -167,7 +154,7 @@ TEST(Read, EmptyMissingAndDirectoryFail)
     }
     const std::string dir = quadcrust::test::tempDir() + "/a_dir.ply";
     std::filesystem::create_directories(dir);
-    EXPECT_EQ(errorOf([&] { quadcrust::io::read(dir); }), "is a directory, not a file");
+    EXPECT_EQ(inputErrorDetail([&] { quadcrust::io::read(dir); }), "is a directory, not a file");
 }
 
 TEST(Read, BinaryGarbageFailsCleanlyWhateverTheExtension)
@@ -178,21 +165,21 @@ TEST(Read, BinaryGarbageFailsCleanlyWhateverTheExtension)
     for (const char* name :
          {"g.obj", "g.off", "g.ply", "g.stl", "g.pcd", "g.xyz", "g.csv", "g.pts", "g.foo"}) {
         SCOPED_TRACE(name);
-        EXPECT_FALSE(errorOf([&] { readFile(name, garbage); }).empty());
+        EXPECT_FALSE(inputErrorDetail([&] { readFile(name, garbage); }).empty());
     }
 }
 
 TEST(Read, FilesWithoutAnyVertexFail)
 {
-    EXPECT_EQ(errorOf([] { readFile("none.stl", "solid empty\nendsolid empty\n"); }),
+    EXPECT_EQ(inputErrorDetail([] { readFile("none.stl", "solid empty\nendsolid empty\n"); }),
               "no vertices");
-    EXPECT_EQ(errorOf([] { readFile("none.xyz", "# only a comment\n"); }), "no vertices");
-    EXPECT_EQ(errorOf([] {
+    EXPECT_EQ(inputErrorDetail([] { readFile("none.xyz", "# only a comment\n"); }), "no vertices");
+    EXPECT_EQ(inputErrorDetail([] {
                   readFile("none.pcd", "FIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nWIDTH 0\nHEIGHT 1\n"
                                        "POINTS 0\nDATA ascii\n");
               }),
               "no vertices");
-    EXPECT_EQ(errorOf([] {
+    EXPECT_EQ(inputErrorDetail([] {
                   readFile("allnan.pcd", "FIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nWIDTH 1\nHEIGHT 1\n"
                                          "POINTS 1\nDATA ascii\nnan nan nan\n");
               }),

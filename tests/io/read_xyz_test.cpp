@@ -17,26 +17,13 @@
 using quadcrust::InputError;
 using quadcrust::io::RawGeometry;
 using quadcrust::io::readXyz;
+using quadcrust::test::inputErrorDetail;
 
 namespace {
 
 RawGeometry read(const std::string& text, const std::string& path = "mem.xyz")
 {
     return readXyz(text.data(), text.size(), path);
-}
-
-std::string errorOf(const std::function<void()>& f)
-{
-    try {
-        f();
-    } catch (const InputError& e) {
-        return e.detail();
-    } catch (const std::exception& e) {
-        ADD_FAILURE() << "expected InputError, got " << e.what();
-        return {};
-    }
-    ADD_FAILURE() << "expected InputError, nothing thrown";
-    return {};
 }
 
 using P = std::array<double, 3>;
@@ -67,7 +54,7 @@ TEST(ReadXyz, ByteOrderMarkAndNonFiniteFirstLine)
     const RawGeometry g = read("\xEF\xBB\xBFx,y,z\n1,2,3\n", "excel.csv");
     EXPECT_EQ(g.positions, (std::vector<P>{{1, 2, 3}}));
     // "nan" reads as a number, so such a first line is data (and refused), not a header.
-    EXPECT_EQ(errorOf([] { read("nan nan nan\n1 2 3\n"); }), "line 1: non-finite value 1");
+    EXPECT_EQ(inputErrorDetail([] { read("nan nan nan\n1 2 3\n"); }), "line 1: non-finite value 1");
 }
 
 TEST(ReadXyz, CommentsAndBlankLinesAreSkipped)
@@ -108,43 +95,43 @@ TEST(ReadXyz, CsvHeaderNamesTheColumns)
     const RawGeometry t = read("a,b,c\n1,2,3\n", "mem.csv");
     EXPECT_EQ(t.positions, (std::vector<P>{{1, 2, 3}}));
     // A header must match the data lines in width.
-    EXPECT_EQ(errorOf([] { read("x,y,z,nx,ny,nz\n1,2,3\n", "mem.csv"); }),
+    EXPECT_EQ(inputErrorDetail([] { read("x,y,z,nx,ny,nz\n1,2,3\n", "mem.csv"); }),
               "line 2: 3 values, but earlier lines have 6");
 }
 
 TEST(ReadXyz, InconsistentColumnCountsFailWithTheLine)
 {
-    EXPECT_EQ(errorOf([] { read("1 2 3\n4 5 6\n7 8 9 0 0 1\n"); }),
+    EXPECT_EQ(inputErrorDetail([] { read("1 2 3\n4 5 6\n7 8 9 0 0 1\n"); }),
               "line 3: 6 values, but earlier lines have 3");
-    EXPECT_EQ(errorOf([] { read("1 2 3 0 0 1\n4 5 6\n"); }),
+    EXPECT_EQ(inputErrorDetail([] { read("1 2 3 0 0 1\n4 5 6\n"); }),
               "line 2: 3 values, but earlier lines have 6");
 }
 
 TEST(ReadXyz, ColumnCountsOtherThanThreeOrSixPlusAreRefused)
 {
-    EXPECT_EQ(errorOf([] { read("# c\n1 2 3 4\n"); }),
+    EXPECT_EQ(inputErrorDetail([] { read("# c\n1 2 3 4\n"); }),
               "line 2: 4 values; expected 3 (x y z) or at least 6 (x y z nx ny nz)");
-    EXPECT_EQ(errorOf([] { read("1 2\n"); }),
+    EXPECT_EQ(inputErrorDetail([] { read("1 2\n"); }),
               "line 1: 2 values; expected 3 (x y z) or at least 6 (x y z nx ny nz)");
-    EXPECT_EQ(errorOf([] { read("1 2 3 4 5\n"); }),
+    EXPECT_EQ(inputErrorDetail([] { read("1 2 3 4 5\n"); }),
               "line 1: 5 values; expected 3 (x y z) or at least 6 (x y z nx ny nz)");
 }
 
 TEST(ReadXyz, NonNumericAndNonFiniteValuesFail)
 {
-    EXPECT_EQ(errorOf([] { read("1 2 3\n4 five 6\n"); }),
+    EXPECT_EQ(inputErrorDetail([] { read("1 2 3\n4 five 6\n"); }),
               "line 2: 'five' is not a number (value 2)");
-    EXPECT_EQ(errorOf([] { read("1 2 3\n4 5 6abc\n"); }),
+    EXPECT_EQ(inputErrorDetail([] { read("1 2 3\n4 5 6abc\n"); }),
               "line 2: '6abc' is not a number (value 3)");
-    EXPECT_EQ(errorOf([] { read("1 2 3\n4 nan 6\n"); }), "line 2: non-finite value 2");
-    EXPECT_EQ(errorOf([] { read("1 2 inf\n"); }), "line 1: non-finite value 3");
-    EXPECT_EQ(errorOf([] { read("1 2 3\n0 0 0 0 -inf 1\n"); }).substr(0, 7), "line 2:");
-    EXPECT_EQ(errorOf([] { read("1,,3\n"); }), "line 1: empty value after a comma (value 2)");
-    EXPECT_EQ(errorOf([] { read("1 2 1e999\n"); }), "line 1: number out of range");
+    EXPECT_EQ(inputErrorDetail([] { read("1 2 3\n4 nan 6\n"); }), "line 2: non-finite value 2");
+    EXPECT_EQ(inputErrorDetail([] { read("1 2 inf\n"); }), "line 1: non-finite value 3");
+    EXPECT_EQ(inputErrorDetail([] { read("1 2 3\n0 0 0 0 -inf 1\n"); }).substr(0, 7), "line 2:");
+    EXPECT_EQ(inputErrorDetail([] { read("1,,3\n"); }), "line 1: empty value after a comma (value 2)");
+    EXPECT_EQ(inputErrorDetail([] { read("1 2 1e999\n"); }), "line 1: number out of range");
     // A second text line is data, not a header.
-    EXPECT_EQ(errorOf([] { read("x y z\nx y z\n"); }), "line 2: 'x' is not a number (value 1)");
+    EXPECT_EQ(inputErrorDetail([] { read("x y z\nx y z\n"); }), "line 2: 'x' is not a number (value 1)");
     // Binary garbage is not a header either.
-    EXPECT_EQ(errorOf([] { read(std::string("\x01\x02\xff\xfe 1 2\n", 10)); }).substr(0, 9),
+    EXPECT_EQ(inputErrorDetail([] { read(std::string("\x01\x02\xff\xfe 1 2\n", 10)); }).substr(0, 9),
               "line 1: '");
 }
 
@@ -167,10 +154,10 @@ TEST(ReadXyz, PtsCountLineIntensityAndColours)
     EXPECT_EQ(i.positions, (std::vector<P>{{1, 2, 3}}));
     EXPECT_FALSE(i.hasColors());
 
-    EXPECT_EQ(errorOf([] { read("3\n1 2 3\n", "scan.pts"); }),
+    EXPECT_EQ(inputErrorDetail([] { read("3\n1 2 3\n", "scan.pts"); }),
               "line 1: point count 3 but the file has 1 points");
-    EXPECT_EQ(errorOf([] { read("1 2 3 4 5\n", "scan.pts"); }).substr(0, 16), "line 1: 5 values");
-    EXPECT_EQ(errorOf([] { read("1 2 3 9 300 0 0\n", "scan.pts"); }),
+    EXPECT_EQ(inputErrorDetail([] { read("1 2 3 4 5\n", "scan.pts"); }).substr(0, 16), "line 1: 5 values");
+    EXPECT_EQ(inputErrorDetail([] { read("1 2 3 9 300 0 0\n", "scan.pts"); }),
               "line 1: colour value 300.000000 outside [0, 255]");
 }
 

@@ -1,9 +1,14 @@
 // SPDX-License-Identifier: MPL-2.0
 /// @file test_data.cpp
-/// @brief Test fixtures: shared data location, temp files, running the CLI.
+/// @brief Test fixtures: shared data location, temp files, running the CLI, face lists,
+/// stats.jsonl rows, expected InputErrors.
 #include "tests/support/test_data.h"
 
+#include "io/errors.h"
+
 #include <gtest/gtest.h>
+
+#include <optional>
 
 #include <cstdio>
 #include <cstdlib>
@@ -70,6 +75,77 @@ std::string readFile(const std::string& path)
     std::ostringstream ss;
     ss << f.rdbuf();
     return ss.str();
+}
+
+std::vector<std::vector<std::uint32_t>> facesOf(const io::RawGeometry& g)
+{
+    std::vector<std::vector<std::uint32_t>> out;
+    for (std::size_t f = 0; f < g.faceCount(); ++f) out.emplace_back(g.faceBegin(f), g.faceBegin(f) + g.faceDegree(f));
+    return out;
+}
+
+std::vector<nlohmann::json> sharedStats()
+{
+    const std::string dir = sharedDataDir();
+    if (dir.empty()) return {};
+    std::ifstream in(dir + "/stats.jsonl");
+    std::vector<nlohmann::json> rows;
+    for (std::string line; std::getline(in, line);)
+        if (!line.empty()) rows.push_back(nlohmann::json::parse(line));
+    return rows;
+}
+
+nlohmann::json statsFor(const std::string& relPath)
+{
+    for (auto& row : sharedStats())
+        if (row.value("file", "") == relPath) return std::move(row);
+    ADD_FAILURE() << relPath << " not in stats.jsonl";
+    return {};
+}
+
+namespace {
+
+/// The InputError @p f throws; nullopt (and a test failure) for anything else.
+std::optional<InputError> caughtInputError(const std::function<void()>& f)
+{
+    try {
+        f();
+    } catch (const InputError& e) {
+        return e;
+    } catch (const std::exception& e) {
+        ADD_FAILURE() << "expected InputError, got " << e.what();
+        return std::nullopt;
+    }
+    ADD_FAILURE() << "expected InputError, nothing thrown";
+    return std::nullopt;
+}
+
+} // namespace
+
+std::string inputErrorDetail(const std::function<void()>& f)
+{
+    const auto e = caughtInputError(f);
+    return e ? e->detail() : std::string();
+}
+
+std::string inputErrorDetail(const std::function<void()>& f, const std::string& expectedFile)
+{
+    const auto e = caughtInputError(f);
+    if (!e) return {};
+    EXPECT_EQ(e->file(), expectedFile);
+    EXPECT_EQ(e->detail().find('\n'), std::string::npos) << e->detail();
+    return e->detail();
+}
+
+void expectInputError(const std::function<void()>& f, const std::string& expectedFile,
+                      const std::vector<std::string>& parts)
+{
+    const auto e = caughtInputError(f);
+    if (!e) return;
+    EXPECT_EQ(e->file(), expectedFile);
+    EXPECT_EQ(e->detail().find('\n'), std::string::npos) << e->detail();
+    for (const auto& p : parts)
+        EXPECT_NE(e->detail().find(p), std::string::npos) << "'" << p << "' not in: " << e->detail();
 }
 
 CommandResult runCli(const std::vector<std::string>& args)

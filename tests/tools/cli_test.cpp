@@ -166,4 +166,6 @@ TEST(Cli, DemoWritesItsExampleAndStatistics)
     EXPECT_EQ(info["inconsistent_edges"], 36);
     EXPECT_EQ(info["euler_characteristic"], 5);
     EXPECT_EQ(info["kind"], "soup");
+    EXPECT_TRUE(fs::exists(dir + "/broken_torus_crust.vdb"));
+    EXPECT_GT(j["crust"]["bridge_cells"].get<std::uint64_t>(), 0u);
 }

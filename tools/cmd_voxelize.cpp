@@ -1,0 +1,135 @@
+// SPDX-License-Identifier: MPL-2.0
+/// @file cmd_voxelize.cpp
+/// @brief `quadcrust voxelize INPUT -o CRUST.vdb`: the sparse crust with gap bridging
+/// (thesis 10.2, 10.5), written as an OpenVDB file that later commands reuse.
+#include "io/errors.h"
+#include "io/mesh_stats.h"
+#include "io/read.h"
+#include "tools/cli_context.h"
+#include "voxel/crust_io.h"
+#include "voxel/node_complex.h"
+#include "voxel/normals.h"
+#include "voxel/voxelize.h"
+
+#include <CLI/CLI.hpp>
+
+#include <cmath>
+#include <string>
+
+namespace quadcrust::tools {
+
+namespace {
+
+struct VoxelizeArgs {
+    std::string input, output, closeGaps;
+    std::int64_t resolution = 256;
+    double voxelSize = 0;
+    std::int64_t tileSize = 0;
+    bool noNormals = false;
+};
+
+/// `W` (model units), `W%` (of the bounding-box diagonal) or `auto`; empty = the default
+/// (auto for point clouds, none otherwise).
+double gapWidth(const std::string& spec, const io::RawGeometry& geom)
+{
+    const bool points = geom.fileFaces == 0;
+    if (spec.empty()) return points ? voxel::autoGapWidth(geom) : 0.0;
+    if (spec == "auto") return voxel::autoGapWidth(geom);
+    const bool percent = spec.back() == '%';
+    const std::string num = percent ? spec.substr(0, spec.size() - 1) : spec;
+    std::size_t used = 0;
+    double w = 0;
+    try {
+        w = std::stod(num, &used);
+    } catch (const std::exception&) {
+        used = 0;
+    }
+    if (used != num.size() || num.empty() || !std::isfinite(w) || w < 0)
+        throw CLI::ValidationError("--close-gaps",
+                                   "expected a width W >= 0, W% or auto, got '" + spec + "'");
+    return percent ? voxel::gapWidthFromPercent(voxel::boundingBox(geom), w) : w;
+}
+
+} // namespace
+
+void addVoxelizeCommand(CLI::App& app, Context& ctx)
+{
+    auto* cmd = app.add_subcommand(
+        "voxelize",
+        "Build the defect-tolerant crust: the voxels meeting the input, plus bridge voxels that "
+        "close holes and gaps up to --close-gaps without thickening the surface.\n\n"
+        "Example:\n  quadcrust voxelize scan.ply --resolution 512 --close-gaps 1% -o scan.vdb --json");
+    auto a = std::make_shared<VoxelizeArgs>();
+    cmd->add_option("INPUT", a->input, "OBJ, OFF, PLY, STL, PCD or XYZ/PWN/CSV file")->required();
+    cmd->add_option("-o,--output", a->output, "Crust file (.vdb)")->required();
+    auto* res = cmd->add_option("--resolution", a->resolution,
+                                "Voxels along the longest bounding-box side")
+                    ->check(CLI::Range(std::int64_t(1), std::int64_t(1) << 19))
+                    ->capture_default_str();
+    cmd->add_option("--voxel-size", a->voxelSize, "Voxel size in model units (instead of --resolution)")
+        ->check(CLI::PositiveNumber)
+        ->excludes(res);
+    cmd->add_option("--close-gaps", a->closeGaps,
+                    "Close holes and gaps up to this width: W (model units), W% (of the bounding-box "
+                    "diagonal) or auto (from the point spacing; the default for point clouds)");
+    cmd->add_option("--tile-size", a->tileSize,
+                    "Process gap closing in tiles of T voxels (same result, less memory)")
+        ->check(CLI::PositiveNumber);
+    cmd->add_flag("--no-normals", a->noNormals, "Do not store node normals in the .vdb");
+    cmd->callback([&ctx, a] {
+        ctx.run = [&ctx, a] {
+            io::RawGeometry geom;
+            {
+                auto t = ctx.phase("read");
+                io::ReadOptions ro;
+                ro.progress = ctx.progress();
+                geom = io::read(a->input, ro);
+            }
+            voxel::VoxelizeOptions vo;
+            vo.resolution = a->resolution;
+            vo.voxelSize = a->voxelSize;
+            vo.tileSize = a->tileSize;
+            vo.closeGaps = gapWidth(a->closeGaps, geom);
+            vo.progress = ctx.progress();
+            vo.crust.recordFaces = !a->noNormals;
+            vo.crust.recordVertices = !a->noNormals;
+            voxel::VoxelizeResult r = voxel::voxelize(geom, vo);
+            ctx.addSeconds("rasterise", r.seconds.rasterise);
+            ctx.addSeconds("dilate", r.seconds.dilate);
+            ctx.addSeconds("erode", r.seconds.erode);
+
+            voxel::CrustFileInfo info;
+            info.resolution = r.resolution;
+            info.closeGaps = r.closeGaps;
+            info.gamma = r.gamma;
+            info.source = a->input;
+            info.inputHash = voxel::inputHash(geom);
+            std::uint64_t storedNormals = 0;
+            {
+                auto t = ctx.phase("write");
+                if (a->noNormals) {
+                    voxel::writeCrustVdb(a->output, r.crust, info);
+                } else {
+                    const voxel::NodeComplex nodes(r.crust);
+                    const voxel::NodeNormals normals = voxel::computeNodeNormals(geom, r.crust, nodes);
+                    storedNormals = normals.stored;
+                    voxel::writeCrustVdb(a->output, r.crust, info, &nodes, &normals);
+                }
+            }
+            ctx.result = {{"input", a->input},           {"output", a->output},
+                          {"resolution", r.resolution},  {"voxel_size", r.voxelSize},
+                          {"solid_cells", r.solidCells}, {"bridge_cells", r.bridgeCells},
+                          {"nodes", r.nodes},            {"gamma", r.gamma},
+                          {"close_gaps", r.closeGaps},   {"tiles", r.tiles},
+                          {"normals", storedNormals}};
+            ctx.say(a->output + ": crust of " + std::to_string(r.solidCells) + " solid + " +
+                    std::to_string(r.bridgeCells) + " bridge cells, " + std::to_string(r.nodes) +
+                    " nodes, resolution " + std::to_string(r.resolution) + ", voxel size " +
+                    std::to_string(r.voxelSize) + ", gaps closed up to " +
+                    std::to_string(r.closeGaps) + " (gamma " + std::to_string(r.gamma) + ", " +
+                    std::to_string(r.tiles) + " tile" + (r.tiles == 1 ? "" : "s") + ")");
+        };
+    });
+}
+
+} // namespace quadcrust::tools
