@@ -14,6 +14,7 @@
 #include <CLI/CLI.hpp>
 
 #include <cmath>
+#include <optional>
 #include <string>
 
 namespace quadcrust::tools {
@@ -105,16 +106,20 @@ void addVoxelizeCommand(CLI::App& app, Context& ctx)
             info.source = a->input;
             info.inputHash = voxel::inputHash(geom);
             std::uint64_t storedNormals = 0;
-            {
+            if (a->noNormals) {
                 auto t = ctx.phase("write");
-                if (a->noNormals) {
-                    voxel::writeCrustVdb(a->output, r.crust, info);
-                } else {
-                    const voxel::NodeComplex nodes(r.crust);
-                    const voxel::NodeNormals normals = voxel::computeNodeNormals(geom, r.crust, nodes);
+                voxel::writeCrustVdb(a->output, r.crust, info);
+            } else {
+                std::optional<voxel::NodeComplex> nodes;
+                voxel::NodeNormals normals;
+                {
+                    auto t = ctx.phase("normals");
+                    nodes.emplace(r.crust);
+                    normals = voxel::computeNodeNormals(geom, r.crust, *nodes);
                     storedNormals = normals.stored;
-                    voxel::writeCrustVdb(a->output, r.crust, info, &nodes, &normals);
                 }
+                auto t = ctx.phase("write");
+                voxel::writeCrustVdb(a->output, r.crust, info, &*nodes, &normals);
             }
             ctx.result = {{"input", a->input},           {"output", a->output},
                           {"resolution", r.resolution},  {"voxel_size", r.voxelSize},
