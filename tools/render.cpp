@@ -6,6 +6,7 @@
 /// display or GPU (PCL's and OpenVDB's viewers need OpenGL); previews must work on servers.
 #include "tools/render.h"
 
+#include "geodesy/vec3.h"
 #include "io/image.h"
 
 #include <algorithm>
@@ -18,19 +19,11 @@ namespace quadcrust::tools {
 
 namespace {
 
-using Vec3 = std::array<double, 3>;
-
-Vec3 sub(const Vec3& a, const Vec3& b) { return {a[0] - b[0], a[1] - b[1], a[2] - b[2]}; }
-double dot(const Vec3& a, const Vec3& b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
-Vec3 cross(const Vec3& a, const Vec3& b)
-{
-    return {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]};
-}
-Vec3 normalized(const Vec3& a)
-{
-    const double n = std::sqrt(dot(a, a));
-    return n > 0 ? Vec3{a[0] / n, a[1] / n, a[2] / n} : Vec3{0, 0, 0};
-}
+using geodesy::Vec3;
+using geodesy::cross;
+using geodesy::dot;
+using geodesy::normalized;
+Vec3 sub(const Vec3& a, const Vec3& b) { return geodesy::operator-(a, b); }
 
 /// Perceptually ordered blue → teal → yellow → red ramp for scalars in [0, 1].
 std::array<double, 3> colorMap(double t)

@@ -1,29 +1,21 @@
 // SPDX-License-Identifier: MPL-2.0
 /// @file vec.h
-/// @brief Tiny 3-vector helpers on std::array shared by the layout sources (no Eigen in
-/// public headers, so these stay header-only and inline).
+/// @brief The layout sources' names for the one set of 3-vector helpers (geodesy/vec3.h):
+/// header-only and Eigen-free, so public headers stay light.
 #pragma once
 
-#include <array>
-#include <cmath>
+#include "geodesy/vec3.h"
 
 namespace quadcrust::layout::detail {
 
-using V3 = std::array<double, 3>;
+using V3 = geodesy::Vec3;
+using geodesy::cross;
+using geodesy::dot;
+using geodesy::norm;
+using geodesy::normalized;
 
-inline V3 sub(const V3& a, const V3& b) { return {a[0] - b[0], a[1] - b[1], a[2] - b[2]}; }
-inline V3 add(const V3& a, const V3& b) { return {a[0] + b[0], a[1] + b[1], a[2] + b[2]}; }
-inline V3 scale(const V3& a, double s) { return {a[0] * s, a[1] * s, a[2] * s}; }
-inline double dot(const V3& a, const V3& b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
-inline V3 cross(const V3& a, const V3& b)
-{
-    return {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]};
-}
-inline double norm(const V3& a) { return std::sqrt(dot(a, a)); }
-inline V3 normalized(const V3& a)
-{
-    const double n = norm(a);
-    return n > 0 ? scale(a, 1 / n) : V3{0, 0, 0};
-}
+inline V3 sub(const V3& a, const V3& b) { return geodesy::operator-(a, b); }
+inline V3 add(const V3& a, const V3& b) { return geodesy::operator+(a, b); }
+inline V3 scale(const V3& a, double s) { return geodesy::operator*(s, a); }
 
 } // namespace quadcrust::layout::detail

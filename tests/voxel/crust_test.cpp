@@ -35,31 +35,6 @@ GridSpec unitGrid(std::int64_t n)
     return g;
 }
 
-// Reference clip test in double (see triangle_box_test.cpp for the tolerance argument).
-bool clipNonEmpty(std::vector<Vec> poly, const CellCoord& c, double grow)
-{
-    for (int a = 0; a < 3; ++a)
-        for (int side = 0; side < 2; ++side) {
-            const double bound = side == 0 ? c[a] - grow : c[a] + 1 + grow;
-            const double s = side == 0 ? 1.0 : -1.0;
-            std::vector<Vec> out;
-            for (std::size_t i = 0; i < poly.size(); ++i) {
-                const Vec& cur = poly[i];
-                const Vec& prev = poly[(i + poly.size() - 1) % poly.size()];
-                const double dc = s * (cur[a] - bound), dp = s * (prev[a] - bound);
-                if ((dc >= 0) != (dp >= 0)) {
-                    const double t = dp / (dp - dc);
-                    Vec q;
-                    for (int k = 0; k < 3; ++k) q[k] = prev[k] + t * (cur[k] - prev[k]);
-                    out.push_back(q);
-                }
-                if (dc >= 0) out.push_back(cur);
-            }
-            poly.swap(out);
-            if (poly.empty()) return false;
-        }
-    return true;
-}
 
 io::RawGeometry randomSoup(int triangles, double extent, double size, std::uint64_t seed)
 {

@@ -12,6 +12,8 @@
 /// analytic expectations instead.
 #include "voxel/triangle_box.h"
 
+#include "voxel_test_util.h"
+
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -22,37 +24,12 @@
 #include <vector>
 
 using namespace quadcrust::voxel;
+using quadcrust::voxel::test::clipNonEmpty;
 
 namespace {
 
 using Vec = std::array<double, 3>;
 
-// Reference: clip the polygon against [lo, hi]^3 per axis, non-empty result = intersects.
-bool clipNonEmpty(std::vector<Vec> poly, const CellCoord& c, double grow)
-{
-    for (int a = 0; a < 3; ++a) {
-        for (int side = 0; side < 2; ++side) {
-            const double bound = side == 0 ? c[a] - grow : c[a] + 1 + grow;
-            const double s = side == 0 ? 1.0 : -1.0;
-            std::vector<Vec> out;
-            for (std::size_t i = 0; i < poly.size(); ++i) {
-                const Vec& cur = poly[i];
-                const Vec& prev = poly[(i + poly.size() - 1) % poly.size()];
-                const double dc = s * (cur[a] - bound), dp = s * (prev[a] - bound);
-                if ((dc >= 0) != (dp >= 0)) {
-                    const double t = dp / (dp - dc);
-                    Vec q;
-                    for (int k = 0; k < 3; ++k) q[k] = prev[k] + t * (cur[k] - prev[k]);
-                    out.push_back(q);
-                }
-                if (dc >= 0) out.push_back(cur);
-            }
-            poly.swap(out);
-            if (poly.empty()) return false;
-        }
-    }
-    return true;
-}
 
 enum class Ref { Yes, No, Unknown };
 

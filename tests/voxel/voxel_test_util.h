@@ -122,4 +122,34 @@ inline std::uint32_t neighbourhood(const CellSet& cells, const CellCoord& c)
     return m;
 }
 
+/// @brief Reference box test, independent of the separating-axis code: clips the polygon
+/// against the six half-spaces of cell @p c grown by @p grow voxels (shrunk when negative);
+/// a non-empty result means the polygon meets the box. Run with ±1e-7 to bracket the exact
+/// answer (see triangle_box_test.cpp for the tolerance argument).
+inline bool clipNonEmpty(std::vector<Vec> poly, const CellCoord& c, double grow)
+{
+    for (int a = 0; a < 3; ++a) {
+        for (int side = 0; side < 2; ++side) {
+            const double bound = side == 0 ? c[a] - grow : c[a] + 1 + grow;
+            const double s = side == 0 ? 1.0 : -1.0;
+            std::vector<Vec> out;
+            for (std::size_t i = 0; i < poly.size(); ++i) {
+                const Vec& cur = poly[i];
+                const Vec& prev = poly[(i + poly.size() - 1) % poly.size()];
+                const double dc = s * (cur[a] - bound), dp = s * (prev[a] - bound);
+                if ((dc >= 0) != (dp >= 0)) {
+                    const double t = dp / (dp - dc);
+                    Vec q;
+                    for (int k = 0; k < 3; ++k) q[k] = prev[k] + t * (cur[k] - prev[k]);
+                    out.push_back(q);
+                }
+                if (dc >= 0) out.push_back(cur);
+            }
+            poly.swap(out);
+            if (poly.empty()) return false;
+        }
+    }
+    return true;
+}
+
 } // namespace quadcrust::voxel::test
