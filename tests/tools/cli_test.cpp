@@ -47,7 +47,7 @@ TEST(Cli, VersionAndHelp)
     EXPECT_EQ(r.exitCode, 0);
     EXPECT_NE(r.out.find("info"), std::string::npos);
     EXPECT_NE(r.out.find("demo"), std::string::npos);
-    for (const char* cmd : {"info", "demo"}) {
+    for (const char* cmd : {"info", "demo", "voxelize", "distance", "field"}) {
         r = runCli({cmd, "--help"});
         EXPECT_EQ(r.exitCode, 0) << cmd;
         EXPECT_NE(r.out.find("Example"), std::string::npos) << cmd << ": " << r.out;
