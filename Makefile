@@ -3,7 +3,7 @@ BUILD_DIR ?= build
 JOBS ?= $(shell nproc 2>/dev/null || echo 2)
 CMAKE_FLAGS ?= -DCMAKE_BUILD_TYPE=Release
 
-.PHONY: all deps configure build demo test bench sanitize fuzz clean
+.PHONY: all deps configure build demo test bench bench-geodesy sanitize fuzz clean
 SECONDS ?= 60
 
 all: build
@@ -24,8 +24,14 @@ test: build
 	@ctest --test-dir $(BUILD_DIR) --output-on-failure -j $(JOBS)
 
 bench: configure
-	@cmake --build $(BUILD_DIR) -j $(JOBS) --target quadcrust_bench
+	@cmake --build $(BUILD_DIR) -j $(JOBS) --target quadcrust_bench quadcrust_voxel_bench
 	@$(BUILD_DIR)/bin/quadcrust_bench
+	@$(BUILD_DIR)/bin/quadcrust_voxel_bench
+
+# The anisotropic-geodesics study (issue [A]); takes tens of minutes.
+bench-geodesy: configure
+	@cmake --build $(BUILD_DIR) -j $(JOBS) --target quadcrust_geodesy_bench
+	@$(BUILD_DIR)/bin/quadcrust_geodesy_bench --out bench-out/geodesy
 
 # The whole suite under AddressSanitizer + UndefinedBehaviorSanitizer (separate build folder).
 sanitize: deps

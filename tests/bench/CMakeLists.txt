@@ -8,3 +8,9 @@ add_executable(quadcrust_geodesy_bench EXCLUDE_FROM_ALL geodesy_bench.cpp)
 target_compile_definitions(quadcrust_geodesy_bench PRIVATE QUADCRUST_SHARED_DATA="${QUADCRUST_SHARED_DATA}")
 target_link_libraries(quadcrust_geodesy_bench PRIVATE quadcrust::geodesy quadcrust::io quadcrust_warnings)
 set_target_properties(quadcrust_geodesy_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+
+# Crust rasterise / dilate / erode rates at 256³–1024³, 1 and 2 threads, with peak memory.
+add_executable(quadcrust_voxel_bench EXCLUDE_FROM_ALL voxel_bench.cpp)
+target_compile_definitions(quadcrust_voxel_bench PRIVATE QUADCRUST_SHARED_DATA="${QUADCRUST_SHARED_DATA}")
+target_link_libraries(quadcrust_voxel_bench PRIVATE quadcrust::voxel quadcrust::io TBB::tbb quadcrust_warnings)
+set_target_properties(quadcrust_voxel_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
