@@ -39,23 +39,12 @@ inline bool isBlank(char c)
     return c == ' ' || c == '\t' || c == '\r' || c == '\f' || c == '\v';
 }
 
-/// @brief The token at @p p (up to a blank), shortened and with control bytes escaped, for messages.
+/// @brief The token at @p p (up to a blank) as messages show it.
 std::string showToken(const char* p, const char* e)
 {
-    std::string out;
-    for (int n = 0; p < e && !isBlank(*p) && n < 24; ++p, ++n) {
-        const auto c = static_cast<unsigned char>(*p);
-        if (c < 0x20 || c == 0x7f) {
-            static const char* hex = "0123456789abcdef";
-            out += "\\x";
-            out += hex[c >> 4];
-            out += hex[c & 15];
-        } else {
-            out += static_cast<char>(c);
-        }
-    }
-    if (p < e && !isBlank(*p)) out += "...";
-    return out.empty() ? std::string("end of line") : out;
+    const char* q = p;
+    while (q < e && !isBlank(*q)) ++q;
+    return detail::showToken(std::string_view(p, std::size_t(q - p)));
 }
 
 /// @brief Single-pass OBJ parsing state. Kept in the .cpp: no caller needs it.

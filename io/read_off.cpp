@@ -24,26 +24,9 @@
 namespace quadcrust::io {
 namespace {
 
+using detail::showToken;
 using detail::TextScanner;
 
-/// @brief A token for messages: shortened, control bytes escaped.
-std::string showToken(std::string_view tok)
-{
-    std::string out;
-    for (std::size_t i = 0; i < tok.size() && i < 24; ++i) {
-        const auto c = static_cast<unsigned char>(tok[i]);
-        if (c < 0x20 || c >= 0x7f) {
-            static const char* hex = "0123456789abcdef";
-            out += "\\x";
-            out += hex[c >> 4];
-            out += hex[c & 15];
-        } else {
-            out += static_cast<char>(c);
-        }
-    }
-    if (tok.size() > 24) out += "...";
-    return out.empty() ? std::string("end of line") : out;
-}
 
 /// @brief Shortest text of a number, for messages.
 std::string showNumber(double v)

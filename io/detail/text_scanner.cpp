@@ -14,6 +14,24 @@ std::string toLower(std::string_view s)
     return out;
 }
 
+std::string showToken(std::string_view tok)
+{
+    std::string out;
+    for (std::size_t i = 0; i < tok.size() && i < 24; ++i) {
+        const auto c = static_cast<unsigned char>(tok[i]);
+        if (c < 0x20 || c >= 0x7f) {
+            static const char* hex = "0123456789abcdef";
+            out += "\\x";
+            out += hex[c >> 4];
+            out += hex[c & 15];
+        } else {
+            out += static_cast<char>(c);
+        }
+    }
+    if (tok.size() > 24) out += "...";
+    return out.empty() ? std::string("end of line") : out;
+}
+
 void checkClaimedCount(const std::string& path, const char* what, std::uint64_t count,
                        std::uint64_t minBytesEach, std::uint64_t bytesLeft)
 {

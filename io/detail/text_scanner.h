@@ -142,6 +142,10 @@ private:
     std::size_t mLine = 1;
 };
 
+/// @brief A token as error messages show it: at most 24 bytes (then "..."), control and
+/// non-ASCII bytes escaped as \xNN, "end of line" when empty.
+std::string showToken(std::string_view tok);
+
 /// @brief Lower-cased copy of an ASCII string.
 std::string toLower(std::string_view s);
 
