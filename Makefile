@@ -24,9 +24,10 @@ test: build
 	@ctest --test-dir $(BUILD_DIR) --output-on-failure -j $(JOBS)
 
 bench: configure
-	@cmake --build $(BUILD_DIR) -j $(JOBS) --target quadcrust_bench quadcrust_voxel_bench
+	@cmake --build $(BUILD_DIR) -j $(JOBS) --target quadcrust_bench quadcrust_voxel_bench quadcrust_crust_distance_bench
 	@$(BUILD_DIR)/bin/quadcrust_bench
 	@$(BUILD_DIR)/bin/quadcrust_voxel_bench
+	@$(BUILD_DIR)/bin/quadcrust_crust_distance_bench
 
 # The anisotropic-geodesics study (issue [A]); takes tens of minutes.
 bench-geodesy: configure

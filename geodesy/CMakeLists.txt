@@ -3,6 +3,7 @@
 find_package(Eigen3 REQUIRED NO_MODULE)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(IPOPT REQUIRED IMPORTED_TARGET ipopt)
+find_package(PCL 1.10 REQUIRED COMPONENTS common kdtree)
 
 add_library(quadcrust_geodesy STATIC
   surface_mesh.cpp
@@ -15,9 +16,14 @@ add_library(quadcrust_geodesy STATIC
   lanthier.cpp
   discrete_metric.cpp
   mesh_fast_marching.cpp
+  crust_distance.cpp
+  detail/point_planes.cpp
 )
 add_library(quadcrust::geodesy ALIAS quadcrust_geodesy)
 target_include_directories(quadcrust_geodesy PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(quadcrust_geodesy
   PUBLIC quadcrust::voxel
-  PRIVATE Eigen3::Eigen PkgConfig::IPOPT TBB::tbb quadcrust_warnings)
+  PRIVATE Eigen3::Eigen PkgConfig::IPOPT TBB::tbb ${PCL_KDTREE_LIBRARIES} ${PCL_COMMON_LIBRARIES} quadcrust_warnings)
+# PCL (kd-tree for point-cloud plane fits) stays private to detail/point_planes.cpp's target.
+target_include_directories(quadcrust_geodesy SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
+target_compile_definitions(quadcrust_geodesy PRIVATE ${PCL_DEFINITIONS})

@@ -58,6 +58,7 @@ quadcrust_add_test(geodesy_stvd_test SOURCES geodesy/stvd_test.cpp LIBS quadcrus
 quadcrust_add_test(geodesy_stvd_meta_graph_test SOURCES geodesy/stvd_meta_graph_test.cpp LIBS quadcrust::geodesy)
 quadcrust_add_test(geodesy_lanthier_test SOURCES geodesy/lanthier_test.cpp LIBS quadcrust::geodesy)
 quadcrust_add_test(geodesy_mesh_fast_marching_test SOURCES geodesy/mesh_fast_marching_test.cpp LIBS quadcrust::geodesy)
+quadcrust_add_test(geodesy_crust_distance_test SOURCES geodesy/crust_distance_test.cpp LIBS quadcrust::geodesy)
 quadcrust_add_test(geodesy_distance_cli_test SOURCES geodesy/distance_cli_test.cpp LIBS quadcrust::io nlohmann_json::nlohmann_json)
 # --- tools
 quadcrust_add_test(tools_info_shared_data_test SOURCES tools/info_shared_data_test.cpp LIBS nlohmann_json::nlohmann_json)

@@ -11,6 +11,7 @@ add_executable(quadcrust
   cmd_voxelize.cpp
   cmd_field.cpp
   cmd_distance.cpp
+  crust_options.cpp
   render.cpp
 )
 target_compile_definitions(quadcrust PRIVATE QUADCRUST_VERSION="${PROJECT_VERSION}")

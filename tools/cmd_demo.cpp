@@ -5,8 +5,9 @@
 /// The example is a torus damaged the way real inputs are (holes, an unwelded crack, a flipped
 /// patch, duplicated faces, a loose patch). The demo writes it in two formats, reads it back
 /// through the readers users' files go through, reports its statistics and draws previews.
-/// It then builds the crust with gap bridging. Later stages (crust geodesics, decals, layout)
-/// extend this job as they land.
+/// It then builds the crust with gap bridging and computes geodesic distances on it across the
+/// defects. Later stages (paths, decals, layout) extend this job as they land.
+#include "geodesy/crust_distance.h"
 #include "io/detail/atomic_file.h"
 #include "io/errors.h"
 #include "io/mesh_stats.h"
@@ -14,12 +15,17 @@
 #include "io/synthetic.h"
 #include "io/write.h"
 #include "tools/cli_context.h"
+#include "tools/crust_options.h"
 #include "tools/render.h"
 #include "voxel/crust_io.h"
+#include "voxel/node_complex.h"
+#include "voxel/normals.h"
 #include "voxel/voxelize.h"
 
 #include <CLI/CLI.hpp>
 
+#include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <string>
 
@@ -129,9 +135,42 @@ void addDemoCommand(CLI::App& app, Context& ctx)
             ctx.say("crust at resolution 128: " + std::to_string(crust.solidCells) + " solid cells, " +
                     std::to_string(crust.bridgeCells) + " bridge cells closing gaps up to 5% of the diagonal");
 
-            ctx.result["outputs"] = {ply, obj, infoPath, png, vdb};
+            // === Distances across the defects: Fast Marching on that crust from one point.
+            const std::string distPly = dir + "broken_torus_distance.ply";
+            const std::string distPng = dir + "broken_torus_distance.png";
+            std::size_t reached = 0;
+            double maxDistance = 0;
+            {
+                std::vector<double> d;
+                const geodesy::Vec3 source = fromPly.positions[0];
+                {
+                    auto t = ctx.phase("distance");
+                    voxel::NodeComplex nodes(crust.crust);
+                    const voxel::NodeNormals normals = voxel::computeNodeNormals(fromPly, crust.crust, nodes);
+                    geodesy::CrustDistanceSolver solver(fromPly, crust.crust, nodes, &normals);
+                    geodesy::CrustSources src;
+                    src.points = {source};
+                    d = solver.atVertices(solver.solve(src).node);
+                }
+                for (double v : d)
+                    if (std::isfinite(v)) ++reached, maxDistance = std::max(maxDistance, v);
+                writeVertexValues(distPly, fromPly, "distance", d);
+                auto t = ctx.phase("preview");
+                RenderOptions ro;
+                ro.scalar = d;
+                ro.dots.push_back({source, {1.0, 1.0, 1.0}, 7});
+                renderToPng(distPng, fromPly, ro);
+            }
+            ctx.result["distance"] = {{"reached", reached},
+                                      {"unreached", fromPly.vertexCount() - reached},
+                                      {"max_distance", maxDistance}};
+            ctx.say("geodesic distances from vertex 0 across holes and crack: reached " +
+                    std::to_string(reached) + " of " + std::to_string(fromPly.vertexCount()) +
+                    " vertices, max distance " + std::to_string(maxDistance));
+
+            ctx.result["outputs"] = {ply, obj, infoPath, png, vdb, distPly, distPng};
             ctx.result["model"] = info;
-            ctx.result["ran"] = {"generate", "write", "read", "statistics", "preview", "voxelize"};
+            ctx.result["ran"] = {"generate", "write", "read", "statistics", "preview", "voxelize", "distance"};
             ctx.say("read back: " + std::string(io::kindName(stats.kind)) + ", " +
                     std::to_string(stats.components) + " components, " +
                     std::to_string(stats.boundaryLoops) + " boundary loops, " +
@@ -143,6 +182,7 @@ void addDemoCommand(CLI::App& app, Context& ctx)
             ctx.say("  info.json                           its statistics (quadcrust info --json)");
             ctx.say("  broken_torus.png                    preview: boundary edges red, non-manifold blue");
             ctx.say("  broken_torus_crust.vdb              its crust with bridged gaps (OpenVDB)");
+            ctx.say("  broken_torus_distance.ply, .png     geodesic distances on the crust (property `distance`)");
         };
     });
 }

@@ -1,8 +1,9 @@
 // SPDX-License-Identifier: MPL-2.0
 /// @file cmd_distance.cpp
-/// @brief `quadcrust distance INPUT --domain mesh …`: anisotropic geodesic distances on the input
-/// triangle mesh (thesis chapter 9). The crust domain ([G]) joins this command later as the
-/// default; until then `--domain crust` is a usage error.
+/// @brief `quadcrust distance INPUT …`: defect-tolerant geodesic distances on the crust (thesis
+/// 10.3, the default), or anisotropic distances on the input triangle mesh (`--domain mesh`,
+/// thesis chapter 9).
+#include "geodesy/crust_distance.h"
 #include "geodesy/surface_distance.h"
 #include "geodesy/surface_mesh.h"
 #include "geodesy/surface_norm.h"
@@ -12,6 +13,8 @@
 #include "io/read.h"
 #include "io/write.h"
 #include "tools/cli_context.h"
+#include "tools/crust_options.h"
+#include "tools/render.h"
 
 #include <CLI/CLI.hpp>
 
@@ -136,14 +139,203 @@ std::string extensionOf(const std::string& path)
 struct DistanceArgs {
     std::string input;
     std::string domain = "crust";
-    std::string method = "stvd";
+    std::string method;  ///< empty: fm on the crust, stvd on the mesh
+    std::string update = "circular";
+    std::string nodes = "projected";
     int k = 8;
     int steiner = 5;
     std::string repair = "ipopt";
     std::string metric = "iso";
-    long long sourceVertex = -1;
+    std::vector<long long> sourceVertices;
+    std::vector<std::string> sourcePoints;
+    std::string sourcesFile;
     std::string output;
+    std::string preview;
+    CrustArgs crust;
 };
+
+} // namespace
+
+geodesy::Vec3 parsePoint(const std::string& text, const std::string& option)
+{
+    geodesy::Vec3 p{};
+    std::size_t pos = 0;
+    for (int c = 0; c < 3; ++c) {
+        const std::size_t comma = c < 2 ? text.find(',', pos) : text.size();
+        if (comma == std::string::npos)
+            throw CLI::ValidationError(option, "expected X,Y,Z, got '" + text + "'");
+        const std::string part = text.substr(pos, comma - pos);
+        std::size_t used = 0;
+        try {
+            p[c] = std::stod(part, &used);
+        } catch (const std::exception&) {
+            used = 0;
+        }
+        if (part.empty() || used != part.size() || !std::isfinite(p[c]))
+            throw CLI::ValidationError(option, "expected X,Y,Z with finite numbers, got '" + text + "'");
+        pos = comma + 1;
+    }
+    return p;
+}
+
+void writeVertexValues(const std::string& output, const io::RawGeometry& geom,
+                       const std::string& name, const std::vector<double>& values)
+{
+    const std::string ext = extensionOf(output);
+    if (ext == "txt") {
+        io::writeTxt(output, values);
+    } else if (ext == "csv") {
+        std::vector<std::vector<double>> cols(4);
+        for (auto& c : cols) c.reserve(geom.vertexCount());
+        for (std::size_t v = 0; v < geom.vertexCount(); ++v) {
+            for (int c = 0; c < 3; ++c) cols[c].push_back(geom.positions[v][c]);
+            cols[3].push_back(values[v]);
+        }
+        io::writeCsv(output, {"x", "y", "z", name}, cols);
+    } else {
+        io::PlyWriteOptions po;
+        io::VertexProperty p{name, {}};
+        p.values.assign(values.begin(), values.end());
+        po.properties.push_back(std::move(p));
+        io::writePly(output, geom, po);
+    }
+}
+
+namespace {
+
+/// @brief The result line and JSON keys both domains share.
+void reportDistances(Context& ctx, const DistanceArgs& a, const io::RawGeometry& geom,
+                     const std::vector<double>& d, const std::string& what)
+{
+    std::size_t reached = 0;
+    double maxD = 0;
+    for (double v : d)
+        if (std::isfinite(v)) ++reached, maxD = std::max(maxD, v);
+    ctx.result["input"] = a.input;
+    ctx.result["vertices"] = geom.vertexCount();
+    ctx.result["reached"] = reached;
+    ctx.result["unreached"] = geom.vertexCount() - reached;
+    ctx.result["max_distance"] = maxD;
+    ctx.result["output"] = a.output;
+    if (!a.preview.empty()) ctx.result["preview"] = a.preview;
+    if (reached < geom.vertexCount())
+        ctx.note(a.input + ": " + std::to_string(geom.vertexCount() - reached) +
+                 " vertices not reached (written as inf): the crust has parts not connected to "
+                 "the sources; --close-gaps W bridges gaps up to W");
+    ctx.say(a.input + ": " + what + ": reached " + std::to_string(reached) + " of " +
+            std::to_string(geom.vertexCount()) + " vertices, max distance " + std::to_string(maxD) +
+            " -> " + a.output);
+}
+
+void writePreview(Context& ctx, const DistanceArgs& a, const io::RawGeometry& geom,
+                  const std::vector<double>& d, const std::vector<geodesy::Vec3>& marks)
+{
+    if (a.preview.empty()) return;
+    auto t = ctx.phase("preview");
+    RenderOptions ro;
+    ro.scalar = d;
+    for (const auto& m : marks) ro.dots.push_back({m, {1.0, 1.0, 1.0}, 6});
+    renderToPng(a.preview, geom, ro);
+}
+
+void runMesh(Context& ctx, DistanceArgs& a, geodesy::SurfaceDistanceOptions opts, const MetricSpec& metric,
+             const io::RawGeometry& geom)
+{
+    std::vector<std::uint32_t> sources;
+    for (long long v : a.sourceVertices) {
+        if (static_cast<unsigned long long>(v) >= geom.vertexCount())
+            throw InputError(a.input, "--source-vertex " + std::to_string(v) + " out of range [0, " +
+                                          std::to_string(geom.vertexCount()) + ")");
+        sources.push_back(static_cast<std::uint32_t>(v));
+    }
+    std::unique_ptr<geodesy::SurfaceMesh> mesh;
+    {
+        auto t = ctx.phase("mesh");
+        mesh = std::make_unique<geodesy::SurfaceMesh>(geom);
+    }
+    if (mesh->faceCount() == 0)
+        throw InputError(a.input, "no triangles: --domain mesh needs a surface mesh");
+    std::unique_ptr<geodesy::SurfaceNorm> norm;
+    {
+        auto t = ctx.phase("metric");
+        norm = makeNorm(metric, geom, *mesh);
+    }
+    geodesy::SurfaceDistanceResult r;
+    {
+        auto t = ctx.phase("distance");
+        opts.progress = ctx.progress();
+        r = geodesy::surfaceDistance(*norm, sources, opts);
+    }
+    {
+        auto t = ctx.phase("write");
+        writeVertexValues(a.output, geom, "distance", r.distance);
+    }
+    std::vector<geodesy::Vec3> marks;
+    for (auto v : sources) marks.push_back(geom.positions[v]);
+    writePreview(ctx, a, geom, r.distance, marks);
+    ctx.result["domain"] = "mesh";
+    ctx.result["method"] = a.method;
+    if (a.method == "stvd") ctx.result["k"] = a.k;
+    if (a.method == "lanthier") ctx.result["steiner"] = a.steiner;
+    if (a.method == "fmm") ctx.result["repair"] = a.repair;
+    ctx.result["metric"] = a.metric;
+    ctx.result["source_vertices"] = a.sourceVertices;
+    reportDistances(ctx, a, geom, r.distance, a.method + " distances (" + a.metric + ")");
+}
+
+void runCrust(Context& ctx, DistanceArgs& a, const io::RawGeometry& geom)
+{
+    geodesy::CrustSources src;
+    for (long long v : a.sourceVertices) {
+        if (static_cast<unsigned long long>(v) >= geom.vertexCount())
+            throw InputError(a.input, "--source-vertex " + std::to_string(v) + " out of range [0, " +
+                                          std::to_string(geom.vertexCount()) + ")");
+        src.vertices.push_back(static_cast<std::uint32_t>(v));
+    }
+    for (const auto& s : a.sourcePoints) src.points.push_back(parsePoint(s, "--source"));
+    if (!a.sourcesFile.empty()) {
+        io::ReadOptions ro;
+        const io::RawGeometry pts = io::read(a.sourcesFile, ro);
+        src.points.insert(src.points.end(), pts.positions.begin(), pts.positions.end());
+    }
+    PreparedCrust pc = prepareCrust(ctx, geom, a.crust);
+    geodesy::CrustDistanceOptions o;
+    o.update = a.update == "first-order" ? geodesy::CrustUpdate::FirstOrder
+               : a.update == "dijkstra"  ? geodesy::CrustUpdate::Dijkstra
+                                         : geodesy::CrustUpdate::Circular;
+    o.placement = a.nodes == "lattice" ? geodesy::NodePlacement::Lattice : geodesy::NodePlacement::Projected;
+    o.progress = ctx.progress();
+    std::unique_ptr<geodesy::CrustDistanceSolver> solver;
+    geodesy::CrustDistanceField field;
+    {
+        auto t = ctx.phase("solve");
+        solver = std::make_unique<geodesy::CrustDistanceSolver>(geom, pc.crust, *pc.nodes, &pc.normals, o);
+        field = solver->solve(src);
+    }
+    std::vector<double> d;
+    {
+        auto t = ctx.phase("interpolate");
+        d = solver->atVertices(field.node);
+    }
+    {
+        auto t = ctx.phase("write");
+        writeVertexValues(a.output, geom, "distance", d);
+    }
+    std::vector<geodesy::Vec3> marks = src.points;
+    for (auto v : src.vertices) marks.push_back(geom.positions[v]);
+    writePreview(ctx, a, geom, d, marks);
+    ctx.result["domain"] = "crust";
+    ctx.result["method"] = a.method;
+    ctx.result["update"] = a.update;
+    ctx.result["node_placement"] = a.nodes;
+    ctx.result["projected_nodes"] = solver->projectedNodes();
+    ctx.result["source_nodes"] = field.sourceNodes;
+    ctx.result["reached_nodes"] = field.reachedNodes;
+    ctx.result["node_updates"] = field.updates;
+    reportDistances(ctx, a, geom, d,
+                    "crust distances (resolution " + std::to_string(pc.resolution) + ", " +
+                        std::to_string(pc.crust.bridgeCount()) + " bridge cells)");
+}
 
 } // namespace
 
@@ -151,65 +343,98 @@ void addDistanceCommand(CLI::App& app, Context& ctx)
 {
     auto* cmd = app.add_subcommand(
         "distance",
-        "Geodesic distances from a source.\n"
-        "On the input triangle mesh (--domain mesh) with isotropic or anisotropic metrics\n"
-        "(thesis ch. 9): Short-Term Vector Dijkstra, Dijkstra, Fast Marching on the discrete\n"
-        "metric, or Lanthier's Steiner graph.\n\n"
-        "Example:\n"
+        "Geodesic distances from sources.\n"
+        "Default (--domain crust): defect-tolerant Fast Marching on the crust (thesis 10.3) —\n"
+        "works across holes (with --close-gaps), on soups and point clouds.\n"
+        "--domain mesh: isotropic or anisotropic metrics on a triangle mesh (thesis ch. 9):\n"
+        "Short-Term Vector Dijkstra, Dijkstra, Fast Marching on the discrete metric, or\n"
+        "Lanthier's Steiner graph.\n\n"
+        "Examples:\n"
+        "  quadcrust distance scan.ply --source 0.1,0.2,0.3 --close-gaps 2% -o dist.ply --preview d.png\n"
         "  quadcrust distance bunny.ply --domain mesh --method stvd --k 8 \\\n"
         "      --metric field:20 --source-vertex 0 -o dist.ply --json");
     auto a = std::make_shared<DistanceArgs>();
-    cmd->add_option("INPUT", a->input, "Mesh file (OBJ, OFF, PLY, STL)")->required();
-    cmd->add_option("--domain", a->domain,
-                    "Where distances propagate: crust (default; not available yet) or mesh")
+    cmd->add_option("INPUT", a->input, "Mesh, soup or point cloud (OBJ, OFF, PLY, STL, PCD, XYZ)")->required();
+    cmd->add_option("--domain", a->domain, "Where distances propagate: crust or mesh")
         ->check(CLI::IsMember({"crust", "mesh"}))
         ->capture_default_str();
-    cmd->add_option("--method", a->method, "mesh: stvd, dijkstra, fmm or lanthier")
+    cmd->add_option("--method", a->method,
+                    "crust: fm (default); mesh: stvd (default), dijkstra, fmm or lanthier");
+    cmd->add_option("--update", a->update,
+                    "crust: Fast Marching update rule — circular (virtual source, 10.3.1), "
+                    "first-order (classic, lattice nodes) or dijkstra (graph shortest paths)")
+        ->check(CLI::IsMember({"circular", "first-order", "dijkstra"}))
+        ->capture_default_str();
+    cmd->add_option("--nodes", a->nodes,
+                    "crust: propagate between nodes projected onto the input (projected) or "
+                    "between voxel corners (lattice, the thesis as written)")
+        ->check(CLI::IsMember({"projected", "lattice"}))
         ->capture_default_str();
     cmd->add_option("--repair", a->repair,
-                    "fmm: fix violated triangle inequalities of the discrete metric by least "
+                    "mesh fmm: fix violated triangle inequalities of the discrete metric by least "
                     "squares (ipopt), by the iterative per-triangle fix, or not (none)")
         ->check(CLI::IsMember({"ipopt", "iterative", "none"}))
         ->capture_default_str();
     cmd->add_option("--k", a->k, "STVD memory depth (edges per chain)")
         ->check(CLI::Range(1, 1000))
         ->capture_default_str();
-    cmd->add_option("--steiner", a->steiner, "Lanthier: Steiner points per edge")
+    cmd->add_option("--steiner", a->steiner, "mesh lanthier: Steiner points per edge")
         ->check(CLI::Range(0, 10000))
         ->capture_default_str();
     cmd->add_option("--metric", a->metric,
-                    "iso | field:GAMMA[:FIELD.txt] (vectors per vertex or face; default x axis) | "
-                    "curvature:GAMMA")
+                    "mesh: iso | field:GAMMA[:FIELD.txt] (vectors per vertex or face; default x "
+                    "axis) | curvature:GAMMA")
         ->capture_default_str();
-    cmd->add_option("--source-vertex", a->sourceVertex, "Source vertex index (0-based, input order)");
+    cmd->add_option("--source", a->sourcePoints, "Source point X,Y,Z (repeatable)")->take_all();
+    cmd->add_option("--source-vertex", a->sourceVertices, "Source vertex / point index (0-based, input order; repeatable)")
+        ->take_all();
+    cmd->add_option("--sources", a->sourcesFile, "crust: file of source points (XYZ, PLY, ...)");
     cmd->add_option("-o,--output", a->output, "Result: .txt (one value per vertex, inf unreached), "
                                               ".csv (x,y,z,distance) or .ply (distance property)")
         ->required();
+    cmd->add_option("--preview", a->preview, "Also render the distance field to this PNG");
+    addCrustOptions(cmd, a->crust);
 
     cmd->callback([&ctx, a] {
         // === Usage checks at parse time (exit code 2)
-        if (a->domain == "crust")
-            throw CLI::ValidationError("--domain", "crust: not available yet (use --domain mesh)");
+        const bool mesh = a->domain == "mesh";
+        if (a->method.empty()) a->method = mesh ? "stvd" : "fm";
         geodesy::SurfaceDistanceOptions opts;
-        if (a->method == "stvd") opts.method = geodesy::SurfaceDistanceMethod::Stvd;
-        else if (a->method == "dijkstra") opts.method = geodesy::SurfaceDistanceMethod::Dijkstra;
-        else if (a->method == "lanthier") opts.method = geodesy::SurfaceDistanceMethod::Lanthier;
-        else if (a->method == "fmm") opts.method = geodesy::SurfaceDistanceMethod::FastMarching;
-        else
-            throw CLI::ValidationError("--method", "expected stvd, dijkstra, fmm or lanthier for "
-                                                   "--domain mesh, got '" + a->method + "'");
+        if (mesh) {
+            if (a->method == "stvd") opts.method = geodesy::SurfaceDistanceMethod::Stvd;
+            else if (a->method == "dijkstra") opts.method = geodesy::SurfaceDistanceMethod::Dijkstra;
+            else if (a->method == "lanthier") opts.method = geodesy::SurfaceDistanceMethod::Lanthier;
+            else if (a->method == "fmm") opts.method = geodesy::SurfaceDistanceMethod::FastMarching;
+            else
+                throw CLI::ValidationError("--method", "expected stvd, dijkstra, fmm or lanthier for "
+                                                       "--domain mesh, got '" + a->method + "'");
+            if (a->sourceVertices.empty())
+                throw CLI::RequiredError("--source-vertex (required with --domain mesh)");
+            if (!a->sourcePoints.empty() || !a->sourcesFile.empty())
+                throw CLI::ValidationError("--source", "--domain mesh takes --source-vertex only");
+        } else {
+            if (a->method == "stvd")
+                throw CLI::ValidationError("--method", "stvd on the crust is not available yet "
+                                                       "(use fm, or --domain mesh --method stvd)");
+            if (a->method != "fm")
+                throw CLI::ValidationError("--method", "expected fm for --domain crust, got '" +
+                                                       a->method + "'");
+            if (a->sourceVertices.empty() && a->sourcePoints.empty() && a->sourcesFile.empty())
+                throw CLI::RequiredError("--source, --source-vertex or --sources");
+            for (const auto& s : a->sourcePoints) parsePoint(s, "--source");
+        }
         opts.repair = a->repair == "none" ? 0 : a->repair == "iterative" ? 2 : 1;
         opts.k = a->k;
         opts.steiner = a->steiner;
         const MetricSpec metric = parseMetric(a->metric);
-        if (a->sourceVertex < 0)
-            throw CLI::RequiredError("--source-vertex (required with --domain mesh)");
         const std::string ext = extensionOf(a->output);
         if (ext != "txt" && ext != "csv" && ext != "ply")
             throw CLI::ValidationError("--output", "expected a .txt, .csv or .ply file, got '" +
                                                    a->output + "'");
+        if (!a->preview.empty() && extensionOf(a->preview) != "png")
+            throw CLI::ValidationError("--preview", "expected a .png file, got '" + a->preview + "'");
 
-        ctx.run = [&ctx, a, opts, metric, ext]() mutable {
+        ctx.run = [&ctx, a, opts, metric, mesh]() mutable {
             io::RawGeometry geom;
             {
                 auto t = ctx.phase("read");
@@ -217,66 +442,8 @@ void addDistanceCommand(CLI::App& app, Context& ctx)
                 ro.progress = ctx.progress();
                 geom = io::read(a->input, ro);
             }
-            if (static_cast<unsigned long long>(a->sourceVertex) >= geom.vertexCount())
-                throw InputError(a->input, "--source-vertex " + std::to_string(a->sourceVertex) +
-                                               " out of range [0, " +
-                                               std::to_string(geom.vertexCount()) + ")");
-            std::unique_ptr<geodesy::SurfaceMesh> mesh;
-            {
-                auto t = ctx.phase("mesh");
-                mesh = std::make_unique<geodesy::SurfaceMesh>(geom);
-            }
-            if (mesh->faceCount() == 0)
-                throw InputError(a->input, "no triangles: --domain mesh needs a surface mesh");
-            std::unique_ptr<geodesy::SurfaceNorm> norm;
-            {
-                auto t = ctx.phase("metric");
-                norm = makeNorm(metric, geom, *mesh);
-            }
-            geodesy::SurfaceDistanceResult r;
-            {
-                auto t = ctx.phase("distance");
-                opts.progress = ctx.progress();
-                r = geodesy::surfaceDistance(*norm, {static_cast<std::uint32_t>(a->sourceVertex)}, opts);
-            }
-            {
-                auto t = ctx.phase("write");
-                if (ext == "txt") {
-                    io::writeTxt(a->output, r.distance);
-                } else if (ext == "csv") {
-                    std::vector<std::vector<double>> cols(4);
-                    for (auto& c : cols) c.reserve(geom.vertexCount());
-                    for (std::size_t v = 0; v < geom.vertexCount(); ++v) {
-                        for (int c = 0; c < 3; ++c) cols[c].push_back(geom.positions[v][c]);
-                        cols[3].push_back(r.distance[v]);
-                    }
-                    io::writeCsv(a->output, {"x", "y", "z", "distance"}, cols);
-                } else {
-                    io::PlyWriteOptions po;
-                    io::VertexProperty p{"distance", {}};
-                    p.values.assign(r.distance.begin(), r.distance.end());
-                    po.properties.push_back(std::move(p));
-                    io::writePly(a->output, geom, po);
-                }
-            }
-            const std::size_t unreached = geom.vertexCount() - r.reached;
-            ctx.result["input"] = a->input;
-            ctx.result["domain"] = "mesh";
-            ctx.result["method"] = a->method;
-            if (a->method == "stvd") ctx.result["k"] = a->k;
-            if (a->method == "lanthier") ctx.result["steiner"] = a->steiner;
-            if (a->method == "fmm") ctx.result["repair"] = a->repair;
-            ctx.result["metric"] = a->metric;
-            ctx.result["source_vertex"] = a->sourceVertex;
-            ctx.result["vertices"] = geom.vertexCount();
-            ctx.result["reached"] = r.reached;
-            ctx.result["unreached"] = unreached;
-            ctx.result["max_distance"] = r.maxDistance;
-            ctx.result["output"] = a->output;
-            ctx.say(a->input + ": " + a->method + " distances from vertex " +
-                    std::to_string(a->sourceVertex) + " (" + a->metric + "): reached " +
-                    std::to_string(r.reached) + " of " + std::to_string(geom.vertexCount()) +
-                    " vertices, max distance " + std::to_string(r.maxDistance) + " -> " + a->output);
+            if (mesh) runMesh(ctx, *a, opts, metric, geom);
+            else runCrust(ctx, *a, geom);
         };
     });
 }

@@ -14,3 +14,9 @@ add_executable(quadcrust_voxel_bench EXCLUDE_FROM_ALL voxel_bench.cpp)
 target_compile_definitions(quadcrust_voxel_bench PRIVATE QUADCRUST_SHARED_DATA="${QUADCRUST_SHARED_DATA}")
 target_link_libraries(quadcrust_voxel_bench PRIVATE quadcrust::voxel quadcrust::io TBB::tbb quadcrust_warnings)
 set_target_properties(quadcrust_voxel_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+
+# Crust geodesics (issue [G]): error vs exact polyhedral distances, node updates per second.
+add_executable(quadcrust_crust_distance_bench EXCLUDE_FROM_ALL crust_distance_bench.cpp)
+target_compile_definitions(quadcrust_crust_distance_bench PRIVATE QUADCRUST_SHARED_DATA="${QUADCRUST_SHARED_DATA}")
+target_link_libraries(quadcrust_crust_distance_bench PRIVATE quadcrust::geodesy quadcrust::io TBB::tbb quadcrust_warnings)
+set_target_properties(quadcrust_crust_distance_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)

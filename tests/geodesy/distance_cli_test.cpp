@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: MPL-2.0
 /// @file distance_cli_test.cpp
-/// @brief `quadcrust distance --domain mesh`: outputs, JSON keys, usage and input errors.
+/// @brief `quadcrust distance` on the crust (default) and `--domain mesh`: outputs, JSON keys,
+/// usage and input errors.
 #include "tests/support/test_data.h"
 
 #include <gtest/gtest.h>
@@ -136,9 +137,15 @@ TEST(DistanceCli, UsageAndInputErrors)
 {
     const std::string in = writeTempFile("plane4.off", planeOff(2));
     const std::string out = tempDir() + "/e.txt";
-    expectUsageError({"distance", in, "--source-vertex", "0", "-o", out}, "not available yet");
-    expectUsageError({"distance", in, "--domain", "crust", "--source-vertex", "0", "-o", out},
+    expectUsageError({"distance", in, "--method", "stvd", "--source-vertex", "0", "-o", out},
                      "not available yet");
+    expectUsageError({"distance", in, "-o", out}, "--source");
+    expectUsageError({"distance", in, "--source", "1,2", "-o", out}, "X,Y,Z");
+    expectUsageError({"distance", in, "--source", "0,0,0", "--update", "magic", "-o", out}, "--update");
+    expectUsageError({"distance", in, "--source", "0,0,0", "-o", out, "--preview", tempDir() + "/p.jpg"},
+                     ".png");
+    expectUsageError({"distance", in, "--domain", "mesh", "--source", "0,0,0", "--source-vertex", "0",
+                      "-o", out}, "--source-vertex only");
     expectUsageError({"distance", in, "--domain", "mesh", "--method", "fmm", "--repair", "magic",
                       "--source-vertex", "0", "-o", out}, "--repair");
     expectUsageError({"distance", in, "--domain", "mesh", "--method", "heat", "--source-vertex", "0",
@@ -156,4 +163,40 @@ TEST(DistanceCli, UsageAndInputErrors)
     EXPECT_EQ(r.exitCode, 3) << r.err;
     EXPECT_NE(r.err.find("--source-vertex 9 out of range [0, 9)"), std::string::npos) << r.err;
     EXPECT_TRUE(readFile(out).empty()); // nothing written on failure
+    // Crust domain: a source far from the input names the source.
+    const auto far = runCli({"distance", in, "--source", "0.5,0.5,3", "--resolution", "16", "-o", out});
+    EXPECT_EQ(far.exitCode, 3) << far.err;
+    EXPECT_NE(far.err.find("source 0.5,0.5,3"), std::string::npos) << far.err;
+    EXPECT_TRUE(readFile(out).empty());
+}
+
+TEST(DistanceCli, CrustDomainOnPlaneIsEuclideanAndReportsUnreachedParts)
+{
+    // Two unit squares 3 apart: distances on the first are Euclidean from the source, the
+    // second is not connected to it and is written as inf.
+    const int n = 8;
+    const std::string in = writeTempFile("plane_two.off", planeOff(n, true));
+    const std::string out = tempDir() + "/crust_d.txt";
+    const std::string png = tempDir() + "/crust_d.png";
+    const auto r = runCli({"distance", in, "--source", "0.25,0.5,0", "--resolution", "128", "-o", out,
+                           "--preview", png, "--json", "--quiet"});
+    ASSERT_EQ(r.exitCode, 0) << r.err;
+    const json j = json::parse(r.out);
+    for (const char* key : {"reached", "unreached", "max_distance", "resolution", "voxel_size", "nodes",
+                            "solid_cells", "bridge_cells", "seconds", "peak_rss_mb"})
+        EXPECT_TRUE(j.contains(key)) << key;
+    for (const char* phase : {"crust", "solve", "interpolate"}) EXPECT_TRUE(j["seconds"].contains(phase)) << phase;
+    const int nv = (n + 1) * (n + 1);
+    EXPECT_EQ(j["reached"].get<int>(), nv);
+    EXPECT_EQ(j["unreached"].get<int>(), nv);
+    const auto l = lines(readFile(out));
+    ASSERT_EQ(int(l.size()), 2 * nv);
+    double maxErr = 0;
+    for (int v = 0; v < nv; ++v) {
+        const double x = double(v % (n + 1)) / n, y = double(v / (n + 1)) / n;
+        maxErr = std::max(maxErr, std::abs(std::stod(l[v]) - std::hypot(x - 0.25, y - 0.5)));
+    }
+    EXPECT_LT(maxErr, 0.02); // a few voxels' worth near the source, far less elsewhere
+    for (int v = nv; v < 2 * nv; ++v) EXPECT_EQ(l[v], "inf");
+    EXPECT_FALSE(readFile(png).empty());
 }

@@ -1,0 +1,472 @@
+// SPDX-License-Identifier: MPL-2.0
+/// @file crust_distance.cpp
+/// @brief Fast Marching on crust nodes with the circular update (thesis 10.3.1) and trilinear
+/// interpolation back to the input (10.3.3).
+#include "geodesy/crust_distance.h"
+
+#include "geodesy/detail/closest_point.h"
+#include "geodesy/detail/point_planes.h"
+#include "io/errors.h"
+#include "io/progress.h"
+#include "io/raw_geometry.h"
+#include "voxel/crust.h"
+#include "voxel/node_complex.h"
+#include "voxel/normals.h"
+#include "voxel/triangle_box.h"
+
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <cmath>
+#include <queue>
+#include <sstream>
+#include <string>
+#include <utility>
+
+namespace quadcrust::geodesy {
+
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+using NodeId = voxel::NodeComplex::NodeId;
+
+Vec3 toVec(const std::array<float, 3>& v) { return {double(v[0]), double(v[1]), double(v[2])}; }
+
+std::string pointText(const Vec3& p)
+{
+    std::ostringstream s;
+    s << p[0] << ',' << p[1] << ',' << p[2];
+    return s.str();
+}
+
+} // namespace
+
+// === Update rules
+
+namespace detail {
+
+double circularUpdate2(const Vec3& a, double da, const Vec3& b, double db, const Vec3& n)
+{
+    // Local frame in the plane of a, b, n: x along ab, y towards n.
+    const Vec3 ab = b - a;
+    const double len = norm(ab);
+    if (!(len > 0)) return kInf;
+    const Vec3 ex = (1.0 / len) * ab;
+    const Vec3 an = n - a;
+    const double xn = dot(an, ex);
+    const Vec3 perp = an - xn * ex;
+    const double yn = norm(perp);
+    if (!(yn > 1e-12 * len)) return kInf; // n on the line ab: no plane
+    // Virtual source: |s - a| = da, |s - b| = db, on the side away from n (y < 0).
+    const double xs = (da * da - db * db + len * len) / (2 * len);
+    const double ys2 = da * da - xs * xs;
+    if (ys2 < 0) return kInf; // |da - db| > |ab|: the two circles do not meet
+    const double ys = -std::sqrt(ys2);
+    // Upwind: the segment from s to n crosses ab between a and b.
+    const double t = -ys / (yn - ys);
+    const double xc = xs + t * (xn - xs);
+    if (xc < 0 || xc > len) return kInf;
+    const double dx = xn - xs, dy = yn - ys;
+    return std::sqrt(dx * dx + dy * dy);
+}
+
+double circularUpdate3(const Vec3& a, double da, const Vec3& b, double db, const Vec3& c,
+                       double dc, const Vec3& n)
+{
+    // Frame: ex along ab, ey in the plane abc, ez its normal.
+    const Vec3 ab = b - a, ac = c - a;
+    const double d = norm(ab);
+    if (!(d > 0)) return kInf;
+    const Vec3 ex = (1.0 / d) * ab;
+    const double i = dot(ex, ac);
+    const Vec3 eyRaw = ac - i * ex;
+    const double j = norm(eyRaw);
+    if (!(j > 1e-9 * d)) return kInf; // collinear neighbours
+    const Vec3 ey = (1.0 / j) * eyRaw;
+    const Vec3 ez = cross(ex, ey);
+    const double x = (da * da - db * db + d * d) / (2 * d);
+    const double y = (da * da - dc * dc + i * i + j * j - 2 * i * x) / (2 * j);
+    const double z2 = da * da - x * x - y * y;
+    if (z2 < 0) return kInf; // the three spheres do not meet
+    const double z = std::sqrt(z2);
+    const Vec3 base = a + x * ex + y * ey;
+    const Vec3 s1 = base + z * ez, s2 = base - z * ez;
+    const double d1 = norm(n - s1), d2 = norm(n - s2);
+    const Vec3& s = d1 >= d2 ? s1 : s2;
+    const double dist = std::max(d1, d2);
+    // Upwind: segment s→n meets the plane abc inside triangle abc.
+    const double hs = dot(s - a, ez), hn = dot(n - a, ez);
+    if (!((hs < 0 && hn > 0) || (hs > 0 && hn < 0))) return kInf;
+    const double t = hs / (hs - hn);
+    const Vec3 q = s + t * (n - s);
+    // Barycentric coordinates of q in abc (in the plane frame).
+    const double qx = dot(q - a, ex), qy = dot(q - a, ey);
+    const double l2 = qy / j;
+    const double l1 = (qx - i * l2) / d;
+    const double l0 = 1 - l1 - l2;
+    const double eps = -1e-12;
+    if (l0 < eps || l1 < eps || l2 < eps) return kInf;
+    return dist;
+}
+
+} // namespace detail
+
+// === Solver state
+
+struct CrustDistanceSolver::Impl {
+    const io::RawGeometry& geom;
+    const voxel::Crust& crust;
+    const voxel::NodeComplex& nodes;
+    const voxel::NodeNormals* normals;
+    CrustDistanceOptions opts;
+    std::vector<Vec3> position;
+    std::uint64_t projected = 0;
+
+    Impl(const io::RawGeometry& g, const voxel::Crust& c, const voxel::NodeComplex& n,
+         const voxel::NodeNormals* nn, const CrustDistanceOptions& o)
+        : geom(g), crust(c), nodes(n), normals(nn), opts(o)
+    {
+    }
+
+    bool hasNormal(NodeId n) const { return normals && normals->normals.size() == nodes.size() && normals->has(n); }
+    Vec3 normal(NodeId n) const { return toVec(normals->normals[n]); }
+
+    /// Closest point to @p x on input face @p f (fan triangles; segments; points).
+    Vec3 closestOnFace(std::size_t f, const Vec3& x) const
+    {
+        const std::uint32_t deg = geom.faceDegree(f);
+        const std::uint32_t* v = geom.faceBegin(f);
+        const auto& P = geom.positions;
+        if (deg == 1) return P[v[0]];
+        if (deg == 2) return detail::closestOnSegment(x, P[v[0]], P[v[1]]);
+        Vec3 best{};
+        double bestD = kInf;
+        for (std::uint32_t k = 1; k + 1 < deg; ++k) {
+            const Vec3 q = detail::closestOnTriangle(x, P[v[0]], P[v[k]], P[v[k + 1]]);
+            const double d = dot(q - x, q - x);
+            if (d < bestD) bestD = d, best = q;
+        }
+        return best;
+    }
+
+    void placeNodes();
+    void initSources(const CrustSources& src, std::vector<double>& dist, std::uint64_t& count) const;
+    void propagate(std::vector<double>& dist, CrustDistanceField& out) const;
+};
+
+void CrustDistanceSolver::Impl::placeNodes()
+{
+    const std::size_t N = nodes.size();
+    position.resize(N);
+    const bool pointSet = geom.faceCount() == 0;
+    const bool project = opts.placement == NodePlacement::Projected;
+    if (pointSet) {
+        for (std::size_t n = 0; n < N; ++n) position[n] = nodes.position(NodeId(n));
+        // Point sets: the plane of the k nearest points. The points of the 8 incident cells are
+        // too few in sparse clouds (a crust of bridge cells between them), and paths over the
+        // lattice corners of a one-cell bridge sheet run up to √3 too long.
+        if (project) projected = detail::projectOntoPointPlanes(geom.positions, position, opts.pointNeighbours, kInf);
+        return;
+    }
+    const bool useFaces = project && crust.hasFaceRecords();
+    std::vector<std::uint8_t> moved(N, 0);
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, N, 1024), [&](const tbb::blocked_range<std::size_t>& r) {
+        std::vector<std::uint32_t> items;
+        for (std::size_t n = r.begin(); n != r.end(); ++n) {
+            const Vec3 x = nodes.position(NodeId(n));
+            position[n] = x;
+            if (!useFaces) continue;
+            // The closest point on the faces recorded in the node's 8 incident cells
+            // cell(n) + δ, δ ∈ {0,1}³.
+            items.clear();
+            const voxel::CellCoord base = nodes.cell(NodeId(n));
+            for (int b = 0; b < 8; ++b) {
+                const voxel::CellCoord c{base[0] + (b & 1), base[1] + (b >> 1 & 1), base[2] + (b >> 2 & 1)};
+                const std::int64_t si = crust.solidIndex(c);
+                if (si < 0) continue;
+                const auto span = crust.facesInCell(std::size_t(si));
+                items.insert(items.end(), span.begin(), span.end());
+            }
+            if (items.empty()) continue;
+            std::sort(items.begin(), items.end());
+            items.erase(std::unique(items.begin(), items.end()), items.end());
+            double bestD = kInf;
+            for (std::uint32_t f : items) {
+                const Vec3 q = closestOnFace(f, x);
+                const double d = dot(q - x, q - x);
+                if (d < bestD) bestD = d, position[n] = q;
+            }
+            moved[n] = 1;
+        }
+    });
+    for (std::uint8_t m : moved) projected += m;
+}
+
+void CrustDistanceSolver::Impl::initSources(const CrustSources& src, std::vector<double>& dist,
+                                            std::uint64_t& count) const
+{
+    const std::string& file = geom.sourcePath;
+    const voxel::GridSpec& grid = nodes.grid();
+    const voxel::CellBox bounds = crust.bounds();
+    std::vector<voxel::CellCoord> cells;
+
+    // Distance from node n to an element given by its closest-point function.
+    auto seed = [&](const std::vector<voxel::CellCoord>& touched, auto closest) {
+        for (const voxel::CellCoord& c : touched) {
+            if (!crust.contains(c)) continue;
+            for (NodeId n : nodes.cellNodes(c)) {
+                if (n == voxel::NodeComplex::kNoNode) continue;
+                const Vec3& p = position[n];
+                Vec3 v = p - closest(p);
+                if (opts.tangentPlaneInit && hasNormal(n)) {
+                    const Vec3 nn = normal(n);
+                    v = v - dot(v, nn) * nn;
+                }
+                const double d = norm(v);
+                if (d < dist[n]) {
+                    if (dist[n] == kInf) ++count;
+                    dist[n] = d;
+                }
+            }
+        }
+    };
+    auto fixed = [&](const Vec3& p, const std::string& what) {
+        voxel::FixedPoint f;
+        if (!std::isfinite(p[0]) || !std::isfinite(p[1]) || !std::isfinite(p[2]) || !voxel::toFixed(grid, p, f))
+            throw InputError(file, what + " " + pointText(p) + " is not a finite point inside the grid");
+        return f;
+    };
+    auto touchedCells = [&](const voxel::FixedPoint& a, const voxel::FixedPoint& b, const voxel::FixedPoint& c) {
+        cells.clear();
+        if (!bounds.empty()) voxel::appendTriangleCells(a, b, c, bounds, cells);
+        return std::any_of(cells.begin(), cells.end(), [&](const voxel::CellCoord& q) { return crust.contains(q); });
+    };
+
+    // Point sources: the cells whose closed cube contains the point, else the nearest crust
+    // cell within the snap radius.
+    auto pointSource = [&](const Vec3& p, const std::string& what) {
+        const voxel::FixedPoint f = fixed(p, what);
+        if (!touchedCells(f, f, f)) {
+            const voxel::CellCoord c0 = voxel::cellContaining(f);
+            const int r = int(std::ceil(opts.snapRadiusVoxels));
+            double best = kInf;
+            voxel::CellCoord bestCell{};
+            for (int dz = -r; dz <= r; ++dz)
+                for (int dy = -r; dy <= r; ++dy)
+                    for (int dx = -r; dx <= r; ++dx) {
+                        const voxel::CellCoord c{c0[0] + dx, c0[1] + dy, c0[2] + dz};
+                        if (!crust.contains(c)) continue;
+                        const Vec3 m = grid.center(c);
+                        const double d = norm(m - p);
+                        if (d < best) best = d, bestCell = c; // scan order makes ties deterministic
+                    }
+            if (!(best <= opts.snapRadiusVoxels * grid.voxelSize))
+                throw InputError(file, what + " " + pointText(p) + " is farther than " +
+                                           std::to_string(opts.snapRadiusVoxels) +
+                                           " voxels from the crust");
+            cells.assign(1, bestCell);
+        }
+        seed(cells, [&](const Vec3&) { return p; });
+    };
+
+    for (const Vec3& p : src.points) pointSource(p, "source");
+    for (std::uint32_t v : src.vertices) {
+        if (v >= geom.vertexCount())
+            throw InputError(file, "source vertex " + std::to_string(v) + " out of range [0, " +
+                                       std::to_string(geom.vertexCount()) + ")");
+        pointSource(geom.positions[v], "source vertex " + std::to_string(v) + " at");
+    }
+    for (const auto& line : src.polylines) {
+        if (line.empty()) throw InputError(file, "empty source polyline");
+        if (line.size() == 1) {
+            pointSource(line[0], "source");
+            continue;
+        }
+        for (std::size_t k = 0; k + 1 < line.size(); ++k) {
+            const Vec3 a = line[k], b = line[k + 1];
+            const voxel::FixedPoint fa = fixed(a, "source polyline point"), fb = fixed(b, "source polyline point");
+            touchedCells(fa, fb, fb);
+            seed(cells, [&](const Vec3& p) { return detail::closestOnSegment(p, a, b); });
+        }
+    }
+    for (std::uint32_t f : src.faces) {
+        if (f >= geom.faceCount())
+            throw InputError(file, "source face " + std::to_string(f) + " out of range [0, " +
+                                       std::to_string(geom.faceCount()) + ")");
+        const std::uint32_t deg = geom.faceDegree(f);
+        const std::uint32_t* v = geom.faceBegin(f);
+        for (std::uint32_t k = 0; k == 0 || k + 1 < deg; ++k) {
+            const std::uint32_t i0 = v[0], i1 = v[std::min(k + 1, deg - 1)], i2 = v[std::min(k + 2, deg - 1)];
+            const voxel::FixedPoint a = fixed(geom.positions[i0], "source face corner"),
+                                    b = fixed(geom.positions[i1], "source face corner"),
+                                    c = fixed(geom.positions[i2], "source face corner");
+            touchedCells(a, b, c);
+            seed(cells, [&](const Vec3& p) { return closestOnFace(f, p); });
+            if (deg <= 3) break;
+        }
+    }
+}
+
+void CrustDistanceSolver::Impl::propagate(std::vector<double>& dist, CrustDistanceField& out) const
+{
+    const std::size_t N = nodes.size();
+    const double h = nodes.grid().voxelSize;
+    std::vector<std::uint8_t> final(N, 0);
+    using Entry = std::pair<double, NodeId>;
+    std::priority_queue<Entry, std::vector<Entry>, std::greater<Entry>> heap;
+    for (std::size_t n = 0; n < N; ++n)
+        if (dist[n] < kInf) heap.push({dist[n], NodeId(n)});
+    const bool useLattice = opts.update == CrustUpdate::FirstOrder;
+    std::uint64_t updates = 0, finalised = 0;
+    quadcrust::detail::ProgressPhase phase(opts.progress, "fast marching", N);
+
+    while (!heap.empty()) {
+        const auto [d, p] = heap.top();
+        heap.pop();
+        if (final[p] || d > dist[p]) continue;
+        final[p] = 1;
+        if ((++finalised & 0xFFFF) == 0) phase.update(finalised);
+        const Vec3& pp = position[p];
+        for (int dir = 0; dir < 6; ++dir) {
+            const NodeId m = nodes.neighbor(p, dir);
+            if (m == voxel::NodeComplex::kNoNode || final[m]) continue;
+            ++updates;
+            double best = dist[m];
+            if (useLattice) {
+                // Gradient-based first-order update: per axis the smaller finalised neighbour.
+                double da[3];
+                int k = 0;
+                for (int axis = 0; axis < 3; ++axis) {
+                    double v = kInf;
+                    for (int s = 0; s < 2; ++s) {
+                        const NodeId q = nodes.neighbor(m, 2 * axis + s);
+                        if (q != voxel::NodeComplex::kNoNode && final[q]) v = std::min(v, dist[q]);
+                    }
+                    if (v < kInf) da[k++] = v;
+                }
+                std::sort(da, da + k);
+                for (; k > 0; --k) {
+                    double sum = 0, sq = 0;
+                    for (int i = 0; i < k; ++i) sum += da[i], sq += da[i] * da[i];
+                    const double disc = sum * sum - k * (sq - h * h);
+                    if (disc < 0) continue;
+                    const double u = (sum + std::sqrt(disc)) / k;
+                    if (u >= da[k - 1]) {
+                        best = std::min(best, u);
+                        break;
+                    }
+                }
+            } else {
+                const Vec3& pm = position[m];
+                best = std::min(best, d + norm(pm - pp));
+                if (opts.update == CrustUpdate::Circular) {
+                    // Candidates that include p (the others were tried when their last node
+                    // was finalised).
+                    NodeId fin[6];
+                    int nf = 0;
+                    for (int e = 0; e < 6; ++e) {
+                        const NodeId q = nodes.neighbor(m, e);
+                        if (q != voxel::NodeComplex::kNoNode && q != p && final[q]) fin[nf++] = q;
+                    }
+                    for (int i = 0; i < nf; ++i) {
+                        const NodeId qi = fin[i];
+                        best = std::min(best, detail::circularUpdate2(pp, d, position[qi], dist[qi], pm));
+                        for (int j = i + 1; j < nf; ++j) {
+                            const NodeId qj = fin[j];
+                            best = std::min(best, detail::circularUpdate3(pp, d, position[qi], dist[qi],
+                                                                          position[qj], dist[qj], pm));
+                        }
+                    }
+                }
+            }
+            if (best < dist[m]) {
+                dist[m] = best;
+                heap.push({best, m});
+            }
+        }
+    }
+    out.updates = updates;
+}
+
+// === Public interface
+
+CrustDistanceSolver::CrustDistanceSolver(const io::RawGeometry& geom, const voxel::Crust& crust,
+                                         const voxel::NodeComplex& nodes,
+                                         const voxel::NodeNormals* normals,
+                                         const CrustDistanceOptions& opts)
+    : mImpl(std::make_unique<Impl>(geom, crust, nodes, normals, opts))
+{
+    if (opts.update == CrustUpdate::FirstOrder) mImpl->opts.placement = NodePlacement::Lattice;
+    mImpl->placeNodes();
+}
+
+CrustDistanceSolver::~CrustDistanceSolver() = default;
+CrustDistanceSolver::CrustDistanceSolver(CrustDistanceSolver&&) noexcept = default;
+
+CrustDistanceField CrustDistanceSolver::solve(const CrustSources& sources) const
+{
+    if (sources.empty()) throw InputError(mImpl->geom.sourcePath, "no distance sources given");
+    CrustDistanceField out;
+    out.node.assign(mImpl->nodes.size(), kInf);
+    mImpl->initSources(sources, out.node, out.sourceNodes);
+    mImpl->propagate(out.node, out);
+    for (double d : out.node)
+        if (d < kInf) {
+            ++out.reachedNodes;
+            out.maxDistance = std::max(out.maxDistance, d);
+        }
+    return out;
+}
+
+std::vector<double> CrustDistanceSolver::interpolate(const std::vector<double>& values,
+                                                     const std::vector<Vec3>& points) const
+{
+    const voxel::GridSpec& grid = mImpl->nodes.grid();
+    std::vector<double> out(points.size(), kInf);
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, points.size(), 4096), [&](const tbb::blocked_range<std::size_t>& r) {
+        for (std::size_t i = r.begin(); i != r.end(); ++i) {
+            const Vec3& p = points[i];
+            double g[3];
+            voxel::CellCoord c;
+            bool ok = true;
+            for (int a = 0; a < 3; ++a) {
+                g[a] = (p[a] - grid.origin[a]) / grid.voxelSize;
+                if (!std::isfinite(g[a]) || std::abs(g[a]) > 1e9) ok = false;
+            }
+            if (!ok) continue;
+            for (int a = 0; a < 3; ++a) {
+                c[a] = std::int32_t(std::floor(g[a]));
+                g[a] -= c[a];
+            }
+            const auto stencil = mImpl->nodes.cellNodes(c);
+            double sum = 0, wsum = 0, plain = 0;
+            int finite = 0;
+            for (int b = 0; b < 8; ++b) {
+                const NodeId n = stencil[b];
+                if (n == voxel::NodeComplex::kNoNode || !(values[n] < kInf)) continue;
+                const double w = (b & 1 ? g[0] : 1 - g[0]) * (b & 2 ? g[1] : 1 - g[1]) * (b & 4 ? g[2] : 1 - g[2]);
+                sum += w * values[n];
+                wsum += w;
+                plain += values[n];
+                ++finite;
+            }
+            // Weights vanish when the point sits on the face of the stencil opposite its
+            // only reached nodes; the plain mean of those nodes is then the continuous limit.
+            if (wsum > 1e-9) out[i] = sum / wsum;
+            else if (finite > 0) out[i] = plain / finite;
+        }
+    });
+    return out;
+}
+
+std::vector<double> CrustDistanceSolver::atVertices(const std::vector<double>& values) const
+{
+    return interpolate(values, mImpl->geom.positions);
+}
+
+const std::vector<Vec3>& CrustDistanceSolver::nodePositions() const { return mImpl->position; }
+std::uint64_t CrustDistanceSolver::projectedNodes() const { return mImpl->projected; }
+const voxel::NodeComplex& CrustDistanceSolver::nodes() const { return mImpl->nodes; }
+
+} // namespace quadcrust::geodesy
