@@ -18,6 +18,7 @@ add_library(quadcrust_geodesy STATIC
   mesh_fast_marching.cpp
   crust_distance.cpp
   detail/point_planes.cpp
+  crust_path.cpp
 )
 add_library(quadcrust::geodesy ALIAS quadcrust_geodesy)
 target_include_directories(quadcrust_geodesy PUBLIC ${PROJECT_SOURCE_DIR})

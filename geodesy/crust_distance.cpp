@@ -68,7 +68,10 @@ double circularUpdate2(const Vec3& a, double da, const Vec3& b, double db, const
     const double xc = xs + t * (xn - xs);
     if (xc < 0 || xc > len) return kInf;
     const double dx = xn - xs, dy = yn - ys;
-    return std::sqrt(dx * dx + dy * dy);
+    const double d = std::sqrt(dx * dx + dy * dy);
+    // Causality: a value below those it was computed from is not upwind (nearly coincident
+    // projected neighbours make the lateration ill-conditioned and can produce such pits).
+    return d >= std::max(da, db) ? d : kInf;
 }
 
 double circularUpdate3(const Vec3& a, double da, const Vec3& b, double db, const Vec3& c,
@@ -107,7 +110,7 @@ double circularUpdate3(const Vec3& a, double da, const Vec3& b, double db, const
     const double l0 = 1 - l1 - l2;
     const double eps = -1e-12;
     if (l0 < eps || l1 < eps || l2 < eps) return kInf;
-    return dist;
+    return dist >= std::max({da, db, dc}) ? dist : kInf; // causality, as for two neighbours
 }
 
 } // namespace detail
@@ -152,7 +155,15 @@ struct CrustDistanceSolver::Impl {
 
     void placeNodes();
     void initSources(const CrustSources& src, std::vector<double>& dist, std::uint64_t& count) const;
-    void propagate(std::vector<double>& dist, CrustDistanceField& out) const;
+    /// Per-solve state of the polar map (10.3.2).
+    struct Polar {
+        Vec3 ns, a, b;                            ///< source frame
+        std::vector<std::array<double, 2>> uv;    ///< map vector per node
+        std::vector<std::array<float, 3>> normal; ///< node normals, inherited where missing
+    };
+    void propagate(std::vector<double>& dist, CrustDistanceField& out, Polar* polar = nullptr) const;
+    void updatePolar(Polar& polar, const std::vector<double>& dist, const std::vector<std::uint8_t>& final,
+                     NodeId m) const;
 };
 
 void CrustDistanceSolver::Impl::placeNodes()
@@ -308,7 +319,40 @@ void CrustDistanceSolver::Impl::initSources(const CrustSources& src, std::vector
     }
 }
 
-void CrustDistanceSolver::Impl::propagate(std::vector<double>& dist, CrustDistanceField& out) const
+void CrustDistanceSolver::Impl::updatePolar(Polar& polar, const std::vector<double>& dist,
+                                            const std::vector<std::uint8_t>& final, NodeId m) const
+{
+    // n_min: the finalised neighbour with the smallest distance (ties: lowest direction).
+    NodeId nmin = voxel::NodeComplex::kNoNode;
+    for (int e = 0; e < 6; ++e) {
+        const NodeId q = nodes.neighbor(m, e);
+        if (q == voxel::NodeComplex::kNoNode || !final[q]) continue;
+        if (nmin == voxel::NodeComplex::kNoNode || dist[q] < dist[nmin]) nmin = q;
+    }
+    if (nmin == voxel::NodeComplex::kNoNode) return;
+    // Normals oriented along the front: each node's agrees with the node it was reached from
+    // (nodes without one inherit it), so the hinge below may turn by up to 180° (a cylinder
+    // seen from its far side) without sign ambiguity.
+    Vec3 nq = toVec(polar.normal[nmin]);
+    if (dot(nq, nq) == 0) nq = polar.ns;
+    Vec3 nm = hasNormal(m) ? normal(m) : nq;
+    if (dot(nm, nq) < 0) nm = -1.0 * nm;
+    polar.normal[m] = {float(nm[0]), float(nm[1]), float(nm[2])};
+    // P: project the step into T_nmin; R: hinge T_nmin onto T_s about nq × ns (Rodrigues).
+    const Vec3 step = position[m] - position[nmin];
+    const Vec3 v = step - dot(step, nq) * nq;
+    const Vec3 k = cross(nq, polar.ns);
+    const double s = norm(k), c = dot(nq, polar.ns);
+    Vec3 rv = v;
+    if (s > 1e-12) {
+        const Vec3 u = (1.0 / s) * k;
+        rv = c * v + s * cross(u, v) + (1 - c) * dot(u, v) * u;
+    }
+    // T: coordinates in the source frame.
+    polar.uv[m] = {polar.uv[nmin][0] + dot(rv, polar.a), polar.uv[nmin][1] + dot(rv, polar.b)};
+}
+
+void CrustDistanceSolver::Impl::propagate(std::vector<double>& dist, CrustDistanceField& out, Polar* polar) const
 {
     const std::size_t N = nodes.size();
     const double h = nodes.grid().voxelSize;
@@ -318,6 +362,10 @@ void CrustDistanceSolver::Impl::propagate(std::vector<double>& dist, CrustDistan
     for (std::size_t n = 0; n < N; ++n)
         if (dist[n] < kInf) heap.push({dist[n], NodeId(n)});
     const bool useLattice = opts.update == CrustUpdate::FirstOrder;
+    const bool stvd = opts.update == CrustUpdate::Stvd;
+    // STVD: the predecessor tree; a node's value is measured over the chain of its last k
+    // edges (9.6: the sum vector of an unfolded chain; on projected nodes the chord).
+    std::vector<NodeId> pred(stvd ? N : 0, voxel::NodeComplex::kNoNode);
     std::uint64_t updates = 0, finalised = 0;
     quadcrust::detail::ProgressPhase phase(opts.progress, "fast marching", N);
 
@@ -357,6 +405,13 @@ void CrustDistanceSolver::Impl::propagate(std::vector<double>& dist, CrustDistan
                         break;
                     }
                 }
+            } else if (stvd) {
+                const Vec3& pm = position[m];
+                NodeId a = p;
+                for (int j = 0; j < opts.k && a != voxel::NodeComplex::kNoNode; ++j, a = pred[a]) {
+                    const double c = dist[a] + norm(pm - position[a]);
+                    if (c < best) best = c, pred[m] = p;
+                }
             } else {
                 const Vec3& pm = position[m];
                 best = std::min(best, d + norm(pm - pp));
@@ -383,6 +438,7 @@ void CrustDistanceSolver::Impl::propagate(std::vector<double>& dist, CrustDistan
             if (best < dist[m]) {
                 dist[m] = best;
                 heap.push({best, m});
+                if (polar) updatePolar(*polar, dist, final, m);
             }
         }
     }
@@ -416,6 +472,68 @@ CrustDistanceField CrustDistanceSolver::solve(const CrustSources& sources) const
             ++out.reachedNodes;
             out.maxDistance = std::max(out.maxDistance, d);
         }
+    return out;
+}
+
+CrustPolarField CrustDistanceSolver::solvePolar(const Vec3& source, const PolarOptions& po) const
+{
+    const Impl& im = *mImpl;
+    CrustPolarField out;
+    out.node.assign(im.nodes.size(), kInf);
+    CrustSources src;
+    src.points = {source};
+    im.initSources(src, out.node, out.sourceNodes);
+    // Source normal: given, or that of the nearest seeded node with one.
+    Vec3 ns = po.normal;
+    if (!(norm(ns) > 0)) {
+        double best = kInf;
+        for (std::size_t n = 0; n < im.nodes.size(); ++n)
+            if (out.node[n] < best && im.hasNormal(NodeId(n))) best = out.node[n], ns = im.normal(NodeId(n));
+        if (!(best < kInf))
+            throw InputError(im.geom.sourcePath, "no surface normal near the source " + pointText(source) +
+                                                     " (give the normal explicitly)");
+    }
+    ns = normalized(ns);
+    Vec3 a = po.axis - dot(po.axis, ns) * ns;
+    if (!(norm(a) > 1e-9 * (norm(po.axis) + 1e-300))) {
+        // Automatic: the coordinate axis most orthogonal to the normal.
+        int axis = 0;
+        for (int c = 1; c < 3; ++c)
+            if (std::abs(ns[c]) < std::abs(ns[axis])) axis = c;
+        Vec3 e{0, 0, 0};
+        e[axis] = 1;
+        a = e - dot(e, ns) * ns;
+    }
+    a = normalized(a);
+    Impl::Polar polar;
+    polar.ns = ns;
+    polar.a = a;
+    polar.b = cross(ns, a);
+    polar.uv.assign(im.nodes.size(), {0.0, 0.0});
+    polar.normal.assign(im.nodes.size(), {0.f, 0.f, 0.f});
+    for (std::size_t n = 0; n < im.nodes.size(); ++n)
+        if (out.node[n] < kInf) {
+            const Vec3 v = im.position[n] - source;
+            polar.uv[n] = {dot(v, polar.a), dot(v, polar.b)};
+            Vec3 nn = im.hasNormal(NodeId(n)) ? im.normal(NodeId(n)) : ns;
+            if (dot(nn, ns) < 0) nn = -1.0 * nn;
+            polar.normal[n] = {float(nn[0]), float(nn[1]), float(nn[2])};
+        }
+    im.propagate(out.node, out, &polar);
+    // (u, v) at the nodes from the accurate distance and the propagated angle (10.3.3).
+    out.uv.assign(im.nodes.size(), {std::nan(""), std::nan("")});
+    for (std::size_t n = 0; n < im.nodes.size(); ++n) {
+        const double d = out.node[n];
+        if (!(d < kInf)) continue;
+        ++out.reachedNodes;
+        out.maxDistance = std::max(out.maxDistance, d);
+        const double theta = std::atan2(polar.uv[n][1], polar.uv[n][0]);
+        out.uv[n] = {d * std::cos(theta), d * std::sin(theta)};
+    }
+    out.source = source;
+    out.normal = ns;
+    out.axis = polar.a;
+    out.binormal = polar.b;
     return out;
 }
 

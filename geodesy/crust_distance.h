@@ -17,17 +17,22 @@
 /// - Circular (default): a virtual point source s found by lateration from two finalised
 ///   neighbours (the circle intersection in the plane of the three nodes, on the far side of the
 ///   two neighbours) or by trilateration from three (the two sphere-intersection points, the one
-///   farther from the node), d = |n − s|. A candidate is valid when s exists and the segment from
-///   s to n passes between its neighbours (the upwind condition); 1 neighbour: d_i + |n − n_i|.
+///   farther from the node), d = |n − s|. A candidate is valid when s exists, the segment from
+///   s to n passes between its neighbours (the upwind condition) and d is at least the
+///   neighbours' values (causality); 1 neighbour: d_i + |n − n_i|.
 /// - FirstOrder: the classic gradient-based Fast Marching update on the lattice (per axis the
 ///   smaller finalised neighbour, the quadratic Σ (d − d_a)² = λ²; lattice positions only).
 /// - Dijkstra: 1-neighbour candidates only (shortest paths in the node graph).
+/// - Stvd: 3D Short-Term Vector Dijkstra (9.6.2): Dijkstra on the node graph whose candidate
+///   for m via p is the best over the chain of p's last k predecessors a of d(a) + |m − a| —
+///   the isotropic sum-vector measure of the chain (the node positions are the unfolded chain).
 /// Propagation is sequential and ordered by (distance, node id), so results do not depend on the
 /// thread count. Only the construction (node placement) runs in parallel.
 #pragma once
 
 #include "geodesy/vec3.h"
 
+#include <array>
 #include <cstddef>
 #include <cstdint>
 #include <limits>
@@ -49,7 +54,7 @@ struct NodeNormals;
 namespace quadcrust::geodesy {
 
 /// @brief The Fast Marching update rule (see file comment).
-enum class CrustUpdate { Circular, FirstOrder, Dijkstra };
+enum class CrustUpdate { Circular, FirstOrder, Dijkstra, Stvd };
 
 /// @brief Where nodes sit during propagation (see file comment).
 enum class NodePlacement { Projected, Lattice };
@@ -57,6 +62,8 @@ enum class NodePlacement { Projected, Lattice };
 /// @brief Options of CrustDistanceSolver.
 struct CrustDistanceOptions {
     CrustUpdate update = CrustUpdate::Circular;
+    /// Stvd: memory depth (edges per chain), ≥ 1.
+    int k = 8;
     NodePlacement placement = NodePlacement::Projected;
     /// Initial values: distance in the node's tangent plane where it has a normal (10.3);
     /// otherwise Euclidean.
@@ -88,6 +95,24 @@ struct CrustDistanceField {
     double maxDistance = 0;         ///< largest finite node value
 };
 
+/// @brief The tangent frame of a polar parameterisation at a point source (10.3.2).
+struct PolarOptions {
+    /// Direction of angle 0, projected into the source's tangent plane; zero (or parallel to
+    /// the normal) = automatic: the coordinate axis most orthogonal to the normal.
+    Vec3 axis{0, 0, 0};
+    /// Normal at the source; zero = the node normal of the source's nearest seeded node.
+    Vec3 normal{0, 0, 0};
+};
+
+/// @brief Distances and the polar map of one point source (10.3.2).
+struct CrustPolarField : CrustDistanceField {
+    /// Per node: the inverse exponential map in the source frame, (d cos θ, d sin θ) with the
+    /// Fast Marching distance d and the propagated angle θ (formed at the nodes, 10.3.3);
+    /// NaN where unreached.
+    std::vector<std::array<double, 2>> uv;
+    Vec3 source{}, normal{}, axis{}, binormal{}; ///< the frame used: θ = 0 along axis, 90° along binormal
+};
+
 /// @brief Fast Marching on a crust's nodes (thesis 10.3); construct once, solve many times.
 class CrustDistanceSolver {
 public:
@@ -105,6 +130,13 @@ public:
     /// @throw InputError (file = geom.sourcePath) for an empty source set, a vertex / face index
     /// out of range, a non-finite point, or a point source out of the crust's reach.
     CrustDistanceField solve(const CrustSources& sources) const;
+
+    /// @brief Distances and polar angles from the point @p source (10.3.2): each node's map
+    /// vector is its best finalised neighbour's plus the step between them projected into that
+    /// neighbour's tangent plane and hinged into the source's; nodes without a normal inherit
+    /// their predecessor's.
+    /// @throw InputError as solve(), or if no normal is known near the source.
+    CrustPolarField solvePolar(const Vec3& source, const PolarOptions& opts = {}) const;
 
     /// @brief Trilinear interpolation (10.3.3) of per-node @p values at @p points: the 8 nodes
     /// of the cell containing each point, weights renormalised over the finite ones; +inf for a

@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <string>
 
 namespace quadcrust::geodesy {
@@ -37,6 +38,25 @@ SurfaceMesh::SurfaceMesh(const io::RawGeometry& geom)
             throw InputError(geom.sourcePath,
                              "vertex " + std::to_string(i) + " has a non-finite coordinate");
         mPositions[i] = {p[0], p[1], p[2]};
+    }
+    {
+        // Squared lengths must neither overflow nor underflow (both give silently wrong
+        // distances: inf or 0), so the model's size must stay well inside double's range.
+        double lo[3] = {0, 0, 0}, hi[3] = {0, 0, 0}, longest = 0, largest = 0;
+        for (std::size_t i = 0; i < nv; ++i)
+            for (int a = 0; a < 3; ++a) {
+                const double c = mPositions[i][a];
+                lo[a] = i ? std::min(lo[a], c) : c;
+                hi[a] = i ? std::max(hi[a], c) : c;
+                largest = std::max(largest, std::abs(c));
+            }
+        for (int a = 0; a < 3; ++a) longest = std::max(longest, hi[a] - lo[a]);
+        if (largest > 1e30 || (longest > 0 && longest < 1e-30)) {
+            char msg[160];
+            std::snprintf(msg, sizeof msg, "model size %.3g, largest coordinate %.3g: outside [1e-30, 1e30] "
+                          "model units; rescale the model", longest, largest);
+            throw InputError(geom.sourcePath, msg);
+        }
     }
 
     // === Fan-triangulate the polygons

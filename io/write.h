@@ -42,6 +42,12 @@ struct ObjWriteOptions {
 /// with a material, also an MTL file next to it (same stem, `.mtl`).
 void writeObj(const std::string& path, const RawGeometry& geom, const ObjWriteOptions& opts = {});
 
+/// @brief Writes a polyline as OBJ: one `v` line per point and one `l` element through all of
+/// them (a `#` line with @p comment first, if given). Atomic.
+/// @throw RuntimeError if the file cannot be written.
+void writePolylineObj(const std::string& path, const std::vector<std::array<double, 3>>& points,
+                      const std::string& comment = "");
+
 /// @brief Writes a CSV table with a header line; every column has the same length.
 void writeCsv(const std::string& path, const std::vector<std::string>& header,
               const std::vector<std::vector<double>>& columns);

@@ -198,4 +198,34 @@ void writeObj(const std::string& path, const RawGeometry& geom, const ObjWriteOp
     objFile.commit();
 }
 
+void writePolylineObj(const std::string& path, const std::vector<std::array<double, 3>>& points,
+                      const std::string& comment)
+{
+    detail::AtomicFile file(path);
+    ObjText out(file);
+    if (!comment.empty()) {
+        out.put("# ");
+        out.put(comment);
+        out.endLine();
+    }
+    for (const auto& p : points) {
+        out.put("v ");
+        for (int c = 0; c < 3; ++c) {
+            out.num(p[c]);
+            if (c < 2) out.put(' ');
+        }
+        out.endLine();
+    }
+    if (points.size() >= 2) {
+        out.put('l');
+        for (std::size_t i = 1; i <= points.size(); ++i) {
+            out.put(' ');
+            out.num(i);
+        }
+        out.endLine();
+    }
+    out.flush();
+    file.commit();
+}
+
 } // namespace quadcrust::io

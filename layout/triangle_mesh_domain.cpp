@@ -10,7 +10,9 @@
 #include <OpenMesh/Core/Mesh/TriMesh_ArrayKernelT.hh>
 #include <OpenMesh/Core/System/omstream.hh>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <string>
 
 namespace quadcrust::layout {
@@ -90,6 +92,26 @@ TriangleMeshDomain::TriangleMeshDomain(const io::RawGeometry& g) : mImpl(std::ma
         m.vertexCell[v] = std::uint32_t(m.cellVertex.size());
         m.cellVertex.push_back(std::uint32_t(v));
         m.pos.push_back(p);
+    }
+    {
+        // Curvature and field solves use products of up to four lengths; beyond this range they
+        // overflow or underflow and the field comes out wrong or non-finite.
+        double longest = 0, largest = 0;
+        for (int a = 0; a < 3; ++a) {
+            double lo = 0, hi = 0;
+            for (std::size_t i = 0; i < m.pos.size(); ++i) {
+                lo = i ? std::min(lo, m.pos[i][a]) : m.pos[i][a];
+                hi = i ? std::max(hi, m.pos[i][a]) : m.pos[i][a];
+                largest = std::max(largest, std::abs(m.pos[i][a]));
+            }
+            longest = std::max(longest, hi - lo);
+        }
+        if (largest > 1e30 || (longest > 0 && longest < 1e-30)) {
+            char msg[160];
+            std::snprintf(msg, sizeof msg, "triangle-mesh domain: model size %.3g, largest coordinate %.3g: "
+                          "outside [1e-30, 1e30] model units; rescale the model", longest, largest);
+            throw InputError(file, msg);
+        }
     }
 
     // === Connectivity (OpenMesh refuses non-manifold and inconsistently oriented faces).

@@ -1,26 +1,56 @@
 #!/usr/bin/env bash
-# Runs every reader fuzzer for SECONDS seconds each, seeded from ../shared/data.
-# Findings (crash-*, leak-*, timeout-*) are left in build-fuzz/findings/<format>/.
+# Runs every reader fuzzer (OBJ, OFF, PLY, STL, XYZ, PCD and the .vdb crust reader) for SECONDS
+# seconds each, seeded from ../shared/data (the .vdb seeds are small crusts written by the CLI).
+# Findings (crash-*, leak-*, timeout-*, oom-*) are left in $FUZZ_BUILD/findings/<format>/.
+#   scripts/fuzz.sh [SECONDS] [FORMAT...]     e.g. scripts/fuzz.sh 300 vdb ply
+# FUZZ_BUILD (default build-fuzz) is the build folder; QUADCRUST_DATA the shared data folder;
+# QUADCRUST_CLI an already built quadcrust for writing the .vdb seeds (default: build it in FUZZ_BUILD).
 set -euo pipefail
 SECONDS_EACH=${1:-60}
+shift || true
+FORMATS=${*:-obj off ply stl xyz pcd vdb}
 cd "$(dirname "$0")/.."
 DATA=${QUADCRUST_DATA:-../shared/data}
-CC=clang CXX=clang++ cmake -S . -B build-fuzz -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+B=${FUZZ_BUILD:-build-fuzz}
+JOBS=${JOBS:-$(nproc)}
+CC=clang CXX=clang++ cmake -S . -B "$B" -DCMAKE_BUILD_TYPE=RelWithDebInfo \
   -DQUADCRUST_BUILD_TESTS=OFF -DQUADCRUST_BUILD_FUZZERS=ON -DQUADCRUST_SANITIZE=address,undefined >/dev/null
-cmake --build build-fuzz -j "$(nproc)" --target fuzz_read_obj fuzz_read_off fuzz_read_ply fuzz_read_stl fuzz_read_xyz fuzz_read_pcd
+targets=()
+for fmt in $FORMATS; do
+  case $fmt in vdb) targets+=(fuzz_vdb); [ -n "${QUADCRUST_CLI:-}" ] || targets+=(quadcrust) ;;
+               *) targets+=("fuzz_read_$fmt") ;; esac
+done
+cmake --build "$B" -j "$JOBS" --target "${targets[@]}"
 status=0
-for fmt in obj off ply stl xyz pcd; do
-  corpus=build-fuzz/corpus/$fmt; findings=build-fuzz/findings/$fmt
+for fmt in $FORMATS; do
+  corpus=$B/corpus/$fmt; findings=$B/findings/$fmt
   mkdir -p "$corpus" "$findings"
-  case $fmt in xyz) pat='*.xyz' ;; *) pat="*.$fmt" ;; esac
-  # Seeds: shared models up to 256 KiB (larger ones slow every iteration down).
-  find "$DATA" -name "$pat" -size -256k -exec cp -n {} "$corpus/" \; 2>/dev/null || true
-  echo "fuzz: $fmt for ${SECONDS_EACH}s"
-  if ! build-fuzz/fuzz/fuzz_read_$fmt "$corpus" -max_total_time="$SECONDS_EACH" -max_len=65536 \
-       -rss_limit_mb=2048 -timeout=10 -artifact_prefix="$findings/" -print_final_stats=1 \
-       >"build-fuzz/fuzz_$fmt.log" 2>&1; then
-    echo "fuzz: $fmt FOUND A PROBLEM, see build-fuzz/fuzz_$fmt.log and $findings/"; status=1
+  if [ "$fmt" = vdb ]; then
+    # Seeds: crusts of small shared models, with and without node normals and bridge cells,
+    # written by QUADCRUST_CLI or the fuzz build's own (sanitized) CLI.
+    i=0
+    for spec in "clean/eight.off --resolution 12" "clean/eight.off --resolution 20 --no-normals" \
+                "clean/bob_small.ply --resolution 16 --close-gaps 5%" "points/pcl_bunny.pcd --resolution 10" \
+                "clean/joint.off --resolution 8 --no-normals"; do
+      set -- $spec
+      model=$1; shift
+      [ -f "$DATA/$model" ] && [ ! -f "$corpus/seed$i.vdb" ] &&
+        ASAN_OPTIONS=detect_leaks=0 "${QUADCRUST_CLI:-$B/bin/quadcrust}" voxelize "$DATA/$model" "$@" -o "$corpus/seed$i.vdb" --quiet
+      i=$((i + 1))
+    done
+    runner=$B/fuzz/fuzz_vdb
+  else
+    case $fmt in xyz) pat='*.xyz' ;; *) pat="*.$fmt" ;; esac
+    # Seeds: shared models up to 256 KiB (larger ones slow every iteration down).
+    find "$DATA" -name "$pat" -size -256k -exec cp -n {} "$corpus/" \; 2>/dev/null || true
+    runner=$B/fuzz/fuzz_read_$fmt
   fi
-  grep -E "stat::number_of_executed_units|stat::peak_rss_mb" "build-fuzz/fuzz_$fmt.log" | tr '\n' ' '; echo
+  echo "fuzz: $fmt for ${SECONDS_EACH}s"
+  if ! "$runner" "$corpus" -max_total_time="$SECONDS_EACH" -max_len=65536 \
+       -rss_limit_mb=2048 -timeout=10 -artifact_prefix="$findings/" -print_final_stats=1 \
+       >"$B/fuzz_$fmt.log" 2>&1; then
+    echo "fuzz: $fmt FOUND A PROBLEM, see $B/fuzz_$fmt.log and $findings/"; status=1
+  fi
+  grep -E "stat::number_of_executed_units|stat::peak_rss_mb" "$B/fuzz_$fmt.log" | tr '\n' ' '; echo
 done
 exit $status

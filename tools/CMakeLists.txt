@@ -11,8 +11,10 @@ add_executable(quadcrust
   cmd_voxelize.cpp
   cmd_field.cpp
   cmd_distance.cpp
+  cmd_path.cpp
   crust_options.cpp
   render.cpp
+  memory_budget.cpp
 )
 target_compile_definitions(quadcrust PRIVATE QUADCRUST_VERSION="${PROJECT_VERSION}")
 target_include_directories(quadcrust PRIVATE ${PROJECT_SOURCE_DIR})

@@ -94,6 +94,7 @@ void addDemoCommand(CLI::App& app, Context& ctx);
 void addFieldCommand(CLI::App& app, Context& ctx);
 void addDistanceCommand(CLI::App& app, Context& ctx);
 void addVoxelizeCommand(CLI::App& app, Context& ctx);
+void addPathCommand(CLI::App& app, Context& ctx);
 /// @}
 
 } // namespace quadcrust::tools

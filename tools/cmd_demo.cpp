@@ -6,8 +6,9 @@
 /// patch, duplicated faces, a loose patch). The demo writes it in two formats, reads it back
 /// through the readers users' files go through, reports its statistics and draws previews.
 /// It then builds the crust with gap bridging and computes geodesic distances on it across the
-/// defects. Later stages (paths, decals, layout) extend this job as they land.
+/// defects, and a geodesic path. Later stages (decals, layout) extend this job as they land.
 #include "geodesy/crust_distance.h"
+#include "geodesy/crust_path.h"
 #include "io/detail/atomic_file.h"
 #include "io/errors.h"
 #include "io/mesh_stats.h"
@@ -135,42 +136,62 @@ void addDemoCommand(CLI::App& app, Context& ctx)
             ctx.say("crust at resolution 128: " + std::to_string(crust.solidCells) + " solid cells, " +
                     std::to_string(crust.bridgeCells) + " bridge cells closing gaps up to 5% of the diagonal");
 
-            // === Distances across the defects: Fast Marching on that crust from one point.
+            // === Distances across the defects: Fast Marching on that crust from one point, and
+            // the geodesic path from there to the farthest vertex.
             const std::string distPly = dir + "broken_torus_distance.ply";
             const std::string distPng = dir + "broken_torus_distance.png";
+            const std::string pathObj = dir + "broken_torus_path.obj";
             std::size_t reached = 0;
             double maxDistance = 0;
+            geodesy::CrustPath path;
             {
                 std::vector<double> d;
                 const geodesy::Vec3 source = fromPly.positions[0];
+                voxel::NodeComplex nodes(crust.crust);
+                const voxel::NodeNormals normals = voxel::computeNodeNormals(fromPly, crust.crust, nodes);
+                geodesy::CrustDistanceSolver solver(fromPly, crust.crust, nodes, &normals);
+                geodesy::CrustSources src;
+                src.points = {source};
+                geodesy::CrustDistanceField field;
                 {
                     auto t = ctx.phase("distance");
-                    voxel::NodeComplex nodes(crust.crust);
-                    const voxel::NodeNormals normals = voxel::computeNodeNormals(fromPly, crust.crust, nodes);
-                    geodesy::CrustDistanceSolver solver(fromPly, crust.crust, nodes, &normals);
-                    geodesy::CrustSources src;
-                    src.points = {source};
-                    d = solver.atVertices(solver.solve(src).node);
+                    field = solver.solve(src);
+                    d = solver.atVertices(field.node);
                 }
-                for (double v : d)
-                    if (std::isfinite(v)) ++reached, maxDistance = std::max(maxDistance, v);
+                std::size_t far = 0;
+                for (std::size_t v = 0; v < d.size(); ++v)
+                    if (std::isfinite(d[v])) {
+                        ++reached;
+                        if (d[v] > maxDistance) maxDistance = d[v], far = v;
+                    }
+                {
+                    auto t = ctx.phase("path");
+                    path = geodesy::tracePath(solver, field, source, fromPly.positions[far], fromPly, crust.crust);
+                }
                 writeVertexValues(distPly, fromPly, "distance", d);
+                io::writePolylineObj(pathObj, path.points, "geodesic path, length " + std::to_string(path.length));
                 auto t = ctx.phase("preview");
                 RenderOptions ro;
                 ro.scalar = d;
+                for (std::size_t k = 1; k < path.points.size(); ++k)
+                    ro.segments.push_back({path.points[k - 1], path.points[k], {1.0, 1.0, 1.0}});
                 ro.dots.push_back({source, {1.0, 1.0, 1.0}, 7});
+                ro.dots.push_back({fromPly.positions[far], {0.9, 0.1, 0.1}, 7});
                 renderToPng(distPng, fromPly, ro);
             }
             ctx.result["distance"] = {{"reached", reached},
                                       {"unreached", fromPly.vertexCount() - reached},
                                       {"max_distance", maxDistance}};
+            ctx.result["path"] = {{"length", path.length}, {"points", path.points.size()}, {"bridged", path.bridged}};
             ctx.say("geodesic distances from vertex 0 across holes and crack: reached " +
                     std::to_string(reached) + " of " + std::to_string(fromPly.vertexCount()) +
-                    " vertices, max distance " + std::to_string(maxDistance));
+                    " vertices, max distance " + std::to_string(maxDistance) +
+                    "; path to the farthest vertex: length " + std::to_string(path.length) +
+                    (path.bridged ? ", crossing a bridged hole" : ""));
 
-            ctx.result["outputs"] = {ply, obj, infoPath, png, vdb, distPly, distPng};
+            ctx.result["outputs"] = {ply, obj, infoPath, png, vdb, distPly, distPng, pathObj};
             ctx.result["model"] = info;
-            ctx.result["ran"] = {"generate", "write", "read", "statistics", "preview", "voxelize", "distance"};
+            ctx.result["ran"] = {"generate", "write", "read", "statistics", "preview", "voxelize", "distance", "path"};
             ctx.say("read back: " + std::string(io::kindName(stats.kind)) + ", " +
                     std::to_string(stats.components) + " components, " +
                     std::to_string(stats.boundaryLoops) + " boundary loops, " +
@@ -183,6 +204,7 @@ void addDemoCommand(CLI::App& app, Context& ctx)
             ctx.say("  broken_torus.png                    preview: boundary edges red, non-manifold blue");
             ctx.say("  broken_torus_crust.vdb              its crust with bridged gaps (OpenVDB)");
             ctx.say("  broken_torus_distance.ply, .png     geodesic distances on the crust (property `distance`)");
+            ctx.say("  broken_torus_path.obj               geodesic path to the farthest vertex (drawn in the .png)");
         };
     });
 }

@@ -303,13 +303,18 @@ void runCrust(Context& ctx, DistanceArgs& a, const io::RawGeometry& geom)
     o.update = a.update == "first-order" ? geodesy::CrustUpdate::FirstOrder
                : a.update == "dijkstra"  ? geodesy::CrustUpdate::Dijkstra
                                          : geodesy::CrustUpdate::Circular;
+    if (a.method == "stvd") o.update = geodesy::CrustUpdate::Stvd;
+    o.k = a.k;
     o.placement = a.nodes == "lattice" ? geodesy::NodePlacement::Lattice : geodesy::NodePlacement::Projected;
     o.progress = ctx.progress();
     std::unique_ptr<geodesy::CrustDistanceSolver> solver;
     geodesy::CrustDistanceField field;
     {
-        auto t = ctx.phase("solve");
+        auto t = ctx.phase("place_nodes");
         solver = std::make_unique<geodesy::CrustDistanceSolver>(geom, pc.crust, *pc.nodes, &pc.normals, o);
+    }
+    {
+        auto t = ctx.phase("solve");
         field = solver->solve(src);
     }
     std::vector<double> d;
@@ -326,7 +331,8 @@ void runCrust(Context& ctx, DistanceArgs& a, const io::RawGeometry& geom)
     writePreview(ctx, a, geom, d, marks);
     ctx.result["domain"] = "crust";
     ctx.result["method"] = a.method;
-    ctx.result["update"] = a.update;
+    if (a.method == "stvd") ctx.result["k"] = a.k;
+    else ctx.result["update"] = a.update;
     ctx.result["node_placement"] = a.nodes;
     ctx.result["projected_nodes"] = solver->projectedNodes();
     ctx.result["source_nodes"] = field.sourceNodes;
@@ -359,7 +365,8 @@ void addDistanceCommand(CLI::App& app, Context& ctx)
         ->check(CLI::IsMember({"crust", "mesh"}))
         ->capture_default_str();
     cmd->add_option("--method", a->method,
-                    "crust: fm (default); mesh: stvd (default), dijkstra, fmm or lanthier");
+                    "crust: fm (Fast Marching, default) or stvd (3D Short-Term Vector Dijkstra, --k); "
+                    "mesh: stvd (default), dijkstra, fmm or lanthier");
     cmd->add_option("--update", a->update,
                     "crust: Fast Marching update rule — circular (virtual source, 10.3.1), "
                     "first-order (classic, lattice nodes) or dijkstra (graph shortest paths)")
@@ -413,11 +420,8 @@ void addDistanceCommand(CLI::App& app, Context& ctx)
             if (!a->sourcePoints.empty() || !a->sourcesFile.empty())
                 throw CLI::ValidationError("--source", "--domain mesh takes --source-vertex only");
         } else {
-            if (a->method == "stvd")
-                throw CLI::ValidationError("--method", "stvd on the crust is not available yet "
-                                                       "(use fm, or --domain mesh --method stvd)");
-            if (a->method != "fm")
-                throw CLI::ValidationError("--method", "expected fm for --domain crust, got '" +
+            if (a->method != "fm" && a->method != "stvd")
+                throw CLI::ValidationError("--method", "expected fm or stvd for --domain crust, got '" +
                                                        a->method + "'");
             if (a->sourceVertices.empty() && a->sourcePoints.empty() && a->sourcesFile.empty())
                 throw CLI::RequiredError("--source, --source-vertex or --sources");

@@ -6,6 +6,8 @@
 #include "io/mesh_stats.h"
 #include "io/read.h"
 #include "tools/cli_context.h"
+#include "tools/memory_budget.h"
+#include "tools/render.h"
 #include "voxel/crust_io.h"
 #include "voxel/node_complex.h"
 #include "voxel/normals.h"
@@ -13,9 +15,12 @@
 
 #include <CLI/CLI.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <optional>
+#include <stdexcept>
 #include <string>
+#include <vector>
 
 namespace quadcrust::tools {
 
@@ -26,6 +31,7 @@ struct VoxelizeArgs {
     std::int64_t resolution = 256;
     double voxelSize = 0;
     std::int64_t tileSize = 0;
+    std::string memoryBudget, preview;
     bool noNormals = false;
 };
 
@@ -59,7 +65,9 @@ void addVoxelizeCommand(CLI::App& app, Context& ctx)
         "voxelize",
         "Build the defect-tolerant crust: the voxels meeting the input, plus bridge voxels that "
         "close holes and gaps up to --close-gaps without thickening the surface.\n\n"
-        "Example:\n  quadcrust voxelize scan.ply --resolution 512 --close-gaps 1% -o scan.vdb --json");
+        "Example:\n  quadcrust voxelize scan.ply --resolution 512 --close-gaps 1% -o scan.vdb --json\n"
+        "  quadcrust voxelize soup.stl --resolution 1024 --close-gaps 0.5% --memory-budget 2G "
+        "--preview soup_crust.png -o soup.vdb");
     auto a = std::make_shared<VoxelizeArgs>();
     cmd->add_option("INPUT", a->input, "OBJ, OFF, PLY, STL, PCD or XYZ/PWN/CSV file")->required();
     cmd->add_option("-o,--output", a->output, "Crust file (.vdb)")->required();
@@ -76,9 +84,26 @@ void addVoxelizeCommand(CLI::App& app, Context& ctx)
     cmd->add_option("--tile-size", a->tileSize,
                     "Process gap closing in tiles of T voxels (same result, less memory)")
         ->check(CLI::PositiveNumber);
+    cmd->add_option("--memory-budget", a->memoryBudget,
+                    "Peak memory of the whole run, e.g. 512M, 4G, 1.5G or bytes (K/M/G/T are "
+                    "1024-based). Chooses --tile-size so that the estimated peak fits; refuses at "
+                    "once (exit 2, saying the minimum) if it cannot, or if a given --tile-size "
+                    "does not fit. Rasterisation and node normals are not tiled, so they set the "
+                    "floor");
+    cmd->add_option("--preview", a->preview,
+                    "Also draw the crust as a PNG: solid cells grey, bridge cells orange (also "
+                    "where hidden behind other cells)");
     cmd->add_flag("--no-normals", a->noNormals, "Do not store node normals in the .vdb");
     cmd->callback([&ctx, a] {
         ctx.run = [&ctx, a] {
+            std::uint64_t budget = 0;
+            if (!a->memoryBudget.empty()) {
+                try {
+                    budget = parseMemorySize(a->memoryBudget);
+                } catch (const std::invalid_argument& e) {
+                    throw CLI::ValidationError("--memory-budget", e.what());
+                }
+            }
             io::RawGeometry geom;
             {
                 auto t = ctx.phase("read");
@@ -87,6 +112,10 @@ void addVoxelizeCommand(CLI::App& app, Context& ctx)
                 geom = io::read(a->input, ro);
             }
             voxel::VoxelizeOptions vo;
+            vo.memoryBudget = budget;
+            vo.memoryInUse = std::uint64_t(peakRssMb() * 1048576.0);
+            vo.planNodeNormals = !a->noNormals;
+            vo.planPreview = !a->preview.empty();
             vo.resolution = a->resolution;
             vo.voxelSize = a->voxelSize;
             vo.tileSize = a->tileSize;
@@ -94,7 +123,30 @@ void addVoxelizeCommand(CLI::App& app, Context& ctx)
             vo.progress = ctx.progress();
             vo.crust.recordFaces = !a->noNormals;
             vo.crust.recordVertices = !a->noNormals;
-            voxel::VoxelizeResult r = voxel::voxelize(geom, vo);
+            auto refuse = [&](const std::string& why) {
+                throw CLI::ValidationError("--memory-budget", a->memoryBudget + " is too small: " + why);
+            };
+            voxel::VoxelizeResult r;
+            try {
+                r = voxel::voxelize(geom, vo);
+            } catch (const voxel::MemoryBudgetError& e) {
+                if (e.lowerBound())
+                    refuse("the crust build needs more than " + formatMemorySize(e.needed()) +
+                           " (estimated from the input before building)");
+                refuse("the crust build needs at least " + formatMemorySize(e.needed()) +
+                       (e.tileSize() > 0 ? " (with --tile-size " + std::to_string(e.tileSize()) + ")"
+                                         : std::string(" (untiled)")));
+            }
+            std::uint64_t estimate = r.memoryEstimate.peak;
+            if (budget > 0 && !a->noNormals) {
+                // Bridge cells add nodes: check again with the exact counts before normals.
+                const voxel::MemoryEstimate after =
+                    voxel::checkNormalsMemory(r.crust, r.nodes, r.memoryCounts);
+                estimate = std::max(estimate, after.peak);
+                if (after.peak > budget)
+                    refuse("with its " + std::to_string(r.nodes) + " nodes the crust needs about " +
+                           formatMemorySize(after.peak) + " to build and write node normals (try --no-normals)");
+            }
             ctx.addSeconds("rasterise", r.seconds.rasterise);
             ctx.addSeconds("dilate", r.seconds.dilate);
             ctx.addSeconds("erode", r.seconds.erode);
@@ -121,12 +173,28 @@ void addVoxelizeCommand(CLI::App& app, Context& ctx)
                 auto t = ctx.phase("write");
                 voxel::writeCrustVdb(a->output, r.crust, info, &*nodes, &normals);
             }
+            if (!a->preview.empty()) {
+                auto t = ctx.phase("preview");
+                CellPicture pic;
+                pic.grid = r.crust.grid();
+                pic.cells = r.crust.solidCells();
+                const std::vector<voxel::CellCoord> bridges = r.crust.bridgeCells();
+                pic.cells.insert(pic.cells.end(), bridges.begin(), bridges.end());
+                pic.bridge.assign(pic.cells.size(), 0);
+                std::fill(pic.bridge.end() - std::ptrdiff_t(bridges.size()), pic.bridge.end(), std::uint8_t(1));
+                renderCellsToPng(a->preview, pic);
+            }
             ctx.result = {{"input", a->input},           {"output", a->output},
                           {"resolution", r.resolution},  {"voxel_size", r.voxelSize},
                           {"solid_cells", r.solidCells}, {"bridge_cells", r.bridgeCells},
                           {"nodes", r.nodes},            {"gamma", r.gamma},
                           {"close_gaps", r.closeGaps},   {"tiles", r.tiles},
                           {"normals", storedNormals}};
+            if (r.tiles > 1) ctx.result["tile_retries"] = r.gaps.tileRetries;
+            if (budget > 0) {
+                ctx.result["memory_budget_mb"] = double(budget) / 1048576.0;
+                ctx.result["memory_estimate_mb"] = double(estimate) / 1048576.0;
+            }
             ctx.say(a->output + ": crust of " + std::to_string(r.solidCells) + " solid + " +
                     std::to_string(r.bridgeCells) + " bridge cells, " + std::to_string(r.nodes) +
                     " nodes, resolution " + std::to_string(r.resolution) + ", voxel size " +

@@ -44,6 +44,7 @@ int main(int argc, char** argv)
     tools::addDemoCommand(app, ctx);
     tools::addFieldCommand(app, ctx);
     tools::addDistanceCommand(app, ctx);
+    tools::addPathCommand(app, ctx);
 
     try {
         app.parse(argc, argv);

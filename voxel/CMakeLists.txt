@@ -17,6 +17,7 @@ add_library(quadcrust_voxel STATIC
   voxelize.cpp
   normals.cpp
   crust_io.cpp
+  memory_estimate.cpp
 )
 add_library(quadcrust::voxel ALIAS quadcrust_voxel)
 target_include_directories(quadcrust_voxel PUBLIC ${PROJECT_SOURCE_DIR})

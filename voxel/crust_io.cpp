@@ -12,9 +12,12 @@
 
 #include <openvdb/io/Stream.h>
 
+#include <algorithm>
 #include <cstdio>
+#include <cstring>
 #include <fstream>
 #include <sstream>
+#include <vector>
 
 namespace quadcrust::voxel {
 
@@ -27,6 +30,25 @@ void hashBytes(std::uint64_t& h, const void* data, std::size_t n)
         h ^= p[i];
         h *= 0x100000001b3ull;
     }
+}
+
+// Trailer after the OpenVDB stream: magic, payload length, FNV-1a of the payload (all
+// little-endian). OpenVDB's stream parser trusts the lengths and counts in the file (a damaged
+// or truncated file makes it allocate gigabytes or read garbage), so readCrustVdb hands it only
+// bytes that are exactly what writeCrustVdb wrote. OpenVDB readers ignore trailing bytes.
+constexpr char kTrailerMagic[8] = {'Q', 'C', 'R', 'U', 'S', 'T', '0', '1'};
+constexpr std::size_t kTrailerBytes = 24;
+
+std::uint64_t loadLE64(const char* p)
+{
+    std::uint64_t v = 0;
+    for (int i = 7; i >= 0; --i) v = (v << 8) | static_cast<unsigned char>(p[i]);
+    return v;
+}
+
+void appendLE64(std::string& s, std::uint64_t v)
+{
+    for (int i = 0; i < 8; ++i) s.push_back(char((v >> (8 * i)) & 0xff));
 }
 
 } // namespace
@@ -79,7 +101,13 @@ void writeCrustVdb(const std::string& path, const Crust& crust, const CrustFileI
 
     std::ostringstream os(std::ios_base::binary);
     openvdb::io::Stream(os).write(grids, meta);
-    const std::string bytes = os.str();
+    std::string bytes = os.str();
+    std::uint64_t h = 0xcbf29ce484222325ull;
+    hashBytes(h, bytes.data(), bytes.size());
+    const std::uint64_t payload = bytes.size();
+    bytes.append(kTrailerMagic, sizeof kTrailerMagic);
+    appendLE64(bytes, payload);
+    appendLE64(bytes, h);
     io::detail::AtomicFile out(path);
     out.write(bytes);
     out.commit();
@@ -90,6 +118,29 @@ CrustFile readCrustVdb(const std::string& path, const io::RawGeometry* geom, con
     detail::ensureOpenVdb();
     std::ifstream is(path, std::ios_base::binary);
     if (!is) throw InputError(path, "cannot open the crust file");
+    {
+        // === Check the trailer before OpenVDB parses anything (see kTrailerMagic)
+        is.seekg(0, std::ios_base::end);
+        const std::streamoff size = is.tellg();
+        char t[kTrailerBytes];
+        if (size < std::streamoff(kTrailerBytes) || !is.seekg(size - std::streamoff(kTrailerBytes)) ||
+            !is.read(t, kTrailerBytes) || std::memcmp(t, kTrailerMagic, sizeof kTrailerMagic) != 0)
+            throw InputError(path, "no quadcrust trailer: not a crust written by quadcrust voxelize, or truncated");
+        const std::uint64_t payload = loadLE64(t + 8);
+        if (payload != std::uint64_t(size) - kTrailerBytes)
+            throw InputError(path, "truncated or damaged crust file (length in the trailer differs)");
+        is.seekg(0);
+        std::uint64_t h = 0xcbf29ce484222325ull;
+        std::vector<char> buf(std::size_t(1) << 20);
+        for (std::uint64_t left = payload; left > 0;) {
+            const std::size_t n = std::size_t(std::min<std::uint64_t>(left, buf.size()));
+            if (!is.read(buf.data(), std::streamsize(n))) throw InputError(path, "cannot read the crust file");
+            hashBytes(h, buf.data(), n);
+            left -= n;
+        }
+        if (h != loadLE64(t + 16)) throw InputError(path, "damaged crust file (checksum differs)");
+        is.seekg(0);
+    }
     openvdb::GridPtrVecPtr grids;
     openvdb::MetaMap::Ptr meta;
     try {

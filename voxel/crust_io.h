@@ -11,6 +11,9 @@
 /// - file metadata: quadcrust_origin (vec3d), quadcrust_voxel_size (double), quadcrust_dims
 ///   (vec3i), quadcrust_resolution (int64), quadcrust_close_gaps (double), quadcrust_gamma
 ///   (int32), quadcrust_source (string), quadcrust_input_hash (string).
+/// - after the OpenVDB stream, a 24-byte trailer ("QCRUST01", payload length, FNV-1a 64 of the
+///   payload; little-endian) that readCrustVdb checks before OpenVDB parses anything, so that a
+///   truncated or damaged file is an InputError rather than a crash or a huge allocation.
 #pragma once
 
 #include "voxel/crust.h"

@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <string>
 
 namespace quadcrust::voxel {
@@ -46,6 +47,14 @@ GridSpec gridForVoxelSize(const std::array<double, 3>& lo, const std::array<doub
 {
     if (!(voxelSize > 0) || !std::isfinite(voxelSize))
         throw InputError("", "voxel size must be positive and finite, got " + std::to_string(voxelSize));
+    // OpenVDB transforms refuse a scale whose cube is below 3e-15 (math::ScaleMap), so a smaller
+    // voxel would fail later as an ArithmeticError (exit 1) instead of a clear input error.
+    if (voxelSize * voxelSize * voxelSize < 3.0e-15 * (1 + 1e-9)) {
+        char msg[160];
+        std::snprintf(msg, sizeof msg, "voxel size %.3g model units is below the smallest an OpenVDB grid stores "
+                      "(1.45e-05): scale the model up or lower --resolution", voxelSize);
+        throw InputError("", msg);
+    }
     GridSpec g;
     g.voxelSize = voxelSize;
     for (int a = 0; a < 3; ++a) {

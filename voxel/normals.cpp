@@ -49,39 +49,58 @@ Vec faceNormal(const io::RawGeometry& g, std::size_t f)
     return n;
 }
 
+// Per-thread buffers of combine() and alignSigns().
+struct CombineScratch {
+    std::vector<double> gram, sign, link;
+    std::vector<std::size_t> parent, rest;
+};
+
 // Sign-invariant alignment: starting from the most central normal (largest Σ_j |n_i · n_j|),
 // grow a maximum spanning tree on |n_i · n_j| (Prim) and flip each normal to agree with the
 // tree neighbour it is attached by. Normals at right angles (box edges) are attached last and
 // never flipped against each other; a consistently oriented set is left unchanged.
-void alignSigns(std::vector<Vec>& ns)
+//
+// @p G(i, j) is the dot product of the input-signed normals i and j; scratch.sign receives ±1
+// per normal. Negation is exact in floating point, so s_i s_j G(i, j) equals the dot product
+// of the flipped normals bit for bit, and G(i, j) == G(j, i): callers may take G from a Gram
+// matrix (k²/2 products instead of about 3k²) or compute it on the fly, with the same result.
+template <typename Dot>
+void alignSigns(std::size_t k, const Dot& G, CombineScratch& scratch)
 {
-    const std::size_t k = ns.size();
+    std::vector<double>& sign = scratch.sign;
+    sign.assign(k, 1.0);
     std::size_t root = 0;
     double bestScore = -1;
     for (std::size_t i = 0; i < k; ++i) {
         double score = 0;
-        for (const Vec& m : ns) score += std::fabs(dot(ns[i], m));
+        for (std::size_t m = 0; m < k; ++m) score += std::fabs(G(i, m));
         if (score > bestScore) {
             bestScore = score;
             root = i;
         }
     }
-    std::vector<char> done(k, 0);
-    std::vector<double> link(k, -1);       // best |dot| to the tree
-    std::vector<std::size_t> parent(k, root);
-    done[root] = 1;
+    // Prim over the normals not yet attached, kept in increasing index order so that the first
+    // maximum found is the one a scan over all indices finds (same tree, half the work).
+    std::vector<double>& link = scratch.link; // best |dot| to the tree
+    std::vector<std::size_t>& parent = scratch.parent;
+    std::vector<std::size_t>& rest = scratch.rest;
+    link.assign(k, -1);
+    parent.assign(k, root);
+    rest.clear();
     for (std::size_t i = 0; i < k; ++i)
-        if (!done[i]) link[i] = std::fabs(dot(ns[i], ns[root]));
-    for (std::size_t step = 1; step < k; ++step) {
-        std::size_t j = k;
-        for (std::size_t i = 0; i < k; ++i)
-            if (!done[i] && (j == k || link[i] > link[j])) j = i;
-        if (dot(ns[j], ns[parent[j]]) < -1e-9)
-            for (double& c : ns[j]) c = -c;
-        done[j] = 1;
-        for (std::size_t i = 0; i < k; ++i) {
-            if (done[i]) continue;
-            const double d = std::fabs(dot(ns[i], ns[j]));
+        if (i != root) {
+            link[i] = std::fabs(G(root, i));
+            rest.push_back(i);
+        }
+    while (!rest.empty()) {
+        std::size_t at = 0;
+        for (std::size_t q = 1; q < rest.size(); ++q)
+            if (link[rest[q]] > link[rest[at]]) at = q;
+        const std::size_t j = rest[at];
+        rest.erase(rest.begin() + std::ptrdiff_t(at));
+        if (sign[parent[j]] * G(j, parent[j]) < -1e-9) sign[j] = -1.0;
+        for (const std::size_t i : rest) {
+            const double d = std::fabs(G(j, i));
             if (d > link[i]) {
                 link[i] = d;
                 parent[i] = j;
@@ -96,24 +115,44 @@ struct NodeResult {
     enum { Empty, Incoherent, Stored } status = Empty;
 };
 
+// Up to this many incident normals the Gram matrix (at most 128 KB) is precomputed; beyond,
+// dot products are computed on the fly so that memory stays linear (fan hubs of CAD soups
+// collect thousands of faces).
+constexpr std::size_t kGramMax = 128;
+
 // Average and cone test of one node's incident normals (10.2.1).
-NodeResult combine(std::vector<Vec>& ns, NormalOrientation orientation, double minDot)
+NodeResult combine(std::vector<Vec>& ns, NormalOrientation orientation, double minDot, CombineScratch& scratch)
 {
     NodeResult r;
     if (ns.empty()) return r;
     Vec inputSum{0, 0, 0};
     for (const Vec& n : ns)
-        for (int k = 0; k < 3; ++k) inputSum[k] += n[k];
-    if (orientation == NormalOrientation::Propagate) alignSigns(ns);
-    for (std::size_t i = 0; i < ns.size(); ++i)
-        for (std::size_t j = i + 1; j < ns.size(); ++j)
-            if (dot(ns[i], ns[j]) <= minDot) {
+        for (int c = 0; c < 3; ++c) inputSum[c] += n[c];
+    const std::size_t k = ns.size();
+    const bool useGram = k <= kGramMax;
+    std::vector<double>& gram = scratch.gram;
+    if (useGram) {
+        gram.resize(k * k);
+        for (std::size_t i = 0; i < k; ++i)
+            for (std::size_t j = i; j < k; ++j) gram[i * k + j] = gram[j * k + i] = dot(ns[i], ns[j]);
+    }
+    // Dot products of the input-signed normals (ns is flipped only after alignSigns).
+    auto G = [&](std::size_t i, std::size_t j) { return useGram ? gram[i * k + j] : dot(ns[i], ns[j]); };
+    std::vector<double>& sign = scratch.sign;
+    if (orientation == NormalOrientation::Propagate) alignSigns(k, G, scratch);
+    else sign.assign(k, 1.0);
+    for (std::size_t i = 0; i < k; ++i)
+        for (std::size_t j = i + 1; j < k; ++j)
+            if (sign[i] * sign[j] * G(i, j) <= minDot) {
                 r.status = NodeResult::Incoherent;
                 return r;
             }
+    for (std::size_t i = 0; i < k; ++i)
+        if (sign[i] < 0)
+            for (double& c : ns[i]) c = -c;
     Vec sum{0, 0, 0};
     for (const Vec& n : ns)
-        for (int k = 0; k < 3; ++k) sum[k] += n[k];
+        for (int c = 0; c < 3; ++c) sum[c] += n[c];
     if (!normalize(sum)) {
         r.status = NodeResult::Incoherent;
         return r;
@@ -190,6 +229,7 @@ NodeNormals computeNodeNormals(const io::RawGeometry& geom, const Crust& crust, 
     tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 512), [&](const tbb::blocked_range<std::size_t>& r) {
         std::vector<std::uint32_t> ids;
         std::vector<Vec> ns;
+        CombineScratch scratch;
         for (std::size_t i = r.begin(); i < r.end(); ++i) {
             const CellCoord c = nodes.cell(NodeComplex::NodeId(i));
             if (usePca) {
@@ -218,7 +258,7 @@ NodeNormals computeNodeNormals(const io::RawGeometry& geom, const Crust& crust, 
                 }
                 if (v[0] != 0 || v[1] != 0 || v[2] != 0) ns.push_back(v);
             }
-            res[i] = combine(ns, opts.orientation, minDot);
+            res[i] = combine(ns, opts.orientation, minDot, scratch);
         }
     });
 
@@ -239,10 +279,20 @@ NodeNormals computeNodeNormals(const io::RawGeometry& geom, const Crust& crust, 
         std::vector<char> visited(n, 0);
         std::priority_queue<Arc> heap;
         std::vector<NodeComplex::NodeId> members;
+        // Best arc pushed so far into each unvisited node. An arc that loses to it in the heap
+        // order would only be popped after the node is visited (and skipped), so it is not
+        // pushed: same tree, same flips, a fraction of the heap traffic.
+        std::vector<double> bestWeight(n, -1.0);
+        std::vector<NodeComplex::NodeId> bestFrom(n, NodeComplex::kNoNode);
         auto push = [&](NodeComplex::NodeId a) {
             for (NodeComplex::NodeId b : nodes.neighbors(a))
-                if (b != NodeComplex::kNoNode && !visited[b] && res[b].status == NodeResult::Stored)
-                    heap.push({std::fabs(dot(res[a].normal, res[b].normal)), b, a});
+                if (b != NodeComplex::kNoNode && !visited[b] && res[b].status == NodeResult::Stored) {
+                    const double w = std::fabs(dot(res[a].normal, res[b].normal));
+                    if (w < bestWeight[b] || (w == bestWeight[b] && a > bestFrom[b])) continue;
+                    bestWeight[b] = w;
+                    bestFrom[b] = a;
+                    heap.push({w, b, a});
+                }
         };
         for (std::size_t s = 0; s < n; ++s) {
             if (res[s].status != NodeResult::Stored || visited[s]) continue;

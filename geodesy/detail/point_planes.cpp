@@ -4,6 +4,7 @@
 #include "geodesy/detail/point_planes.h"
 
 #include <Eigen/Dense>
+#include <pcl/common/point_tests.h>
 #include <pcl/kdtree/kdtree_flann.h>
 #include <pcl/point_types.h>
 #include <tbb/blocked_range.h>
@@ -26,9 +27,13 @@ std::uint64_t projectOntoPointPlanes(const std::vector<Vec3>& points, std::vecto
     shift = (1.0 / double(points.size())) * shift;
     pcl::PointCloud<pcl::PointXYZ>::Ptr cloud(new pcl::PointCloud<pcl::PointXYZ>);
     cloud->points.resize(points.size());
-    for (std::size_t i = 0; i < points.size(); ++i)
+    for (std::size_t i = 0; i < points.size(); ++i) {
         cloud->points[i] = pcl::PointXYZ(float(points[i][0] - shift[0]), float(points[i][1] - shift[1]),
                                          float(points[i][2] - shift[2]));
+        // PCL drops non-finite points and FLANN aborts on the empty tree that may leave: beyond
+        // float's range the nodes stay where they are.
+        if (!pcl::isFinite(cloud->points[i])) return 0;
+    }
     cloud->width = std::uint32_t(points.size());
     cloud->height = 1;
     pcl::KdTreeFLANN<pcl::PointXYZ> tree;
@@ -42,6 +47,7 @@ std::uint64_t projectOntoPointPlanes(const std::vector<Vec3>& points, std::vecto
         for (std::size_t q = r.begin(); q != r.end(); ++q) {
             const Vec3 x = queries[q];
             const pcl::PointXYZ p(float(x[0] - shift[0]), float(x[1] - shift[1]), float(x[2] - shift[2]));
+            if (!pcl::isFinite(p)) continue;
             const int found = tree.nearestKSearch(p, k, idx, d2);
             if (found < 3) continue;
             if (norm(points[idx[0]] - x) > maxDistance) continue;

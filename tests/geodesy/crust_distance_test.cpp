@@ -175,6 +175,30 @@ TEST(CrustDistance, AnalyticShapesAreAccurateAndConvergeWithResolution)
     }
 }
 
+TEST(CrustDistance, StvdOnTheNodeGraphAgreesWithFastMarching)
+{
+    // 3D STVD (9.6.2) and Fast Marching are independent propagations: both near the exact
+    // answer, and STVD approaches it as the memory depth k grows (k = 1 is graph Dijkstra).
+    for (const Analytic& s : analyticShapes()) {
+        CrustDistanceOptions st;
+        st.update = CrustUpdate::Stvd;
+        st.k = 1;
+        const double e1 = errorFar(crustDistances(s.geom, 96, s.src, st), s.exact).mean;
+        st.k = 4;
+        const double e4 = errorFar(crustDistances(s.geom, 96, s.src, st), s.exact).mean;
+        st.k = 16;
+        const auto dStvd = crustDistances(s.geom, 96, s.src, st);
+        const double e16 = errorFar(dStvd, s.exact).mean;
+        const auto dFm = crustDistances(s.geom, 96, s.src);
+        const double agree = errorFar(dStvd, dFm).mean;
+        std::printf("%s at 96^3: STVD k=1 %.4f, k=4 %.4f, k=16 %.4f; STVD vs FM %.4f\n", s.name, e1, e4, e16, agree);
+        EXPECT_LT(e4, 0.5 * e1) << s.name;
+        EXPECT_LT(e16, e4) << s.name;
+        EXPECT_LT(e16, 0.02) << s.name;
+        EXPECT_LT(agree, 0.02) << s.name;
+    }
+}
+
 TEST(CrustDistance, CircularUpdateOnProjectedNodesBeatsTheAlternatives)
 {
     // The independent cross-check: the classic first-order update on voxel corners and
@@ -194,7 +218,9 @@ TEST(CrustDistance, CircularUpdateOnProjectedNodesBeatsTheAlternatives)
         EXPECT_LT(3 * eBest, eFirst.mean) << s.name;
         EXPECT_GT(eFirst.meanSigned, 0) << s.name; // first order overestimates [NK02]
         EXPECT_GT(eDij.meanSigned, 0.1) << s.name;  // 6-neighbour graph paths: Manhattan-like
-        EXPECT_LT(eBest, eLattice) << s.name;
+        // Voxel corners cut through curved crusts (DESIGN.md); on the plane both are equal.
+        if (std::string(s.name) != "plane") EXPECT_LT(5 * eBest, eLattice) << s.name;
+        else EXPECT_LT(eBest, 1.1 * eLattice) << s.name;
     }
 }
 
@@ -332,6 +358,106 @@ TEST(CrustDistance, BrokenVersionsOfASharedModelMatchTheIntactMesh)
         // surface-backed variants are already within them; this sparse point sample within 4%.
         EXPECT_LT(e.mean, v.name == "intact" ? 0.01 : points ? 0.04 : 0.02) << v.name;
     }
+}
+
+// === Polar angles (10.3.2)
+
+/// (u, v) at the vertices of @p g from the polar map of @p source.
+std::vector<std::array<double, 2>> polarAtVertices(const io::RawGeometry& g, int res, const Vec3& source,
+                                                   const geodesy::PolarOptions& po)
+{
+    CrustSetup s(g, res);
+    CrustDistanceSolver solver(g, s.vox.crust, *s.nodes, &s.normals);
+    const auto field = solver.solvePolar(source, po);
+    std::vector<double> u(field.uv.size()), v(field.uv.size());
+    for (std::size_t n = 0; n < u.size(); ++n) {
+        const bool ok = field.node[n] < kInf;
+        u[n] = ok ? field.uv[n][0] : kInf;
+        v[n] = ok ? field.uv[n][1] : kInf;
+    }
+    const auto iu = solver.atVertices(u), iv = solver.atVertices(v);
+    std::vector<std::array<double, 2>> out(g.vertexCount());
+    for (std::size_t i = 0; i < out.size(); ++i) out[i] = {iu[i], iv[i]};
+    return out;
+}
+
+TEST(CrustPolar, PlaneMapIsTheIdentityInTheGivenFrame)
+{
+    const io::RawGeometry g = makePlaneGrid(48, 1.0, 0.25);
+    geodesy::PolarOptions po;
+    po.axis = {1, 0, 0};
+    po.normal = {0, 0, 1};
+    const Vec3 s{0.4, 0.5, 0};
+    const auto uv = polarAtVertices(g, 128, s, po);
+    double worst = 0, sum = 0;
+    int n = 0;
+    for (std::size_t i = 0; i < uv.size(); ++i) {
+        const Vec3& p = g.positions[i];
+        const double r = std::hypot(p[0] - s[0], p[1] - s[1]);
+        if (r < 0.05) continue;
+        const double e = std::hypot(uv[i][0] - (p[0] - s[0]), uv[i][1] - (p[1] - s[1])) / r;
+        worst = std::max(worst, e);
+        sum += e;
+        ++n;
+    }
+    std::printf("plane polar map: mean relative error %.4f, max %.4f\n", sum / n, worst);
+    EXPECT_LT(sum / n, 0.01);
+    EXPECT_LT(worst, 0.05);
+    // A flipped normal mirrors the map (v changes sign).
+    po.normal = {0, 0, -1};
+    const auto mirrored = polarAtVertices(g, 128, s, po);
+    const std::size_t probe = nearestVertex(g, 0.8, 0.9);
+    EXPECT_NEAR(mirrored[probe][1], -(g.positions[probe][1] - s[1]), 0.02);
+}
+
+TEST(CrustPolar, CylinderMapIsItsUnrolling)
+{
+    // On a cylinder the exponential map is the unrolling: u along the axis, v = −Rφ for the
+    // frame normal (1,0,0), axis z (binormal = n × a = (0,−1,0)).
+    const double R = 0.5;
+    const io::RawGeometry g = makeCylinder(R, 2.0, 160, 160);
+    geodesy::PolarOptions po;
+    po.axis = {0, 0, 1};
+    const auto uv = polarAtVertices(g, 128, {R, 0, 1.0}, po);
+    double sum = 0, worst = 0;
+    int n = 0;
+    for (std::size_t i = 0; i < uv.size(); ++i) {
+        const Vec3& p = g.positions[i];
+        const double phi = std::atan2(p[1], p[0]);
+        if (std::abs(phi) > 0.8 * M_PI) continue; // stay clear of the cut locus
+        const double eu = p[2] - 1.0, ev = -R * phi;
+        const double r = std::hypot(eu, ev);
+        if (r < 0.1) continue;
+        const double e = std::hypot(uv[i][0] - eu, uv[i][1] - ev) / r;
+        sum += e, worst = std::max(worst, e), ++n;
+    }
+    std::printf("cylinder polar map: mean relative error %.4f, max %.4f over %d vertices\n", sum / n, worst, n);
+    EXPECT_GT(n, 1000);
+    EXPECT_LT(sum / n, 0.02);
+}
+
+TEST(CrustPolar, SphereAnglesAreAzimuthsAroundTheSource)
+{
+    // Source at the north pole, axis x: θ is the longitude atan2(y, x), d the colatitude.
+    const io::RawGeometry g = io::makeSphere(1.0, 160, 80);
+    geodesy::PolarOptions po;
+    po.axis = {1, 0, 0};
+    const auto uv = polarAtVertices(g, 128, {0, 0, 1}, po);
+    double sumA = 0, sumD = 0;
+    int n = 0;
+    for (std::size_t i = 0; i < uv.size(); ++i) {
+        const Vec3& p = g.positions[i];
+        const double colat = std::acos(std::clamp(p[2], -1.0, 1.0));
+        if (colat < 0.2 || colat > 2.5) continue;
+        double da = std::atan2(uv[i][1], uv[i][0]) - std::atan2(p[1], p[0]);
+        da = std::remainder(da, 2 * M_PI);
+        sumA += std::abs(da);
+        sumD += std::abs(std::hypot(uv[i][0], uv[i][1]) - colat) / colat;
+        ++n;
+    }
+    std::printf("sphere polar map: mean angle error %.4f rad, mean radius error %.4f\n", sumA / n, sumD / n);
+    EXPECT_LT(sumA / n, 0.03);
+    EXPECT_LT(sumD / n, 0.01);
 }
 
 // === Contracts

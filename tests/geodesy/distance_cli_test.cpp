@@ -137,8 +137,8 @@ TEST(DistanceCli, UsageAndInputErrors)
 {
     const std::string in = writeTempFile("plane4.off", planeOff(2));
     const std::string out = tempDir() + "/e.txt";
-    expectUsageError({"distance", in, "--method", "stvd", "--source-vertex", "0", "-o", out},
-                     "not available yet");
+    expectUsageError({"distance", in, "--method", "heat", "--source-vertex", "0", "-o", out},
+                     "fm or stvd");
     expectUsageError({"distance", in, "-o", out}, "--source");
     expectUsageError({"distance", in, "--source", "1,2", "-o", out}, "X,Y,Z");
     expectUsageError({"distance", in, "--source", "0,0,0", "--update", "magic", "-o", out}, "--update");

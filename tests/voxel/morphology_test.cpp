@@ -4,7 +4,8 @@
 /// Euler characteristic, computed by brute force), leaves only non-simple bridge cells and
 /// never touches solid cells; holes narrower than W close with a one-cell-thick bridge, wide
 /// holes stay open; parallel sheets farther apart than the dilation reach stay separate;
-/// cavities wider than 2γ are not filled; one and two threads give identical results.
+/// cavities wider than 2γ are not filled; one and two threads give identical results; along the
+/// slowest direction (a slot across the space diagonal) closed iff w is below the γ reach.
 ///
 /// Directional bias (see morphology.h): γ = ceil(W / (2λ/√3)) closes every gap up to W, and
 /// axis-aligned gaps up to about 2γλ ≈ √3·W. The "open" cases therefore use widths beyond
@@ -204,6 +205,58 @@ TEST(Morphology, TiltedHoleWellBeyondWStaysOpen)
         const Outcome o = close(sheetWithHole(25, w, tilted(0)), 6);
         EXPECT_EQ(eulerCharacteristic(o.cells), 0) << "hole " << w;
         EXPECT_EQ(o.result.bridgeCells, 0u);
+    }
+}
+
+// The gamma rule is tight along the space diagonal: a slot-shaped hole whose width runs along
+// d = (1,1,1)/√3 (in the plane with normal (1,-1,0)/√2, which contains d) has its centre line at
+// L1 distance (w/2)·√3 cells from both long rims, so γ steps reach it only for w ≤ 2γλ/√3
+// (= 6.93 for W = 6), plus the rim cells' own reach (a cell touching the rim extends at most
+// (1,1,1), 3 cells of L1, beyond it). Hence: closed for every w < W, open for
+// w > 2(γ + 3)λ/√3 = 10.4 — the narrowest "iff" margin any direction allows (axis-aligned holes
+// need w > 2γλ + 2λ = 14 to stay open). Measured: closed up to w = 9.5, open from w = 10.
+TEST(Morphology, DiagonalSlotIsClosedIffNarrowerThanTheGammaReach)
+{
+    const double W = 6;
+    const int gamma = gammaForWidth(W, 1);
+    ASSERT_EQ(gamma, 6);
+    const double s3 = std::sqrt(3.0), s6 = std::sqrt(6.0);
+    const Vec len{-1 / s6, -1 / s6, 2 / s6}, wid{1 / s3, 1 / s3, 1 / s3}; // both ⊥ (1,-1,0)
+    auto map = [&](const Vec& p) {
+        Vec q;
+        for (int k = 0; k < 3; ++k) q[k] = p[0] * len[k] + p[1] * wid[k] + 0.137 * (k + 1);
+        return q;
+    };
+    // Sheet [-24, 24]² around a slot of length 24 (along len) and width w (along wid).
+    auto slot = [&](double w) {
+        io::RawGeometry g;
+        const double h = 24, hl = 12, hw = w / 2;
+        addRect(g, -h, -h, h, -hw, map);
+        addRect(g, -h, hw, h, h, map);
+        addRect(g, -h, -hw, -hl, hw, map);
+        addRect(g, hl, -hw, h, hw, map);
+        return g;
+    };
+    const double reach = 2 * (gamma + 3) / s3;
+    for (double w : {3.0, 5.0, 5.9}) {
+        ASSERT_LT(w, W);
+        Crust crust = Crust::rasterize(slot(w), grid80());
+        ASSERT_EQ(eulerCharacteristic(cellSet(crust.cells())), 0) << "the slot is a hole before closing, w = " << w;
+        const CloseGapsResult r = closeGaps(crust, {W});
+        const CellSet cells = cellSet(crust.cells());
+        EXPECT_EQ(eulerCharacteristic(cells), 1) << "closed (a disk), w = " << w;
+        EXPECT_EQ(components26(cells), 1);
+        EXPECT_GT(r.bridgeCells, 0u);
+        // One cell thick: every line along x (which crosses the plane once) holds one bridge cell.
+        std::map<std::pair<int, int>, int> perLine;
+        for (const auto& b : crust.bridgeCells()) ++perLine[{b[1], b[2]}];
+        for (const auto& kv : perLine) EXPECT_EQ(kv.second, 1) << "bridge line " << kv.first.first << "," << kv.first.second << " w = " << w;
+    }
+    for (double w : {11.0, 13.0}) {
+        ASSERT_GT(w, reach);
+        const Outcome o = close(slot(w), W);
+        EXPECT_EQ(eulerCharacteristic(o.cells), 0) << "open (an annulus), w = " << w;
+        EXPECT_EQ(o.result.bridgeCells, 0u) << "w = " << w;
     }
 }
 

@@ -1,0 +1,219 @@
+// SPDX-License-Identifier: MPL-2.0
+/// @file atomic_output_test.cpp
+/// @brief Issue [R] 6: a command interrupted by SIGINT or SIGTERM — while it computes, or while
+/// it writes its output — leaves at the output path either the file that was there before or
+/// nothing, never a partial file, and removes its temporary file (`.<name>.tmp.<pid>`, see
+/// io/detail/atomic_file.h).
+///
+/// The write window is hit on purpose: the test watches the output folder with inotify and sends
+/// the signal when the temporary file appears (and a few milliseconds later), besides sending it
+/// after fixed delays.
+#include "io/errors.h"
+#include "io/read.h"
+#include "io/synthetic.h"
+#include "io/write.h"
+#include "tests/support/test_data.h"
+#include "tests/tools/cli_runner.h"
+#include "voxel/crust_io.h"
+
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <csignal>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <ostream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <poll.h>
+#include <sys/inotify.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+namespace fs = std::filesystem;
+using quadcrust::test::describe;
+using quadcrust::test::listDir;
+using quadcrust::test::readFile;
+using quadcrust::test::tempDir;
+
+namespace {
+
+/// A torus of 256×128 quads split into 65536 triangles: big enough that writing its distance
+/// .ply takes several milliseconds, small enough that a whole run stays near a second.
+const std::string& bigInput()
+{
+    static const std::string path = [] {
+        const std::string p = tempDir() + "/atomic_torus.ply";
+        quadcrust::io::writePly(p, quadcrust::io::makeTorus(1.0, 0.3, 256, 128));
+        return p;
+    }();
+    return path;
+}
+
+/// When the signal is sent.
+struct Trigger {
+    std::string name;
+    double delaySeconds;  ///< after start, or after the temporary file appeared
+    bool onTempFile;      ///< wait for the temporary file first
+};
+
+const std::vector<Trigger> kTriggers = {
+    {"at_start", 0.0, false},          {"after_50ms", 0.05, false},     {"after_300ms", 0.3, false},
+    {"after_1s", 1.0, false},          {"on_temp_file", 0.0, true},     {"temp_file_plus_2ms", 0.002, true},
+    {"temp_file_plus_10ms", 0.010, true},
+};
+
+/// One interrupted run's outcome.
+struct Interrupted {
+    quadcrust::test::ChildStatus status;
+    bool tempExistedAtSignal = false;
+};
+
+/// Starts @p args, sends @p sig per @p trig, waits for the end.
+Interrupted runAndInterrupt(const std::vector<std::string>& args, const std::string& outDir,
+                            const std::string& outName, const Trigger& trig, int sig,
+                            const std::string& capDir)
+{
+    Interrupted res;
+    const int in = ::inotify_init1(IN_NONBLOCK | IN_CLOEXEC);
+    EXPECT_GE(in, 0);
+    ::inotify_add_watch(in, outDir.c_str(), IN_CREATE);
+    const auto child = quadcrust::test::spawnCli(args, capDir);
+    const std::string tmpPrefix = "." + outName + ".tmp.";
+    std::string tmpPath = outDir + "/" + tmpPrefix + std::to_string(child.pid);
+
+    const auto stillRunning = [&] {
+        siginfo_t info{};
+        info.si_pid = 0;
+        return ::waitid(P_PID, id_t(child.pid), &info, WEXITED | WNOHANG | WNOWAIT) == 0 && info.si_pid == 0;
+    };
+    bool fire = true;
+    if (trig.onTempFile) {
+        fire = false;
+        const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+        while (!fire && stillRunning() && std::chrono::steady_clock::now() < deadline) {
+            pollfd p{in, POLLIN, 0};
+            if (::poll(&p, 1, 5) <= 0) continue;
+            alignas(inotify_event) char buf[4096];
+            const ssize_t n = ::read(in, buf, sizeof buf);
+            for (ssize_t off = 0; off < n;) {
+                const auto* e = reinterpret_cast<const inotify_event*>(buf + off);
+                if (e->len && std::string(e->name).rfind(tmpPrefix, 0) == 0) fire = true;
+                off += ssize_t(sizeof(inotify_event) + e->len);
+            }
+        }
+    }
+    if (trig.delaySeconds > 0) std::this_thread::sleep_for(std::chrono::duration<double>(trig.delaySeconds));
+    if (fire) {
+        res.tempExistedAtSignal = fs::exists(tmpPath);
+        ::kill(child.pid, sig);
+    }
+    res.status = quadcrust::test::waitCli(child, 120);
+    ::close(in);
+    std::error_code ec;
+    fs::remove(child.outPath, ec);
+    fs::remove(child.errPath, ec);
+    return res;
+}
+
+/// A command that writes a large output and a check that its output is complete.
+struct BigCommand {
+    std::string name;
+    std::vector<std::string> args; ///< "{in}", "{out}" substituted
+    std::string outName;
+    std::function<bool(const std::string& path)> complete;
+};
+
+bool completeDistancePly(const std::string& path)
+{
+    try {
+        const auto g = quadcrust::io::read(path);
+        const auto ref = quadcrust::io::read(bigInput());
+        return g.vertexCount() == ref.vertexCount() && g.faceCount() == ref.faceCount();
+    } catch (const std::exception&) {
+        return false;
+    }
+}
+
+bool completeCrust(const std::string& path)
+{
+    try {
+        return quadcrust::voxel::readCrustVdb(path).crust.solidCount() > 0;
+    } catch (const std::exception&) {
+        return false;
+    }
+}
+
+const std::vector<BigCommand> kBigCommands = {
+    {"distance_ply",
+     {"distance", "{in}", "--domain", "mesh", "--method", "dijkstra", "--source-vertex", "0", "-o", "{out}"},
+     "dist.ply", completeDistancePly},
+    {"voxelize_vdb", {"voxelize", "{in}", "--resolution", "384", "-o", "{out}"}, "crust.vdb", completeCrust},
+};
+
+/// Test names and failure messages show the command's name, not its bytes.
+void PrintTo(const BigCommand& c, std::ostream* os) { *os << c.name; }
+
+class AtomicOutput : public ::testing::TestWithParam<BigCommand> {};
+
+TEST_P(AtomicOutput, InterruptedRunsLeaveTheOldFileOrNothing)
+{
+    const BigCommand& cmd = GetParam();
+    const std::string root = tempDir() + "/atomic_" + cmd.name;
+    const std::string outDir = root + "/out", capDir = root + "/cap";
+    fs::create_directories(outDir);
+    fs::create_directories(capDir);
+    const std::string out = outDir + "/" + cmd.outName;
+    std::vector<std::string> args = {"--quiet", "--threads", "1"};
+    for (const auto& a : cmd.args) args.push_back(a == "{in}" ? bigInput() : a == "{out}" ? out : a);
+    const std::string previous = "the previous output, which an interrupted run must leave alone\n";
+
+    int killedMidWrite = 0, killed = 0;
+    for (const bool hadPrevious : {true, false}) {
+        for (const Trigger& trig : kTriggers) {
+            for (const int sig : {SIGINT, SIGTERM}) {
+                SCOPED_TRACE(cmd.name + " " + trig.name + " " + (sig == SIGINT ? "SIGINT" : "SIGTERM") +
+                             (hadPrevious ? " over an old file" : " with no old file"));
+                for (const auto& n : listDir(outDir)) fs::remove_all(outDir + "/" + n);
+                if (hadPrevious) {
+                    std::ofstream(out, std::ios::binary) << previous;
+                }
+                const auto r = runAndInterrupt(args, outDir, cmd.outName, trig, sig, capDir);
+                ASSERT_FALSE(r.status.timedOut);
+                const bool finished = r.status.exited && r.status.exitCode == 0;
+                EXPECT_TRUE(finished || (!r.status.exited && r.status.signal == sig))
+                    << describe(r.status) << ": a signal must end the run by that signal";
+                const std::string now = readFile(out);
+                const bool isPrevious = hadPrevious && now == previous;
+                const bool isNew = fs::exists(out) && !isPrevious && cmd.complete(out);
+                if (finished) {
+                    EXPECT_TRUE(isNew) << "a finished run must leave its complete output";
+                } else {
+                    ++killed;
+                    if (r.tempExistedAtSignal) ++killedMidWrite;
+                    // The signal may land after the rename, so a complete new file is fine too.
+                    if (hadPrevious) EXPECT_TRUE(isPrevious || isNew) << "partial or missing output (" << now.size() << " bytes)";
+                    else EXPECT_TRUE(!fs::exists(out) || isNew) << "partial output (" << now.size() << " bytes)";
+                }
+                const auto left = listDir(outDir);
+                const bool expectFile = hadPrevious || isNew;
+                EXPECT_EQ(left.size(), expectFile ? 1u : 0u)
+                    << "temporary file left behind: " << (left.empty() ? "" : left.back());
+            }
+        }
+    }
+    // The test exercised what it claims: runs were interrupted, some while the temporary file
+    // existed (the write window).
+    EXPECT_GT(killed, 8);
+    EXPECT_GT(killedMidWrite, 0);
+    std::printf("[ atomic ] %s: %d runs interrupted, %d of them while writing\n", cmd.name.c_str(), killed,
+                killedMidWrite);
+}
+
+INSTANTIATE_TEST_SUITE_P(BigOutputs, AtomicOutput, ::testing::ValuesIn(kBigCommands),
+                         [](const ::testing::TestParamInfo<BigCommand>& i) { return i.param.name; });
+
+} // namespace

@@ -1,0 +1,25 @@
+// SPDX-License-Identifier: MPL-2.0
+/// @file memory_budget.h
+/// @brief `--memory-budget SIZE`: parsing sizes such as `512M`, `4G`, `1.5G` or plain bytes,
+/// and formatting byte counts for messages. Shared by every command that builds a crust.
+#pragma once
+
+#include <cstdint>
+#include <string>
+
+namespace quadcrust::tools {
+
+/// @brief Parses a memory size: a non-negative decimal number (fractions allowed, e.g. `1.5G`)
+/// followed by an optional binary unit `K`, `M`, `G` or `T` (1024-based; case-insensitive; an
+/// optional trailing `B` or `iB` is accepted, e.g. `512MB`, `4GiB`). Without a unit the number
+/// is bytes and must be a whole number.
+/// @return the size in bytes, rounded down.
+/// @throw std::invalid_argument with a one-line message for anything else: empty, negative,
+/// zero, unknown unit, trailing characters, or more than 2^62 bytes.
+std::uint64_t parseMemorySize(const std::string& text);
+
+/// @brief A byte count in the unit a user would type back: `1.5G`, `640M`, `12K`, `300`
+/// (binary units, at most one decimal, rounded up so that the value suffices).
+std::string formatMemorySize(std::uint64_t bytes);
+
+} // namespace quadcrust::tools
