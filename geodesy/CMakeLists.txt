@@ -19,6 +19,7 @@ add_library(quadcrust_geodesy STATIC
   crust_distance.cpp
   detail/point_planes.cpp
   crust_path.cpp
+  parameterization.cpp
 )
 add_library(quadcrust::geodesy ALIAS quadcrust_geodesy)
 target_include_directories(quadcrust_geodesy PUBLIC ${PROJECT_SOURCE_DIR})

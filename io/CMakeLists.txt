@@ -19,6 +19,7 @@ add_library(quadcrust_io STATIC
   mesh_stats.cpp
   synthetic.cpp
   write_png.cpp
+  read_png.cpp
 )
 add_library(quadcrust::io ALIAS quadcrust_io)
 target_include_directories(quadcrust_io PUBLIC ${PROJECT_SOURCE_DIR})

@@ -15,6 +15,12 @@ add_library(quadcrust_layout STATIC
   cross_field.cpp
   singularities.cpp
   detail/greedy_mixed_integer.cpp
+  # [L2] stage 2
+  covering.cpp
+  dual_loops.cpp
+  separation.cpp
+  primalize.cpp
+  dual_loop_layout.cpp
 )
 add_library(quadcrust::layout ALIAS quadcrust_layout)
 target_include_directories(quadcrust_layout PUBLIC ${PROJECT_SOURCE_DIR})

@@ -50,6 +50,10 @@ quadcrust_add_test(layout_curvature_test     SOURCES layout/curvature_test.cpp  
 quadcrust_add_test(layout_cross_field_test   SOURCES layout/cross_field_test.cpp   LIBS quadcrust::layout TBB::tbb)
 quadcrust_add_test(layout_singularities_test SOURCES layout/singularities_test.cpp LIBS quadcrust::layout TBB::tbb nlohmann_json::nlohmann_json)
 quadcrust_add_test(layout_field_cli_test    SOURCES layout/field_cli_test.cpp    LIBS quadcrust::io nlohmann_json::nlohmann_json)
+quadcrust_add_test(layout_covering_test     SOURCES layout/covering_test.cpp     LIBS quadcrust::layout)
+quadcrust_add_test(layout_dual_loops_test   SOURCES layout/dual_loops_test.cpp   LIBS quadcrust::layout)
+quadcrust_add_test(layout_separation_test   SOURCES layout/separation_test.cpp   LIBS quadcrust::layout TBB::tbb)
+quadcrust_add_test(layout_stage2_test       SOURCES layout/layout_stage2_test.cpp LIBS quadcrust::layout TBB::tbb)
 # --- geodesy
 quadcrust_add_test(geodesy_surface_mesh_test SOURCES geodesy/surface_mesh_test.cpp LIBS quadcrust::geodesy)
 quadcrust_add_test(geodesy_surface_norm_test SOURCES geodesy/surface_norm_test.cpp LIBS quadcrust::geodesy)
@@ -60,10 +64,12 @@ quadcrust_add_test(geodesy_lanthier_test SOURCES geodesy/lanthier_test.cpp LIBS 
 quadcrust_add_test(geodesy_mesh_fast_marching_test SOURCES geodesy/mesh_fast_marching_test.cpp LIBS quadcrust::geodesy)
 quadcrust_add_test(geodesy_crust_distance_test SOURCES geodesy/crust_distance_test.cpp LIBS quadcrust::geodesy)
 quadcrust_add_test(geodesy_crust_path_test SOURCES geodesy/crust_path_test.cpp LIBS quadcrust::geodesy nlohmann_json::nlohmann_json)
+quadcrust_add_test(geodesy_parameterization_test SOURCES geodesy/parameterization_test.cpp LIBS quadcrust::geodesy)
 quadcrust_add_test(geodesy_distance_cli_test SOURCES geodesy/distance_cli_test.cpp LIBS quadcrust::io nlohmann_json::nlohmann_json)
 # --- tools
 quadcrust_add_test(tools_info_shared_data_test SOURCES tools/info_shared_data_test.cpp LIBS nlohmann_json::nlohmann_json)
 quadcrust_add_test(tools_voxelize_cli_test SOURCES tools/voxelize_cli_test.cpp LIBS nlohmann_json::nlohmann_json quadcrust::voxel)
+quadcrust_add_test(tools_decal_cli_test SOURCES tools/decal_cli_test.cpp LIBS nlohmann_json::nlohmann_json quadcrust::io)
 quadcrust_add_test(tools_cli_test     SOURCES tools/cli_test.cpp LIBS nlohmann_json::nlohmann_json quadcrust::io)
 
 if(QUADCRUST_BUILD_BENCHMARKS)

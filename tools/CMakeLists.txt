@@ -12,6 +12,8 @@ add_executable(quadcrust
   cmd_field.cpp
   cmd_distance.cpp
   cmd_path.cpp
+  cmd_param.cpp
+  cmd_decal.cpp
   crust_options.cpp
   render.cpp
   memory_budget.cpp

@@ -93,8 +93,10 @@ void addInfoCommand(CLI::App& app, Context& ctx);
 void addDemoCommand(CLI::App& app, Context& ctx);
 void addFieldCommand(CLI::App& app, Context& ctx);
 void addDistanceCommand(CLI::App& app, Context& ctx);
-void addVoxelizeCommand(CLI::App& app, Context& ctx);
 void addPathCommand(CLI::App& app, Context& ctx);
+void addParamCommand(CLI::App& app, Context& ctx);
+void addDecalCommand(CLI::App& app, Context& ctx);
+void addVoxelizeCommand(CLI::App& app, Context& ctx);
 /// @}
 
 } // namespace quadcrust::tools

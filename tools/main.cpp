@@ -45,6 +45,8 @@ int main(int argc, char** argv)
     tools::addFieldCommand(app, ctx);
     tools::addDistanceCommand(app, ctx);
     tools::addPathCommand(app, ctx);
+    tools::addParamCommand(app, ctx);
+    tools::addDecalCommand(app, ctx);
 
     try {
         app.parse(argc, argv);

@@ -1,0 +1,421 @@
+// SPDX-License-Identifier: MPL-2.0
+/// @file dual_loop_layout.cpp
+/// @brief Greedy singularity separation (thesis 5.2.2, steps 1–4 with lazy candidates),
+/// post-validation by flood fill with pair and cycle indicators, and primalisation.
+#include "layout/dual_loop_layout.h"
+
+#include "io/errors.h"
+#include "layout/cross_field.h"
+#include "layout/detail/vec.h"
+#include "layout/separation.h"
+#include "layout/triangle_mesh_domain.h"
+
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <functional>
+#include <limits>
+#include <numeric>
+#include <queue>
+#include <set>
+#include <unordered_map>
+#include <unordered_set>
+
+namespace quadcrust::layout {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
+
+std::uint64_t key(std::uint32_t a, std::uint32_t b) { return (std::uint64_t(std::min(a, b)) << 32) | std::max(a, b); }
+
+/// A separation indicator of either kind (see the header).
+struct Indicator {
+    bool cycle = false;
+    SeparationIndicator path;                  ///< pair SI
+    std::unordered_set<std::uint64_t> crossed; ///< cycle SI: the mesh edges its face chain crosses
+    std::vector<std::uint32_t> cells;          ///< vertices a candidate loop may start from
+    std::vector<std::uint32_t> samples;        ///< a face at each of them (to pick M4 pre-images)
+    bool alive = true;
+    bool hopeless = false;                     ///< no cutting loop exists in the arrangement any more
+};
+
+struct Candidate {
+    DualLoop loop;
+    std::vector<std::uint32_t> cuts; ///< indicators it cuts
+};
+
+/// The base mesh as the driver needs it: faces at directed edges, vertex neighbours.
+struct Base {
+    explicit Base(const TriangleMeshDomain& d) : nv(d.cellCount()), tri(d.sampleCount()), nbr(d.cellCount())
+    {
+        for (std::uint32_t f = 0; f < tri.size(); ++f) {
+            tri[f] = d.sampleCells(f);
+            for (int k = 0; k < 3; ++k) {
+                const std::uint32_t a = tri[f][k], b = tri[f][(k + 1) % 3];
+                left.emplace((std::uint64_t(a) << 32) | b, f);
+                nbr[a].push_back(b);
+            }
+        }
+    }
+    std::uint32_t faceLeft(std::uint32_t a, std::uint32_t b) const
+    {
+        const auto it = left.find((std::uint64_t(a) << 32) | b);
+        return it == left.end() ? kNoIndex : it->second;
+    }
+    std::size_t nv;
+    std::vector<std::array<std::uint32_t, 3>> tri;
+    std::vector<std::vector<std::uint32_t>> nbr;
+    std::unordered_map<std::uint64_t, std::uint32_t> left;
+};
+
+struct Greedy {
+    Greedy(const TriangleMeshDomain& d, const std::vector<Singularity>& s, const DualLoopLayoutOptions& o,
+           DualLoopBuilder& b, const SeparationIndicators& p, DualLoopLayoutStats& st)
+        : domain(d), sing(s), opts(o), builder(b), pairs(p), base(d), stats(st)
+    {}
+
+    const TriangleMeshDomain& domain;
+    const std::vector<Singularity>& sing;
+    const DualLoopLayoutOptions& opts;
+    DualLoopBuilder& builder;
+    const SeparationIndicators& pairs;
+    Base base;
+    DualLoopLayoutStats& stats;
+    std::vector<Indicator> ind;
+    std::vector<Candidate> cand;
+
+    void addPair(const SeparationIndicator& si)
+    {
+        Indicator in;
+        in.path = si;
+        for (std::size_t p = 1; p + 1 < si.cells.size(); ++p) {
+            const std::uint32_t f = base.faceLeft(si.cells[p], si.cells[p + 1]);
+            if (f == kNoIndex) continue;
+            in.cells.push_back(si.cells[p]);
+            in.samples.push_back(f);
+        }
+        ind.push_back(std::move(in));
+    }
+
+    void addCycle(const std::vector<std::array<std::uint32_t, 2>>& edges)
+    {
+        Indicator in;
+        in.cycle = true;
+        std::unordered_set<std::uint32_t> seen;
+        for (const auto& e : edges) {
+            in.crossed.insert(key(e[0], e[1]));
+            for (std::uint32_t v : e)
+                if (seen.insert(v).second) {
+                    in.cells.push_back(v);
+                    in.samples.push_back(base.faceLeft(e[0], e[1]));
+                }
+        }
+        ind.push_back(std::move(in));
+    }
+
+    bool cuts(const Indicator& in, const DualLoop& loop) const
+    {
+        if (!in.cycle) return pairs.estimateCut(builder, loop, in.path).cut;
+        // Z/2 intersection number of the loop with the face cycle: traversals of crossed edges.
+        std::size_t n = 0;
+        const auto& vs = loop.vertices;
+        for (std::size_t i = 0; i < vs.size(); ++i) n += in.crossed.count(key(vs[i].cell, vs[(i + 1) % vs.size()].cell));
+        return n % 2 == 1;
+    }
+
+    /// The candidate of an indicator: the c_α-cheapest loop through one of its vertices that cuts it.
+    DualLoop candidateFor(const Indicator& in)
+    {
+        std::vector<std::uint32_t> starts;
+        const std::size_t nc = in.cells.size();
+        const std::size_t want = opts.maxStartsPerIndicator == 0 ? nc : std::max<std::size_t>(1, opts.maxStartsPerIndicator / 2);
+        const std::size_t take = std::min(nc, want);
+        for (std::size_t t = 0; t < take; ++t) {
+            const std::size_t k = take == nc ? t : (t * nc + nc / 2) / take;
+            for (int sheet : {0, 1}) {
+                const std::uint32_t v = builder.m4Vertex(in.cells[k], in.samples[k], sheet);
+                if (v != kNoIndex && !builder.isBranchPoint(v)) starts.push_back(v);
+            }
+        }
+        stats.propagations += starts.size();
+        ++stats.candidatesComputed;
+        std::vector<DualLoop> loops(starts.size());
+        tbb::parallel_for(std::size_t(0), starts.size(), [&](std::size_t k) {
+            DualLoop l = builder.build(starts[k]);
+            if (l.found && cuts(in, l)) loops[k] = std::move(l);
+        });
+        std::size_t best = loops.size();
+        for (std::size_t k = 0; k < loops.size(); ++k)
+            if (loops[k].found && (best == loops.size() || loops[k].cost < loops[best].cost)) best = k;
+        return best == loops.size() ? DualLoop{} : loops[best];
+    }
+
+    /// Whether two loops pass the same mesh vertices (on M; a loop and its reverse, or its
+    /// other M4 lift): the arrangement gains nothing from the second.
+    static bool sameCycle(const DualLoop& a, const DualLoop& b)
+    {
+        if (a.vertices.size() != b.vertices.size()) return false;
+        std::vector<std::uint32_t> x, y;
+        for (const auto& v : a.vertices) x.push_back(v.cell);
+        for (const auto& v : b.vertices) y.push_back(v.cell);
+        std::sort(x.begin(), x.end());
+        std::sort(y.begin(), y.end());
+        return x == y;
+    }
+
+    /// Step 4 (and the initial set): candidates for live SIs no candidate cuts, lazily.
+    void fillCandidates()
+    {
+        std::vector<char> covered(ind.size(), 0);
+        for (const Candidate& c : cand)
+            for (std::uint32_t i : c.cuts) covered[i] = 1;
+        for (std::uint32_t i = 0; i < ind.size(); ++i) {
+            if (!ind[i].alive || ind[i].hopeless || covered[i]) continue;
+            DualLoop loop = candidateFor(ind[i]);
+            for (const DualLoop& a : builder.accepted())
+                if (loop.found && sameCycle(a, loop)) loop = DualLoop{}; // runs along an accepted loop all the way
+            if (!loop.found) {
+                ind[i].hopeless = true;
+                continue;
+            }
+            Candidate c;
+            c.loop = std::move(loop);
+            for (std::uint32_t j = 0; j < ind.size(); ++j)
+                if (ind[j].alive && (j == i || cuts(ind[j], c.loop))) c.cuts.push_back(j);
+            for (std::uint32_t j : c.cuts) covered[j] = 1;
+            cand.push_back(std::move(c));
+        }
+    }
+
+    /// Steps 1–4 until no candidate is left; returns the number of loops accepted.
+    std::size_t run()
+    {
+        std::size_t accepted = 0;
+        for (;;) {
+            fillCandidates();
+            if (cand.empty() || builder.accepted().size() >= opts.maxLoops) break;
+            // === 1. The largest candidate joins the arrangement.
+            std::size_t best = 0;
+            for (std::size_t k = 1; k < cand.size(); ++k)
+                if (cand[k].loop.cost > cand[best].loop.cost) best = k;
+            Candidate c = std::move(cand[best]);
+            cand.erase(cand.begin() + long(best));
+            builder.accept(c.loop);
+            ++accepted;
+            // === 2. SIs it cuts are done.
+            for (std::uint32_t i = 0; i < ind.size(); ++i)
+                if (ind[i].alive && cuts(ind[i], c.loop)) ind[i].alive = false;
+            // === 3. Candidates that cross it on M2, or cut nothing left, are dropped.
+            std::vector<Candidate> keep;
+            for (Candidate& o : cand) {
+                if (opts.keepArrangementM2Simple && builder.crossingsOnM2(c.loop, o.loop) > 0) continue;
+                std::vector<std::uint32_t> live;
+                for (std::uint32_t i : o.cuts)
+                    if (ind[i].alive) live.push_back(i);
+                if (live.empty()) continue;
+                o.cuts = std::move(live);
+                keep.push_back(std::move(o));
+            }
+            cand = std::move(keep);
+        }
+        return accepted;
+    }
+
+    /// Shortest vertex path from cell a to cell b inside region r: edges no loop runs along,
+    /// no singularity in between.
+    SeparationIndicator pathInRegion(std::uint32_t a, std::uint32_t b, std::uint32_t r, const ArrangementRegions& reg,
+                                     const std::unordered_set<std::uint64_t>& loopEdges,
+                                     const std::vector<char>& singular) const
+    {
+        std::vector<double> dist(base.nv, std::numeric_limits<double>::infinity());
+        std::vector<std::uint32_t> pred(base.nv, kNoIndex);
+        using Item = std::pair<double, std::uint32_t>;
+        std::priority_queue<Item, std::vector<Item>, std::greater<>> heap;
+        dist[a] = 0;
+        heap.push({0.0, a});
+        while (!heap.empty()) {
+            const auto [du, u] = heap.top();
+            heap.pop();
+            if (du > dist[u] || u == b) continue;
+            if (u != a && singular[u]) continue;
+            for (std::uint32_t w : base.nbr[u]) {
+                if (loopEdges.count(key(u, w))) continue;
+                const std::uint32_t f = base.faceLeft(u, w);
+                if (f == kNoIndex || reg.sampleRegion[f] != r) continue;
+                const double dw = du + detail::norm(detail::sub(domain.cell(w).position, domain.cell(u).position));
+                if (dw < dist[w]) dist[w] = dw, pred[w] = u, heap.push({dw, w});
+            }
+        }
+        SeparationIndicator si;
+        if (!std::isfinite(dist[b])) return si;
+        si.a = a;
+        si.b = b;
+        for (std::uint32_t v = b; v != kNoIndex; v = pred[v]) si.cells.push_back(v);
+        std::reverse(si.cells.begin(), si.cells.end());
+        return si;
+    }
+
+    /// Generators of H1 of region r's edge-connected faces (tree–cotree [EW05] with every loop
+    /// vertex contracted to one point): each as the mesh edges its closed face chain crosses.
+    std::vector<std::vector<std::array<std::uint32_t, 2>>> regionCycles(std::uint32_t r, const ArrangementRegions& reg,
+                                                                       const std::unordered_set<std::uint64_t>& loopEdges,
+                                                                       const std::vector<char>& onLoop,
+                                                                       std::size_t maxCycles) const
+    {
+        const std::size_t nf = base.tri.size();
+        // === Dual spanning tree T* over the region's faces (breadth first).
+        std::vector<std::uint32_t> parent(nf, kNoIndex), depth(nf, 0);
+        std::vector<std::array<std::uint32_t, 2>> parentEdge(nf);
+        std::unordered_set<std::uint64_t> treeEdge;
+        for (std::uint32_t root = 0; root < nf; ++root) {
+            if (reg.sampleRegion[root] != r || parent[root] != kNoIndex) continue;
+            parent[root] = root;
+            std::queue<std::uint32_t> q;
+            q.push(root);
+            while (!q.empty()) {
+                const std::uint32_t f = q.front();
+                q.pop();
+                for (int k = 0; k < 3; ++k) {
+                    const std::uint32_t a = base.tri[f][k], b = base.tri[f][(k + 1) % 3];
+                    if (loopEdges.count(key(a, b))) continue;
+                    const std::uint32_t g = base.faceLeft(b, a);
+                    if (g == kNoIndex || parent[g] != kNoIndex) continue;
+                    parent[g] = f;
+                    depth[g] = depth[f] + 1;
+                    parentEdge[g] = {a, b};
+                    treeEdge.insert(key(a, b));
+                    q.push(g);
+                }
+            }
+        }
+        // === Primal spanning forest T of the remaining free edges, loop vertices as one point.
+        const std::uint32_t super = std::uint32_t(base.nv);
+        std::vector<std::uint32_t> uf(base.nv + 1);
+        std::iota(uf.begin(), uf.end(), 0u);
+        std::function<std::uint32_t(std::uint32_t)> find = [&](std::uint32_t x) {
+            while (uf[x] != x) x = uf[x] = uf[uf[x]];
+            return x;
+        };
+        std::vector<std::vector<std::array<std::uint32_t, 2>>> out;
+        for (std::uint32_t f = 0; f < nf && out.size() < maxCycles; ++f) {
+            if (reg.sampleRegion[f] != r) continue;
+            for (int k = 0; k < 3 && out.size() < maxCycles; ++k) {
+                const std::uint32_t a = base.tri[f][k], b = base.tri[f][(k + 1) % 3];
+                if (a > b || loopEdges.count(key(a, b)) || treeEdge.count(key(a, b))) continue;
+                const std::uint32_t ra = find(onLoop[a] ? super : a), rb = find(onLoop[b] ? super : b);
+                if (ra != rb) {
+                    uf[ra] = rb;
+                    continue;
+                }
+                // === A leftover edge: its fundamental cycle in T* is a generator.
+                std::uint32_t x = f, y = base.faceLeft(b, a);
+                if (y == kNoIndex) continue;
+                std::vector<std::array<std::uint32_t, 2>> cyc{{a, b}};
+                while (x != y) {
+                    if (depth[x] >= depth[y]) cyc.push_back(parentEdge[x]), x = parent[x];
+                    else cyc.push_back(parentEdge[y]), y = parent[y];
+                }
+                out.push_back(std::move(cyc));
+            }
+        }
+        return out;
+    }
+
+    /// Post-validation: new SIs for regions that hold two singularities or are not discs.
+    /// Returns how many were added.
+    std::size_t validate(std::set<std::pair<std::uint32_t, std::uint32_t>>& triedPairs, bool& separated)
+    {
+        const ArrangementRegions reg = arrangementRegions(domain, builder.accepted(), sing);
+        separated = false;
+        if (!reg.failure.empty()) return 0;
+        std::unordered_set<std::uint64_t> loopEdges;
+        std::vector<char> onLoop(base.nv, 0), singular(base.nv, 0);
+        for (const DualLoop& l : builder.accepted())
+            for (std::size_t i = 0; i < l.vertices.size(); ++i) {
+                loopEdges.insert(key(l.vertices[i].cell, l.vertices[(i + 1) % l.vertices.size()].cell));
+                onLoop[l.vertices[i].cell] = 1;
+            }
+        for (const Singularity& s : sing) singular[s.cell] = 1;
+        std::size_t added = 0;
+        bool ok = true;
+        for (std::uint32_t r = 0; r < reg.count; ++r) {
+            const auto& ss = reg.singularities[r];
+            for (std::size_t k = 0; k + 1 < ss.size(); ++k) {
+                ok = false;
+                const std::uint32_t a = sing[ss[k]].cell, b = sing[ss[k + 1]].cell;
+                if (!triedPairs.insert({a, b}).second) continue;
+                const SeparationIndicator si = pathInRegion(a, b, r, reg, loopEdges, singular);
+                if (si.cells.size() < 3) continue;
+                addPair(si);
+                ++stats.addedPairIndicators;
+                ++added;
+            }
+            if (reg.euler[r] != 1) {
+                ok = false;
+                for (const auto& cyc : regionCycles(r, reg, loopEdges, onLoop, 2)) {
+                    addCycle(cyc);
+                    ++stats.cycleIndicators;
+                    ++added;
+                }
+            }
+        }
+        separated = ok;
+        return added;
+    }
+};
+
+} // namespace
+
+DualLoopLayout buildDualLoopLayout(const TriangleMeshDomain& domain, const CrossField& field,
+                                   const std::vector<Singularity>& singularities, const DualLoopLayoutOptions& opts)
+{
+    DualLoopLayout out;
+    DualLoopLayoutStats& st = out.stats;
+    if (opts.maxPostValidationRounds < 0)
+        throw InputError("", "dual loop layout: post-validation rounds must be >= 0");
+    for (const Singularity& s : singularities)
+        if (s.cell >= domain.cellCount())
+            throw InputError("", "dual loop layout: singularity cell " + std::to_string(s.cell) + " out of range");
+    for (std::uint32_t c = 0; c < domain.cellCount(); ++c)
+        if (domain.cell(c).boundary)
+            throw InputError("", "dual loop layout: the mesh has a boundary (closed meshes only so far)");
+
+    auto t = Clock::now();
+    DualLoopBuilder builder(domain, field, opts.loops);
+    st.secondsCoverings = since(t);
+    t = Clock::now();
+    const SeparationIndicators pairs(domain, singularities);
+    Greedy g(domain, singularities, opts, builder, pairs, st);
+    for (const SeparationIndicator& si : pairs.indicators()) g.addPair(si);
+    st.pairIndicators = pairs.indicators().size();
+    st.secondsIndicators = since(t);
+
+    // === Greedy steps, then post-validation rounds with further steps.
+    t = Clock::now();
+    g.run();
+    std::set<std::pair<std::uint32_t, std::uint32_t>> tried;
+    g.validate(tried, out.separated);
+    for (int round = 0; round < opts.maxPostValidationRounds && !out.separated; ++round) {
+        ++st.postValidationRounds;
+        if (g.run() == 0) break; // the new SIs have no cutting loop: post-validation is stuck
+        if (g.validate(tried, out.separated) == 0) break;
+    }
+    st.secondsLoops = since(t);
+    out.loops = builder.accepted();
+    for (const Indicator& in : g.ind)
+        if (in.alive && in.hopeless) {
+            ++st.hopelessIndicators;
+            st.adjacentPairIndicators += !in.cycle && in.path.cells.size() < 3;
+        }
+
+    t = Clock::now();
+    out.graph = primalize(domain, out.loops, singularities);
+    st.secondsPrimalise = since(t);
+    return out;
+}
+
+} // namespace quadcrust::layout

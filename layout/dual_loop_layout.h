@@ -1,0 +1,86 @@
+// SPDX-License-Identifier: MPL-2.0
+/// @file dual_loop_layout.h
+/// @brief Stage 2 driver (thesis 5.1.5, 5.2.2, 5.2.3; [CBK12]): greedy singularity separation
+/// with lazy candidates and maximum-first selection, post-validation by flood fill, and
+/// primalisation into a layout graph.
+///
+/// Separation indicators (SIs) are of two kinds here:
+/// - pair SIs: a mesh path between two singularities (SeparationIndicators, heuristic I); the
+///   initial set has one per pair; post-validation adds a path inside a region that still
+///   holds two singularities;
+/// - cycle SIs: a closed chain of faces inside a region that is not a disc (a generator of the
+///   region's first homology from a tree–cotree decomposition, after Erickson and Whittlesey
+///   [EW05]); a loop cuts it if it crosses it an odd number of times. They stand in for the
+///   self-pairs H(A, a, a) and the 2g further classes per pair that the thesis builds up front:
+///   those are not built here, so on genus g > 0 the disc condition (D4) is reached through
+///   post-validation only (and on a surface without singularities, e.g. a torus, only so).
+///
+/// Singularities that no loop can separate (e.g. two on one mesh edge: their SI has no inner
+/// vertex to start a loop from; the thesis splits such edges first, which is not done here)
+/// end up merged in one node (QuadLayoutGraph::mergedSingularities); the layout stays valid.
+/// Closed meshes only (no boundary curves or feature curves yet, thesis 5.3).
+#pragma once
+
+#include "layout/dual_loops.h"
+#include "layout/primalize.h"
+#include "layout/singularities.h"
+
+#include <cstddef>
+#include <vector>
+
+namespace quadcrust {
+class ProgressSink;
+}
+
+namespace quadcrust::layout {
+
+struct CrossField;
+class TriangleMeshDomain;
+
+/// @brief Options for buildDualLoopLayout().
+struct DualLoopLayoutOptions {
+    DualLoopOptions loops;
+    /// Candidate search: front propagations per SI at most (two M4 pre-images per vertex,
+    /// the vertices evenly spaced along the SI). 0 = every vertex.
+    std::size_t maxStartsPerIndicator = 48;
+    /// Post-validation rounds (flood fill, new SIs, further greedy steps); 0 disables it.
+    int maxPostValidationRounds = 16;
+    /// Step 3 of the greedy algorithm: drop candidates that cross an accepted loop on M2.
+    /// Off only to show in tests that M2-simplicity is what makes layouts valid (together
+    /// with DualLoopOptions::forbidCrossings = false).
+    bool keepArrangementM2Simple = true;
+    /// Upper bound on accepted loops (a guard, not a tuning knob).
+    std::size_t maxLoops = 400;
+};
+
+/// @brief Counters and timings of one run (seconds are wall clock).
+struct DualLoopLayoutStats {
+    std::size_t pairIndicators = 0;     ///< initial pair SIs
+    std::size_t addedPairIndicators = 0; ///< pair SIs from post-validation
+    std::size_t cycleIndicators = 0;    ///< cycle SIs from post-validation
+    /// SIs left uncut because no loop cuts them (of these, how many join two singularities
+    /// on one mesh edge: no inner vertex to start a loop from).
+    std::size_t hopelessIndicators = 0, adjacentPairIndicators = 0;
+    std::size_t candidatesComputed = 0;
+    std::size_t propagations = 0;
+    int postValidationRounds = 0;
+    double secondsCoverings = 0, secondsIndicators = 0, secondsLoops = 0, secondsPrimalise = 0;
+};
+
+/// @brief The result: the loop arrangement and its primal layout graph.
+struct DualLoopLayout {
+    std::vector<DualLoop> loops;       ///< in the order accepted
+    QuadLayoutGraph graph;
+    DualLoopLayoutStats stats;
+    /// Post-validation found every region a disc holding at most one singularity.
+    bool separated = false;
+};
+
+/// @brief Builds the dual loop arrangement for @p singularities (from findSingularities on
+/// the same field) and primalises it.
+/// @throw InputError for invalid options or a domain with boundary
+DualLoopLayout buildDualLoopLayout(const TriangleMeshDomain& domain, const CrossField& field,
+                                   const std::vector<Singularity>& singularities,
+                                   const DualLoopLayoutOptions& opts = {});
+
+} // namespace quadcrust::layout

@@ -1,0 +1,637 @@
+// SPDX-License-Identifier: MPL-2.0
+/// @file dual_loops.cpp
+/// @brief Dual loops on the covering M4 (thesis 5.2.1, [CBK12]): the covering mesh, its k-disc
+/// meta-graph under the c_α tensor norm, static constraints (branch points, admissible sector),
+/// whisker flags against accepted loops, loop closing, and cut-and-reconnect on M2.
+#include "layout/dual_loops.h"
+
+#include "geodesy/stvd_meta_graph.h"
+#include "geodesy/surface_mesh.h"
+#include "geodesy/surface_norm.h"
+#include "io/errors.h"
+#include "layout/cross_field.h"
+#include "layout/detail/vec.h"
+#include "layout/triangle_mesh_domain.h"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <string>
+#include <unordered_map>
+
+namespace quadcrust::layout {
+
+namespace {
+
+using geodesy::SurfaceMesh;
+using geodesy::VertexFlags;
+
+/// Per-vertex state of the front with respect to one curve it stands on (whisker flags).
+enum : std::uint8_t { kFree = 0, kFromLeft = 1, kFromRight = 2 };
+
+std::uint8_t sideState(int side) { return side > 0 ? kFromLeft : kFromRight; }
+
+constexpr std::size_t kMaxCurvesPerVertex = 32; // 2 flag bits each in a 64-bit VertexFlags
+
+} // namespace
+
+namespace detail {
+
+int sideOfCurve(const SurfaceMesh& m, std::uint32_t x, std::uint32_t prev, std::uint32_t next, std::uint32_t y)
+{
+    if (y == prev || y == next) return 0;
+    const std::uint32_t sp = m.findSlot(x, prev), sn = m.findSlot(x, next), sy = m.findSlot(x, y);
+    if (sp == geodesy::kNone || sn == geodesy::kNone || sy == geodesy::kNone) return 0;
+    double period = m.ringAngle(x);
+    for (std::uint32_t s = m.slotBegin(x); s < m.slotEnd(x); ++s) {
+        const std::uint32_t e = m.slotEdge(s);
+        // A boundary vertex's polar angles do not wrap round; no neighbour lies in the gap.
+        if (m.edgeFaceEnd(e) - m.edgeFaceBegin(e) < 2) {
+            period += 2 * M_PI;
+            break;
+        }
+    }
+    auto ccw = [period](double from, double to) {
+        double d = std::fmod(to - from, period);
+        return d < 0 ? d + period : d;
+    };
+    const double an = m.slotAngle(sn);
+    return ccw(an, m.slotAngle(sy)) < ccw(an, m.slotAngle(sp)) ? 1 : -1;
+}
+
+} // namespace detail
+
+struct DualLoopBuilder::Impl {
+    Impl(const TriangleMeshDomain& d, const CrossField& f, const DualLoopOptions& o)
+        : domain(d), field(f), opts(o), cov4(d, f, 4), cov2(d, f, 2),
+          mesh4(liftTriangleMesh(d, cov4)), mesh2(liftTriangleMesh(d, cov2))
+    {}
+
+    const TriangleMeshDomain& domain;
+    const CrossField& field;
+    DualLoopOptions opts;
+    BranchedCovering cov4, cov2;
+    LiftedTriangleMesh mesh4, mesh2;
+    std::unique_ptr<SurfaceMesh> sm4, sm2;
+    std::unique_ptr<geodesy::TensorNorm> norm;
+    std::unique_ptr<geodesy::StvdMetaGraph> graph;
+    std::vector<std::uint32_t> m4ToM2, deck2;
+    std::vector<char> branch;
+    std::vector<DualLoop> accepted;
+    /// Curves on M4 the front may not cross: both pre-images of every accepted loop's M2 image.
+    std::vector<std::vector<std::uint32_t>> curves;
+    /// Per M4 vertex: (curve, position on it), sorted by curve.
+    std::vector<std::vector<std::pair<std::uint32_t, std::uint32_t>>> onCurve;
+
+    std::uint32_t curveNeighbour(std::uint32_t c, std::uint32_t pos, int delta) const
+    {
+        const auto& cv = curves[c];
+        const std::size_t n = cv.size();
+        return cv[std::size_t(long(pos) + long(n) + delta) % n];
+    }
+    int curveSide(std::uint32_t c, std::uint32_t pos, std::uint32_t y) const
+    {
+        const std::uint32_t x = curves[c][pos];
+        return detail::sideOfCurve(*sm4, x, curveNeighbour(c, pos, -1), curveNeighbour(c, pos, 1), y);
+    }
+
+    /// Runs the whisker state machine along meta-edge @p e's chain: false if the chain crosses
+    /// a curve; @p to gets the states at the target.
+    bool walk(std::uint32_t e, VertexFlags from, VertexFlags& to) const
+    {
+        struct State {
+            std::uint32_t curve, pos;
+            std::uint8_t st;
+        };
+        std::uint32_t x = graph->origin(e);
+        bool touches = !onCurve[x].empty();
+        for (const std::uint32_t* s = graph->chainBegin(e); s != graph->chainEnd(e) && !touches; ++s)
+            touches = !onCurve[sm4->slotTarget(*s)].empty();
+        to = 0;
+        if (!touches) return true;
+        std::array<State, kMaxCurvesPerVertex> cur{}, next{};
+        std::size_t nc = 0;
+        for (std::size_t j = 0; j < onCurve[x].size(); ++j)
+            cur[nc++] = {onCurve[x][j].first, onCurve[x][j].second, std::uint8_t((from >> (2 * j)) & 3)};
+        for (const std::uint32_t* s = graph->chainBegin(e); s != graph->chainEnd(e); ++s) {
+            const std::uint32_t y = sm4->slotTarget(*s);
+            std::size_t nn = 0;
+            for (const auto& [c, py] : onCurve[y]) {
+                std::uint8_t st = kFree;
+                const State* at = nullptr;
+                for (std::size_t j = 0; j < nc; ++j)
+                    if (cur[j].curve == c) at = &cur[j];
+                if (at && (curveNeighbour(c, at->pos, 1) == y || curveNeighbour(c, at->pos, -1) == y)) {
+                    st = at->st; // running along the curve
+                } else {
+                    st = sideState(curveSide(c, py, x)); // arriving from one side
+                }
+                next[nn++] = {c, py, st};
+            }
+            // Leaving a curve (or jumping along a chord of it) must go back to the side it came from.
+            for (std::size_t j = 0; j < nc; ++j) {
+                const State& a = cur[j];
+                if (curveNeighbour(a.curve, a.pos, 1) == y || curveNeighbour(a.curve, a.pos, -1) == y) continue;
+                const std::uint8_t leave = sideState(curveSide(a.curve, a.pos, y));
+                if (a.st != kFree && a.st != leave) return false;
+            }
+            cur = next;
+            nc = nn;
+            x = y;
+        }
+        for (std::size_t j = 0; j < nc; ++j) to |= VertexFlags(cur[j].st) << (2 * j);
+        return true;
+    }
+
+    /// The mesh path a meta-edge stands for, as the vertices after its origin. The chain measure
+    /// only sees the chain's end points, so of the chains between two vertices the graph may
+    /// keep a zigzag one; the shortest path with at most as many edges whose inner vertices are
+    /// free (no branch point, no accepted loop, so it cannot cross one) represents the same
+    /// step better. Falls back to the graph's chain, always when an end lies on an accepted
+    /// loop: there the side the chain leaves or arrives on is what the whisker flags allowed.
+    std::vector<std::uint32_t> straightChain(std::uint32_t e) const
+    {
+        const std::uint32_t u = graph->origin(e), w = graph->target(e);
+        const std::size_t hops = onCurve[u].empty() && onCurve[w].empty()
+                                     ? std::size_t(graph->chainEnd(e) - graph->chainBegin(e))
+                                     : 0;
+        struct Entry {
+            std::uint32_t v;
+            double len;
+            std::uint32_t parent;
+        };
+        std::vector<std::vector<Entry>> layer(hops + 1);
+        layer[0].push_back({u, 0.0, kNoIndex});
+        double best = std::numeric_limits<double>::infinity();
+        std::size_t bestLayer = 0, bestIndex = 0;
+        for (std::size_t t = 1; t <= hops; ++t) {
+            std::unordered_map<std::uint32_t, std::size_t> index;
+            for (std::uint32_t i = 0; i < layer[t - 1].size(); ++i) {
+                const Entry x = layer[t - 1][i];
+                if (x.v == w) continue;
+                if (t > 1 && (branch[x.v] || !onCurve[x.v].empty())) continue;
+                for (std::uint32_t sl = sm4->slotBegin(x.v); sl < sm4->slotEnd(x.v); ++sl) {
+                    const std::uint32_t y = sm4->slotTarget(sl);
+                    const double len = x.len + detail::norm(detail::sub(sm4->position(y), sm4->position(x.v)));
+                    const auto [it, fresh] = index.emplace(y, layer[t].size());
+                    if (fresh) layer[t].push_back({y, len, i});
+                    else if (len < layer[t][it->second].len) layer[t][it->second] = {y, len, i};
+                }
+            }
+            const auto it = index.find(w);
+            if (it != index.end() && layer[t][it->second].len < best) {
+                best = layer[t][it->second].len;
+                bestLayer = t;
+                bestIndex = it->second;
+            }
+        }
+        if (bestLayer == 0) {
+            std::vector<std::uint32_t> chain;
+            for (const std::uint32_t* sl = graph->chainBegin(e); sl != graph->chainEnd(e); ++sl)
+                chain.push_back(sm4->slotTarget(*sl));
+            return chain;
+        }
+        std::vector<std::uint32_t> path(bestLayer);
+        for (std::size_t t = bestLayer, i = bestIndex; t > 0; --t) {
+            path[t - 1] = layer[t][i].v;
+            i = layer[t][i].parent;
+        }
+        return path;
+    }
+
+    LoopVertex vertex(std::uint32_t v) const
+    {
+        LoopVertex lv;
+        lv.m4Vertex = v;
+        lv.cell = mesh4.vertexCell[v];
+        lv.m2Vertex = m4ToM2[v];
+        lv.position = sm4->position(v);
+        return lv;
+    }
+
+    std::vector<std::uint32_t> m2Sequence(const std::vector<std::uint32_t>& seq) const
+    {
+        std::vector<std::uint32_t> m(seq.size());
+        for (std::size_t i = 0; i < seq.size(); ++i) m[i] = m4ToM2[seq[i]];
+        return m;
+    }
+
+    /// Visits every pair of opposite passes of a loop through the same M2 vertices (a run
+    /// i..i+r against j−r..j) and reports whether pass two crosses pass one; stops when
+    /// @p visit returns true.
+    template <class Visit>
+    void forEachSelfMeeting(const std::vector<std::uint32_t>& m, Visit&& visit) const
+    {
+        const std::size_t n = m.size();
+        if (n < 3) return;
+        auto at = [&](long i) { return m[std::size_t((i % long(n) + long(n)) % long(n))]; };
+        std::unordered_map<std::uint32_t, std::vector<long>> where;
+        for (std::size_t i = 0; i < n; ++i) where[m[i]].push_back(long(i));
+        for (long i = 0; i < long(n); ++i) {
+            const auto& w = where[m[std::size_t(i)]];
+            for (long j : w) {
+                if (j <= i) continue;
+                if (at(i - 1) == at(j + 1)) continue; // not the start of the run
+                long r = 0;
+                while (i + r + 1 < j - r - 1 && at(i + r + 1) == at(j - r - 1)) ++r;
+                const int in = detail::sideOfCurve(*sm2, at(i + r), at(i + r - 1), at(i + r + 1), at(j - r - 1));
+                const int out = detail::sideOfCurve(*sm2, at(i), at(i - 1), at(i + 1), at(j + 1));
+                const bool crossing = in != 0 && out != 0 && in != out;
+                if (visit(std::size_t(i), std::size_t(j), crossing)) return;
+            }
+        }
+    }
+
+    /// Cuts out sub-loops between two visits of the same M4 vertex; keeps the part through the
+    /// start (the longer one if both pass it). Returns the number removed.
+    int removeLassos(std::vector<std::uint32_t>& seq) const
+    {
+        int removed = 0;
+        for (bool again = true; again;) {
+            again = false;
+            std::unordered_map<std::uint32_t, std::size_t> first;
+            for (std::size_t j = 0; j < seq.size() && !again; ++j) {
+                const auto [it, fresh] = first.emplace(seq[j], j);
+                if (fresh) continue;
+                const std::size_t i = it->second;
+                std::vector<std::uint32_t> inner(seq.begin() + long(i), seq.begin() + long(j));
+                std::vector<std::uint32_t> outer(seq.begin() + long(j), seq.end());
+                outer.insert(outer.end(), seq.begin(), seq.begin() + long(i));
+                if (i == 0 && inner.size() > outer.size()) seq = inner;
+                else if (i == 0) seq = outer;
+                else seq.erase(seq.begin() + long(i), seq.begin() + long(j));
+                ++removed;
+                again = true;
+            }
+        }
+        return removed;
+    }
+
+    /// Resolves one transversal self-crossing on M2 by cut-and-reconnect (thesis 5.2.1): the
+    /// part between the two passes is reversed (on the opposite M4 sheets) and reconnected so
+    /// the passes only graze. Returns false if there is none.
+    bool reconnectOnce(std::vector<std::uint32_t>& seq, std::uint32_t start) const
+    {
+        const std::vector<std::uint32_t> m = m2Sequence(seq);
+        std::size_t ci = 0, cj = 0;
+        bool found = false;
+        forEachSelfMeeting(m, [&](std::size_t i, std::size_t j, bool crossing) {
+            if (!crossing || seq[i] == seq[j]) return false;
+            ci = i;
+            cj = j;
+            found = true;
+            return true;
+        });
+        if (!found) return false;
+        const std::size_t n = seq.size();
+        std::vector<std::uint32_t> out(seq.begin() + long(ci), seq.begin() + long(cj) + 1);
+        for (std::size_t t = 1; t < n - (cj - ci); ++t) out.push_back(deck2[seq[(ci + n - t) % n]]);
+        if (std::find(out.begin(), out.end(), start) == out.end()) {
+            // The start lay on the reversed part: the same loop, traversed the other way.
+            std::reverse(out.begin(), out.end());
+            for (auto& v : out) v = deck2[v];
+        }
+        const auto it = std::find(out.begin(), out.end(), start);
+        if (it != out.end()) std::rotate(out.begin(), it, out.end());
+        seq.swap(out);
+        return true;
+    }
+
+    bool adjacentCycle(const std::vector<std::uint32_t>& seq) const
+    {
+        for (std::size_t i = 0; i < seq.size(); ++i)
+            if (sm4->findSlot(seq[i], seq[(i + 1) % seq.size()]) == geodesy::kNone) return false;
+        return seq.size() >= 3;
+    }
+
+    DualLoop makeLoop(const std::vector<std::uint32_t>& seq) const
+    {
+        DualLoop loop;
+        loop.found = true;
+        for (std::uint32_t v : seq) loop.vertices.push_back(vertex(v));
+        for (std::size_t i = 0; i < seq.size(); ++i)
+            loop.length += detail::norm(detail::sub(sm4->position(seq[(i + 1) % seq.size()]), sm4->position(seq[i])));
+        return loop;
+    }
+
+    int crossings(const std::vector<std::uint32_t>& a, const std::vector<std::uint32_t>& b) const
+    {
+        const std::size_t na = a.size(), nb = b.size();
+        if (na < 3 || nb < 3) return 0;
+        std::unordered_map<std::uint32_t, std::size_t> pos;
+        for (std::size_t i = 0; i < na; ++i) pos.emplace(a[i], i);
+        auto posOf = [&](std::uint32_t v) {
+            const auto it = pos.find(v);
+            return it == pos.end() ? long(-1) : long(it->second);
+        };
+        auto shared = [&](std::size_t i) { // edge b[i] → b[i+1] is an edge of a
+            const long p = posOf(b[i % nb]), q = posOf(b[(i + 1) % nb]);
+            if (p < 0 || q < 0) return false;
+            const long d = (q - p + long(na)) % long(na);
+            return d == 1 || d == long(na) - 1;
+        };
+        std::size_t s = 0;
+        while (s < nb && shared((s + nb - 1) % nb)) ++s; // an edge into b[s] that is not shared
+        if (s == nb) return 0;                               // b runs entirely along a
+        auto sideAt = [&](std::uint32_t v, std::uint32_t y) {
+            const std::size_t p = std::size_t(posOf(v));
+            return detail::sideOfCurve(*sm2, v, a[(p + na - 1) % na], a[(p + 1) % na], y);
+        };
+        int count = 0;
+        for (std::size_t t = 0; t < nb;) {
+            const std::size_t i0 = (s + t) % nb;
+            if (posOf(b[i0]) < 0) {
+                ++t;
+                continue;
+            }
+            std::size_t len = 0; // run b[i0] .. b[i0+len] along shared edges
+            while (len + 1 < nb && shared(i0 + len)) ++len;
+            const std::size_t i1 = (i0 + len) % nb;
+            const int in = sideAt(b[i0], b[(i0 + nb - 1) % nb]);
+            const int out = sideAt(b[i1], b[(i1 + 1) % nb]);
+            if (in != 0 && out != 0 && in != out) ++count;
+            t += len + 1;
+        }
+        return count;
+    }
+
+    std::vector<std::uint32_t> m4Sequence(const DualLoop& l) const
+    {
+        std::vector<std::uint32_t> s;
+        for (const auto& v : l.vertices) s.push_back(v.m4Vertex);
+        return s;
+    }
+    std::vector<std::uint32_t> m2Sequence(const DualLoop& l) const
+    {
+        std::vector<std::uint32_t> s;
+        for (const auto& v : l.vertices) s.push_back(v.m2Vertex);
+        return s;
+    }
+};
+
+DualLoopBuilder::DualLoopBuilder(const TriangleMeshDomain& d, const CrossField& f, const DualLoopOptions& o)
+{
+    if (!(o.alpha >= 1) || !std::isfinite(o.alpha))
+        throw InputError("", "dual loops: alpha must be a finite number >= 1, got " + std::to_string(o.alpha));
+    if (o.k < 1) throw InputError("", "dual loops: STVD depth k must be >= 1, got " + std::to_string(o.k));
+    if (!(o.maxDeviationDeg > 0 && o.maxDeviationDeg < 90))
+        throw InputError("", "dual loops: maximal deviation must be in (0, 90) degrees, got " +
+                                 std::to_string(o.maxDeviationDeg));
+    mImpl = std::make_unique<Impl>(d, f, o);
+    Impl& m = *mImpl;
+
+    // === The covering meshes; the M4 one carries the lifted direction field per triangle.
+    m.sm4 = std::make_unique<SurfaceMesh>(m.mesh4.geometry);
+    m.sm2 = std::make_unique<SurfaceMesh>(m.mesh2.geometry);
+    if (m.sm4->faceCount() != m.cov4.liftedSampleCount())
+        throw RuntimeError("", "dual loops: the covering mesh lost triangles");
+    const std::size_t nv4 = m.sm4->vertexCount();
+    m.m4ToM2.assign(nv4, kNoIndex);
+    m.deck2.assign(nv4, kNoIndex);
+    m.branch.assign(nv4, 0);
+    m.onCurve.assign(nv4, {});
+    std::vector<geodesy::Vec3> dirs(m.sm4->faceCount());
+    for (std::uint32_t ls = 0; ls < m.cov4.liftedSampleCount(); ++ls) {
+        dirs[ls] = m.cov4.direction(ls);
+        const std::uint32_t s = m.cov4.sampleOf(ls);
+        const int i = m.cov4.sheetOf(ls);
+        const auto& t4 = m.sm4->triangle(ls);
+        const auto& t4r = m.sm4->triangle(m.cov4.deck(ls, 2));
+        const std::uint32_t* t2 = m.mesh2.geometry.faceBegin(m.cov2.liftedSample(s, i));
+        for (int k = 0; k < 3; ++k) {
+            m.m4ToM2[t4[k]] = t2[k];
+            m.deck2[t4[k]] = t4r[k];
+        }
+    }
+    for (std::uint32_t v = 0; v < nv4; ++v) m.branch[v] = m.mesh4.vertexRamification[v] > 1;
+
+    // === c_α as a tensor norm, its meta-graph, and the static constraints.
+    m.norm = std::make_unique<geodesy::TensorNorm>(geodesy::directionFieldNorm(*m.sm4, dirs, o.alpha));
+    m.graph = std::make_unique<geodesy::StvdMetaGraph>(*m.norm, o.k);
+    const double cosMax = std::cos(o.maxDeviationDeg * M_PI / 180) - 1e-9;
+    geodesy::StvdMetaGraph& g = *m.graph;
+    for (std::uint32_t e = 0; e < g.metaEdgeCount(); ++e) {
+        bool bad = m.branch[g.origin(e)] != 0;
+        const geodesy::Vec3 D = geodesy::operator-(m.sm4->position(g.target(e)), m.sm4->position(g.origin(e)));
+        for (const std::uint32_t* s = g.chainBegin(e); s != g.chainEnd(e) && !bad; ++s) {
+            bad = m.branch[m.sm4->slotTarget(*s)] != 0;
+            const std::uint32_t edge = m.sm4->slotEdge(*s);
+            for (std::uint32_t i = m.sm4->edgeFaceBegin(edge); i < m.sm4->edgeFaceEnd(edge) && !bad; ++i) {
+                const std::uint32_t face = m.sm4->edgeFace(i);
+                const geodesy::Vec3& nrm = m.sm4->faceNormal(face);
+                const geodesy::Vec3 p = geodesy::operator-(D, geodesy::operator*(geodesy::dot(D, nrm), nrm));
+                const double len = geodesy::norm(p);
+                bad = !(len > 0) || geodesy::dot(p, dirs[face]) < cosMax * len;
+            }
+        }
+        if (bad) g.setForbidden(e, true);
+    }
+}
+
+DualLoopBuilder::~DualLoopBuilder() = default;
+
+std::uint32_t DualLoopBuilder::m4Vertex(std::uint32_t cell, std::uint32_t sample, int sheet) const
+{
+    const Impl& m = *mImpl;
+    if (sample >= m.domain.sampleCount()) return kNoIndex;
+    const auto corners = m.domain.sampleCells(sample);
+    const auto& t = m.sm4->triangle(m.cov4.liftedSample(sample, sheet));
+    for (int k = 0; k < 3; ++k)
+        if (corners[k] == cell) return t[k];
+    return kNoIndex;
+}
+
+std::uint32_t DualLoopBuilder::reversedM4Vertex(std::uint32_t v) const { return mImpl->deck2[v]; }
+bool DualLoopBuilder::isBranchPoint(std::uint32_t v) const { return mImpl->branch[v] != 0; }
+const BranchedCovering& DualLoopBuilder::m4() const { return mImpl->cov4; }
+const BranchedCovering& DualLoopBuilder::m2() const { return mImpl->cov2; }
+const std::vector<DualLoop>& DualLoopBuilder::accepted() const { return mImpl->accepted; }
+std::size_t DualLoopBuilder::metaEdgeCount() const { return mImpl->graph->metaEdgeCount(); }
+
+std::size_t DualLoopBuilder::forbiddenMetaEdgeCount() const
+{
+    std::size_t n = 0;
+    for (std::uint32_t e = 0; e < mImpl->graph->metaEdgeCount(); ++e) n += mImpl->graph->forbidden(e);
+    return n;
+}
+
+DualLoop DualLoopBuilder::build(std::uint32_t start) const
+{
+    const Impl& m = *mImpl;
+    const geodesy::StvdMetaGraph& g = *m.graph;
+    if (start >= m.sm4->vertexCount())
+        throw InputError("", "dual loops: start vertex " + std::to_string(start) + " out of range");
+    if (m.branch[start]) return {};
+    const bool constrained = m.opts.forbidCrossings && !m.curves.empty();
+
+    // === Front propagation on M4 from the start.
+    geodesy::MetaGraphQuery q;
+    if (constrained)
+        q.transition = [&m](std::uint32_t e, VertexFlags from, VertexFlags& to) { return m.walk(e, from, to); };
+    const geodesy::MetaGraphResult r = g.distance({start}, q, m.opts.progress);
+
+    // === Closing meta-edges back into the start, cheapest first.
+    struct Closing {
+        double cost;
+        std::uint32_t edge;
+    };
+    std::vector<Closing> closing;
+    for (std::uint32_t u = 0; u < r.distance.size(); ++u) {
+        if (u == start || !std::isfinite(r.distance[u])) continue;
+        std::uint32_t lo = g.edgeBegin(u), hi = g.edgeEnd(u);
+        while (lo < hi) {
+            const std::uint32_t mid = lo + (hi - lo) / 2;
+            if (g.target(mid) < start) lo = mid + 1;
+            else hi = mid;
+        }
+        if (lo == g.edgeEnd(u) || g.target(lo) != start || g.forbidden(lo)) continue;
+        VertexFlags to = 0;
+        if (constrained && !m.walk(lo, r.flags[u], to)) continue;
+        closing.push_back({r.distance[u] + g.weight(lo), lo});
+    }
+    std::sort(closing.begin(), closing.end(), [](const Closing& a, const Closing& b) {
+        return a.cost < b.cost || (a.cost == b.cost && a.edge < b.edge);
+    });
+
+    std::vector<std::vector<std::uint32_t>> acceptedM2;
+    for (const DualLoop& a : m.accepted) acceptedM2.push_back(m.m2Sequence(a));
+    const std::size_t tries = std::min<std::size_t>(closing.size(), std::size_t(std::max(1, m.opts.maxClosingCandidates)));
+    for (std::size_t c = 0; c < tries; ++c) {
+        // === Expand the meta-edges into a cycle of M4 vertices.
+        std::vector<std::uint32_t> metas{closing[c].edge};
+        for (std::uint32_t v = g.origin(closing[c].edge); v != start;) {
+            const std::uint32_t e = r.predecessorMetaEdge[v];
+            metas.push_back(e);
+            v = g.origin(e);
+        }
+        std::reverse(metas.begin(), metas.end());
+        std::vector<std::uint32_t> seq{start};
+        for (std::uint32_t e : metas) {
+            const std::vector<std::uint32_t> step = m.straightChain(e);
+            seq.insert(seq.end(), step.begin(), step.end());
+        }
+        seq.pop_back(); // the start again
+
+        // === Local repairs: lassos on M4, self-crossings on M2.
+        int lassos = m.removeLassos(seq), reconnections = 0;
+        while (reconnections < 16 && m.reconnectOnce(seq, start)) {
+            ++reconnections;
+            lassos += m.removeLassos(seq);
+        }
+        if (seq.empty() || seq.front() != start || !m.adjacentCycle(seq)) continue;
+
+        // === Validate: simple on M4, no self-crossing on M2, no crossing of accepted loops.
+        std::vector<std::uint32_t> sorted = seq;
+        std::sort(sorted.begin(), sorted.end());
+        if (std::adjacent_find(sorted.begin(), sorted.end()) != sorted.end()) continue;
+        bool ok = true;
+        const std::vector<std::uint32_t> m2 = m.m2Sequence(seq);
+        m.forEachSelfMeeting(m2, [&](std::size_t, std::size_t, bool crossing) { return !(ok = !crossing); });
+        if (m.opts.forbidCrossings)
+            for (const auto& a : acceptedM2) ok = ok && m.crossings(a, m2) == 0;
+        if (!ok) continue;
+        DualLoop loop = m.makeLoop(seq);
+        loop.cost = closing[c].cost;
+        loop.reconnections = reconnections;
+        loop.lassosRemoved = lassos;
+        loop.closingsTried = int(c + 1);
+        return loop;
+    }
+    return {};
+}
+
+DualLoop DualLoopBuilder::liftCycle(std::uint32_t start, const std::vector<std::uint32_t>& cells) const
+{
+    const Impl& m = *mImpl;
+    if (start >= m.sm4->vertexCount() || cells.size() < 3 || m.mesh4.vertexCell[start] != cells[0]) return {};
+    std::vector<std::uint32_t> seq{start};
+    std::uint32_t cur = start;
+    for (std::size_t t = 1; t <= cells.size(); ++t) {
+        const std::uint32_t c = cells[t % cells.size()];
+        std::uint32_t nextV = kNoIndex;
+        for (std::uint32_t s = m.sm4->slotBegin(cur); s < m.sm4->slotEnd(cur); ++s)
+            if (m.mesh4.vertexCell[m.sm4->slotTarget(s)] == c) nextV = m.sm4->slotTarget(s);
+        if (nextV == kNoIndex || m.branch[nextV]) return {};
+        cur = nextV;
+        if (t < cells.size()) seq.push_back(cur);
+    }
+    if (cur != start) return {};
+    return m.makeLoop(seq);
+}
+
+void DualLoopBuilder::accept(const DualLoop& loop)
+{
+    Impl& m = *mImpl;
+    const std::vector<std::uint32_t> seq = m.m4Sequence(loop);
+    if (!loop.found || !m.adjacentCycle(seq))
+        throw InputError("", "dual loops: accepted loop is not a closed cycle on M4");
+    std::vector<std::uint32_t> sorted = seq;
+    std::sort(sorted.begin(), sorted.end());
+    if (std::adjacent_find(sorted.begin(), sorted.end()) != sorted.end())
+        throw InputError("", "dual loops: accepted loop repeats an M4 vertex");
+    m.accepted.push_back(loop);
+    if (!m.opts.forbidCrossings) return;
+
+    // === Both pre-images of its M2 image become curves the front may run along, not cross.
+    std::vector<char> touched(m.sm4->vertexCount(), 0);
+    std::vector<std::uint32_t> reversed(seq.size());
+    for (std::size_t i = 0; i < seq.size(); ++i) reversed[i] = m.deck2[seq[i]];
+    for (const std::vector<std::uint32_t>* cv : {&seq, static_cast<const std::vector<std::uint32_t>*>(&reversed)}) {
+        const std::uint32_t id = std::uint32_t(m.curves.size());
+        m.curves.push_back(*cv);
+        for (std::uint32_t p = 0; p < cv->size(); ++p) {
+            auto& list = m.onCurve[(*cv)[p]];
+            if (list.size() >= kMaxCurvesPerVertex)
+                throw RuntimeError("", "dual loops: more than 32 loops through one vertex");
+            list.emplace_back(id, p);
+            touched[(*cv)[p]] = 1;
+        }
+    }
+    // === Static whiskers: meta-edges that cross a curve inside their chain are never allowed.
+    geodesy::StvdMetaGraph& g = *m.graph;
+    for (std::uint32_t e = 0; e < g.metaEdgeCount(); ++e) {
+        if (g.forbidden(e)) continue;
+        bool near = touched[g.origin(e)] != 0;
+        for (const std::uint32_t* s = g.chainBegin(e); s != g.chainEnd(e) && !near; ++s)
+            near = touched[m.sm4->slotTarget(*s)] != 0;
+        if (!near) continue;
+        VertexFlags to = 0;
+        if (!m.walk(e, 0, to)) g.setForbidden(e, true);
+    }
+}
+
+DualLoop DualLoopBuilder::repairOnM2(const DualLoop& loop) const
+{
+    const Impl& m = *mImpl;
+    std::vector<std::uint32_t> seq = m.m4Sequence(loop);
+    if (!loop.found || seq.empty()) return {};
+    const std::uint32_t start = seq.front();
+    int lassos = m.removeLassos(seq), reconnections = 0;
+    while (reconnections < 16 && m.reconnectOnce(seq, start)) {
+        ++reconnections;
+        lassos += m.removeLassos(seq);
+    }
+    if (!m.adjacentCycle(seq)) return {};
+    DualLoop out = m.makeLoop(seq);
+    out.cost = loop.cost;
+    out.reconnections = reconnections;
+    out.lassosRemoved = lassos;
+    return out;
+}
+
+int DualLoopBuilder::crossingsOnM2(const DualLoop& a, const DualLoop& b) const
+{
+    return mImpl->crossings(mImpl->m2Sequence(a), mImpl->m2Sequence(b));
+}
+
+int DualLoopBuilder::selfCrossingsOnM2(const DualLoop& loop) const
+{
+    int n = 0;
+    mImpl->forEachSelfMeeting(mImpl->m2Sequence(loop), [&](std::size_t, std::size_t, bool crossing) {
+        n += crossing;
+        return false;
+    });
+    return n;
+}
+
+} // namespace quadcrust::layout

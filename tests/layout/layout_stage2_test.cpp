@@ -1,0 +1,435 @@
+// SPDX-License-Identifier: MPL-2.0
+/// @file layout_stage2_test.cpp
+/// @brief Stage 2 end to end: greedy separation and primalisation on a cube (3 loops, 8 nodes
+/// of valence 3, 6 quads), a torus without singularities (post-validation alone cuts it into a
+/// disc), a shared real model, and negative tests that show the validity check has teeth
+/// (too few loops; loops that cross on M2 give a layout that is quad-only on M but violates
+/// (D1) and the region valence–index relation of Theorem 5.1.1), and loops that run along
+/// each other on shared mesh edges.
+#include "layout/dual_loop_layout.h"
+
+#include "io/read.h"
+#include "io/synthetic.h"
+#include "layout/cross_field.h"
+#include "layout/singularities.h"
+#include "layout/triangle_mesh_domain.h"
+#include "tests/layout/shapes.h"
+#include "tests/support/test_data.h"
+
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <map>
+#include <set>
+#include <utility>
+
+using namespace quadcrust;
+using namespace quadcrust::layout;
+
+namespace {
+
+/// Structural checks every valid layout must pass, recomputed from the graph (not the
+/// validity flags): Euler, Poincaré–Hopf over node valences, patches with 4 corners and sides
+/// that agree with the arcs, rotations that list each half-arc once at the node it belongs to,
+/// face chains that start and end at the arc's nodes and cross loops exactly once.
+void expectConsistentLayout(const TriangleMeshDomain& d, const DualLoopLayout& L)
+{
+    const QuadLayoutGraph& g = L.graph;
+    const long chi = d.eulerCharacteristic();
+    EXPECT_EQ(long(g.nodes.size()) - long(g.arcs.size()) + long(g.patches.size()), chi);
+    long defect = 0;
+    for (const LayoutNode& n : g.nodes) defect += 4 - n.valence;
+    EXPECT_EQ(defect, 4 * chi); // Σ (4 − valence) = 4χ for an all-quad layout
+    EXPECT_EQ(4 * g.patches.size(), 2 * g.arcs.size()); // every arc borders two patch sides
+    std::vector<int> halfUse(2 * g.arcs.size(), 0);
+    for (std::uint32_t n = 0; n < g.nodes.size(); ++n) {
+        EXPECT_EQ(int(g.nodes[n].rotation.size()), g.nodes[n].valence);
+        for (std::uint32_t h : g.nodes[n].rotation) {
+            ++halfUse[h];
+            EXPECT_EQ(g.arcs[h / 2].nodes[h % 2], n);
+        }
+    }
+    for (int u : halfUse) EXPECT_EQ(u, 1);
+    for (const LayoutPatch& p : g.patches)
+        for (int k = 0; k < 4; ++k) {
+            const LayoutArc& a = g.arcs[p.arcs[std::size_t(k)]];
+            const std::set<std::uint32_t> ends{a.nodes[0], a.nodes[1]};
+            const std::set<std::uint32_t> corner{p.corners[std::size_t(k)], p.corners[std::size_t((k + 1) % 4)]};
+            EXPECT_EQ(ends, corner) << "patch side " << k;
+        }
+    // Face chains.
+    std::set<std::pair<std::uint32_t, std::uint32_t>> loopEdges;
+    for (const DualLoop& l : L.loops)
+        for (std::size_t i = 0; i < l.vertices.size(); ++i) {
+            const std::uint32_t a = l.vertices[i].cell, b = l.vertices[(i + 1) % l.vertices.size()].cell;
+            loopEdges.emplace(std::min(a, b), std::max(a, b));
+        }
+    std::size_t chains = 0;
+    for (const LayoutArc& a : g.arcs) {
+        if (a.faceChain.empty()) continue;
+        ++chains;
+        EXPECT_EQ(a.faceChain.front(), g.nodes[a.nodes[0]].sample);
+        EXPECT_EQ(a.faceChain.back(), g.nodes[a.nodes[1]].sample);
+        int crossed = 0;
+        for (std::size_t k = 0; k + 1 < a.faceChain.size(); ++k) {
+            const auto f = d.sampleCells(a.faceChain[k]), h = d.sampleCells(a.faceChain[k + 1]);
+            std::vector<std::uint32_t> common;
+            for (std::uint32_t x : f)
+                for (std::uint32_t y : h)
+                    if (x == y) common.push_back(x);
+            ASSERT_GE(common.size(), 1u);
+            if (common.size() == 2 && loopEdges.count({std::min(common[0], common[1]), std::max(common[0], common[1])}))
+                ++crossed;
+        }
+        EXPECT_EQ(crossed, 1);
+    }
+    EXPECT_GT(chains, g.arcs.size() / 2);
+}
+
+/// Lifts a cycle of cells to M4 from its first cell on @p sheet of a face at it.
+DualLoop lift(const DualLoopBuilder& b, const TriangleMeshDomain& d, const std::vector<std::uint32_t>& cells, int sheet)
+{
+    for (std::uint32_t s = 0; s < d.sampleCount(); ++s) {
+        const auto c = d.sampleCells(s);
+        if (c[0] == cells[0] || c[1] == cells[0] || c[2] == cells[0])
+            return b.liftCycle(b.m4Vertex(cells[0], s, sheet), cells);
+    }
+    return {};
+}
+
+/// The principal field of a torus of revolution about z (one direction along the meridians),
+/// exact per triangle, with period jumps from rounding each link's residual: no singularity.
+CrossField torusField(const TriangleMeshDomain& d, double R)
+{
+    CrossField f;
+    f.theta.resize(d.sampleCount());
+    f.periodJump.resize(d.linkCount());
+    f.constraint.assign(d.sampleCount(), CrossConstraint::Free);
+    f.target.assign(d.sampleCount(), 0);
+    f.alignTurns.assign(d.sampleCount(), 0);
+    f.gaugeFixed.assign(d.sampleCount(), 0);
+    f.treeLink.assign(d.linkCount(), 0);
+    for (std::uint32_t s = 0; s < d.sampleCount(); ++s) {
+        const Vec3& p = d.frame(s).origin;
+        const double u = std::atan2(p[1], p[0]), v = std::atan2(p[2], std::hypot(p[0], p[1]) - R);
+        f.theta[s] = angleInFrame(d.frame(s), {-std::sin(v) * std::cos(u), -std::sin(v) * std::sin(u), std::cos(v)});
+    }
+    for (std::uint32_t l = 0; l < d.linkCount(); ++l) {
+        const DomainLink& k = d.link(l);
+        f.periodJump[l] = int(std::lround((f.theta[k.b] - f.theta[k.a] - k.transport) / (M_PI / 2)));
+    }
+    return f;
+}
+
+struct CubeCase {
+    CubeCase() : domain(test::makeCube(8))
+    {
+        CrossFieldOptions o;
+        o.featureAngleDeg = 45;
+        field = computeCrossField(domain, o);
+        report = findSingularities(domain, field, o);
+    }
+    TriangleMeshDomain domain;
+    CrossField field;
+    SingularityReport report;
+};
+
+} // namespace
+
+TEST(LayoutStage2, CubeGivesThreeLoopsEightNodesSixQuads)
+{
+    const CubeCase c;
+    ASSERT_EQ(c.report.nodes.size(), 8u);
+    const DualLoopLayout L = buildDualLoopLayout(c.domain, c.field, c.report.nodes);
+    const QuadLayoutGraph& g = L.graph;
+    EXPECT_TRUE(g.validity.valid) << g.validity.failure;
+    EXPECT_TRUE(L.separated);
+    EXPECT_EQ(L.loops.size(), 3u);
+    EXPECT_EQ(g.nodes.size(), 8u);
+    EXPECT_EQ(g.arcs.size(), 12u);
+    EXPECT_EQ(g.patches.size(), 6u);
+    EXPECT_EQ(g.valenceHistogram[3], 8);
+    EXPECT_EQ(g.mergedSingularities, 0);
+    EXPECT_EQ(g.validity.valenceMismatches, 0);
+    // Every node holds its own corner singularity; every patch has four different corners.
+    std::set<std::uint32_t> cells;
+    for (const LayoutNode& n : g.nodes) {
+        ASSERT_EQ(n.singularities.size(), 1u);
+        cells.insert(n.cell);
+    }
+    EXPECT_EQ(cells.size(), 8u);
+    for (const LayoutPatch& p : g.patches)
+        EXPECT_EQ(std::set<std::uint32_t>(p.corners.begin(), p.corners.end()).size(), 4u);
+    // Each loop is a belt: it crosses the other two on M, never on M2.
+    for (std::size_t i = 0; i < L.loops.size(); ++i) EXPECT_GE(L.loops[i].vertices.size(), 3u);
+    expectConsistentLayout(c.domain, L);
+    EXPECT_EQ(L.stats.pairIndicators, 28u);
+}
+
+TEST(LayoutStage2, TorusWithoutSingularitiesIsCutIntoOneRegularPatch)
+{
+    const TriangleMeshDomain d(io::makeTorus(1.0, 0.35, 48, 24));
+    CrossField f = torusField(d, 1.0);
+    const SingularityReport rep = findSingularities(d, f);
+    ASSERT_EQ(rep.nodes.size(), 0u) << "principal directions of a torus of revolution have no singularity";
+    const DualLoopLayout L = buildDualLoopLayout(d, f, rep.nodes);
+    const QuadLayoutGraph& g = L.graph;
+    EXPECT_TRUE(g.validity.valid) << g.validity.failure;
+    EXPECT_TRUE(L.separated);
+    EXPECT_EQ(g.validity.euler, 0);
+    EXPECT_GE(g.patches.size(), 1u);
+    EXPECT_GE(L.loops.size(), 2u); // a torus needs a meridian and a longitude at least
+    EXPECT_GE(L.stats.cycleIndicators, 2u);
+    for (const LayoutNode& n : g.nodes) EXPECT_EQ(n.valence, 4); // no irregular node
+    expectConsistentLayout(d, L);
+}
+
+TEST(LayoutStage2, TooFewLoopsFailValidation)
+{
+    const CubeCase c;
+    const DualLoopLayout L = buildDualLoopLayout(c.domain, c.field, c.report.nodes);
+    ASSERT_EQ(L.loops.size(), 3u);
+    // Two belts: still a quad layout (4 nodes, 2 patches), but each node merges two corners.
+    std::vector<DualLoop> two(L.loops.begin(), L.loops.begin() + 2);
+    const QuadLayoutGraph g2 = primalize(c.domain, two, c.report.nodes);
+    EXPECT_TRUE(g2.validity.valid) << g2.validity.failure;
+    EXPECT_EQ(g2.nodes.size(), 4u);
+    EXPECT_EQ(g2.patches.size(), 2u);
+    EXPECT_EQ(g2.mergedSingularities, 4);
+    EXPECT_EQ(g2.validity.valenceMismatches, 0); // two corners of index 1/4: valence 2
+    // One belt crosses nothing: two valence-0 regions, not a layout.
+    const QuadLayoutGraph g1 = primalize(c.domain, {L.loops[0]}, c.report.nodes);
+    EXPECT_FALSE(g1.validity.valid);
+    EXPECT_FALSE(g1.validity.d3Valence);
+    EXPECT_EQ(g1.regions.count, 2u);
+
+    // A torus cut by a meridian only is an annulus.
+    const std::uint32_t nu = 32, nv = 16;
+    const TriangleMeshDomain d(io::makeTorus(1.0, 0.35, nu, nv));
+    CrossField f = torusField(d, 1.0);
+    const SingularityReport rep = findSingularities(d, f);
+    const DualLoopBuilder b(d, f);
+    std::vector<std::uint32_t> meridian;
+    for (std::uint32_t j = 0; j < nv; ++j) meridian.push_back(j); // i = 0
+    const DualLoop m = lift(b, d, meridian, 0);
+    ASSERT_TRUE(m.found);
+    const QuadLayoutGraph gm = primalize(d, {m}, rep.nodes);
+    EXPECT_FALSE(gm.validity.valid);
+    ASSERT_EQ(gm.regions.count, 1u);
+    EXPECT_EQ(gm.regions.euler[0], 0); // annulus
+}
+
+TEST(LayoutStage2, CrossingOnM2BreaksValidity)
+{
+    // Meridian i = 0, parallel j = 0, and a diagonal cycle (k, 5 + k) that crosses the meridian
+    // once and the parallel twice. On M the three form a quad-only cell decomposition of the
+    // torus, but the diagonal lifts onto the meridian's M2 sheet (or, from the other sheet,
+    // onto the parallel's), so some crossing lies on one M2 sheet: (D1) fails, and regions
+    // without singularities get valences other than 4 — Theorem 5.1.1 needs M2-simplicity.
+    const std::uint32_t nu = 48, nv = 24;
+    const TriangleMeshDomain d(io::makeTorus(1.0, 0.35, nu, nv));
+    CrossField f = torusField(d, 1.0);
+    const SingularityReport rep = findSingularities(d, f);
+    ASSERT_EQ(rep.nodes.size(), 0u);
+    const DualLoopBuilder b(d, f);
+    std::vector<std::uint32_t> mer, par, diag;
+    for (std::uint32_t j = 0; j < nv; ++j) mer.push_back(j);
+    for (std::uint32_t i = 0; i < nu; ++i) par.push_back(i * nv);
+    for (std::uint32_t k = 0; k < nu; ++k) diag.push_back(k * nv + (5 + k) % nv);
+    const DualLoop m = lift(b, d, mer, 0), p = lift(b, d, par, 1);
+    ASSERT_TRUE(m.found);
+    ASSERT_TRUE(p.found);
+    ASSERT_NE(m.vertices[0].m2Vertex, p.vertices[0].m2Vertex); // different line sheets at (0,0)
+    const QuadLayoutGraph base = primalize(d, {m, p}, rep.nodes);
+    EXPECT_TRUE(base.validity.valid) << base.validity.failure;
+    EXPECT_EQ(base.patches.size(), 1u);
+    for (int sheet : {0, 1}) {
+        const DualLoop x = lift(b, d, diag, sheet);
+        ASSERT_TRUE(x.found);
+        const QuadLayoutGraph g = primalize(d, {m, p, x}, rep.nodes);
+        EXPECT_FALSE(g.validity.valid);
+        EXPECT_FALSE(g.validity.d1Transversal) << g.validity.failure;
+        // The same curves without their lift: a quad layout on M, but not the one the field implies.
+        DualLoop plain = x;
+        for (auto& v : plain.vertices) v.m2Vertex = kNoIndex;
+        DualLoop pm = m, pp = p;
+        for (auto& v : pm.vertices) v.m2Vertex = kNoIndex;
+        for (auto& v : pp.vertices) v.m2Vertex = kNoIndex;
+        const QuadLayoutGraph onM = primalize(d, {pm, pp, plain}, rep.nodes);
+        EXPECT_TRUE(onM.validity.valid) << onM.validity.failure;
+        EXPECT_EQ(onM.patches.size(), 4u);
+        EXPECT_GT(onM.validity.valenceMismatches, 0);
+    }
+}
+
+TEST(LayoutStage2, StripBetweenLoopsRunningAlongEachOtherJoinsARegion)
+{
+    // Meridian M (i = 0), parallel P (j = 12), and a loop M' homotopic to M that runs along
+    // it over j = 0..5, then on column i = 1 round the rest of the tube and back to M through
+    // (1, 0). M' leaves M to the same side at both ends, so it does not cross M: the band
+    // between them is an annulus that P cuts into a disc, and over j = 0..5 the band is only
+    // the strip between the two loops on their shared edges. Two regular regions, 2 patches.
+    const std::uint32_t nu = 32, nv = 24;
+    const TriangleMeshDomain d(io::makeTorus(1.0, 0.35, nu, nv));
+    CrossField f = torusField(d, 1.0);
+    const SingularityReport rep = findSingularities(d, f);
+    ASSERT_EQ(rep.nodes.size(), 0u);
+    const DualLoopBuilder b(d, f);
+    auto cell = [nv](std::uint32_t i, std::uint32_t j) { return i * nv + j % nv; };
+    std::vector<std::uint32_t> mer, par, along;
+    for (std::uint32_t j = 0; j < nv; ++j) mer.push_back(cell(0, j));
+    for (std::uint32_t i = 0; i < nu; ++i) par.push_back(cell(i, 12));
+    for (std::uint32_t j = 0; j <= 5; ++j) along.push_back(cell(0, j));
+    for (std::uint32_t j = 6; j <= nv; ++j) along.push_back(cell(1, j));
+    const DualLoop m = lift(b, d, mer, 0), p = lift(b, d, par, 1), x = lift(b, d, along, 0);
+    ASSERT_TRUE(m.found);
+    ASSERT_TRUE(p.found);
+    ASSERT_TRUE(x.found);
+    const QuadLayoutGraph g = primalize(d, {m, p, x}, rep.nodes);
+    EXPECT_TRUE(g.validity.valid) << g.validity.failure;
+    ASSERT_EQ(g.nodes.size(), 2u);
+    EXPECT_EQ(g.arcs.size(), 4u);
+    EXPECT_EQ(g.patches.size(), 2u);
+    EXPECT_EQ(g.regions.euler[0], 1);
+    EXPECT_EQ(g.regions.euler[1], 1);
+    for (const LayoutNode& n : g.nodes) EXPECT_EQ(n.valence, 4);
+    EXPECT_EQ(g.validity.valenceMismatches, 0);
+    // The band's faces below and above P are joined only through the strip along the run.
+    const auto faceAt = [&](std::uint32_t i, std::uint32_t j) { return std::uint32_t(2 * (i * nv + j)); };
+    const std::uint32_t band = g.regions.sampleRegion[faceAt(0, 10)];
+    EXPECT_EQ(g.regions.sampleRegion[faceAt(0, 20)], band);
+    EXPECT_NE(g.regions.sampleRegion[faceAt(0, 2)], band); // beside the run, across M'
+    EXPECT_EQ(g.regions.sampleRegion[faceAt(0, 2)], g.regions.sampleRegion[faceAt(nu - 1, 2)]);
+    // Without the strip the band would fall apart into two regions (three in all).
+    EXPECT_EQ(g.regions.count, 2u);
+    // Without the shared run (M' replaced by the column i = 1 meridian) the layout is regular.
+    std::vector<std::uint32_t> col;
+    for (std::uint32_t j = 0; j < nv; ++j) col.push_back(cell(1, j));
+    const DualLoop c = lift(b, d, col, 0);
+    ASSERT_TRUE(c.found);
+    const QuadLayoutGraph g2 = primalize(d, {m, p, c}, rep.nodes);
+    EXPECT_TRUE(g2.validity.valid) << g2.validity.failure;
+    EXPECT_EQ(g2.validity.valenceMismatches, 0);
+    EXPECT_EQ(g2.patches.size(), 2u);
+}
+
+namespace {
+
+struct ModelRun {
+    std::size_t singularities = 0;
+    DualLoopLayout layout;
+    double seconds = 0;
+};
+
+ModelRun runModel(const TriangleMeshDomain& d, const DualLoopLayoutOptions& opts = {})
+{
+    ModelRun r;
+    const auto t0 = std::chrono::steady_clock::now();
+    CrossField f = computeCrossField(d);
+    const SingularityReport rep = findSingularities(d, f);
+    r.singularities = rep.nodes.size();
+    r.layout = buildDualLoopLayout(d, f, rep.nodes, opts);
+    r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    return r;
+}
+
+void printRun(const char* file, int thesisPatches, std::size_t faces, const ModelRun& r)
+{
+    const DualLoopLayout& L = r.layout;
+    const QuadLayoutGraph& g = L.graph;
+    int irregular = 0, faceless = 0;
+    for (int v = 0; v < 8; ++v) irregular += v == 4 ? 0 : g.valenceHistogram[std::size_t(v)];
+    for (const LayoutNode& n : g.nodes) faceless += n.sample == kNoIndex;
+    std::printf("[ stage2 ] %-22s F %6zu | singularities %3zu | loops %3zu | nodes %4zu (irregular %3d, faceless %3d) | arcs %4zu | "
+                "patches %4zu (thesis %3d) | merged %2d | valence mismatches %2d | valid %d %s | separated %d | "
+                "candidates %3zu, propagations %5zu, rounds %d, SIs %zu pair + %zu post pair + %zu cycle, uncuttable %zu (%zu on one edge) | "
+                "seconds %.1f (coverings %.1f, loops %.1f, primalise %.2f)\n",
+                file, faces, r.singularities, L.loops.size(), g.nodes.size(), irregular, faceless, g.arcs.size(),
+                g.patches.size(), thesisPatches, g.mergedSingularities, g.validity.valenceMismatches,
+                int(g.validity.valid), g.validity.failure.c_str(), int(L.separated), L.stats.candidatesComputed,
+                L.stats.propagations, L.stats.postValidationRounds, L.stats.pairIndicators,
+                L.stats.addedPairIndicators, L.stats.cycleIndicators, L.stats.hopelessIndicators,
+                L.stats.adjacentPairIndicators, r.seconds, L.stats.secondsCoverings,
+                L.stats.secondsLoops, L.stats.secondsPrimalise);
+    std::fflush(stdout);
+}
+
+} // namespace
+
+TEST(LayoutStage2, SharedModel)
+{
+    const std::string dir = test::sharedDataDir();
+    if (dir.empty()) return;
+    const char* file = "clean/3holes.off";
+    const TriangleMeshDomain d(io::read(dir + "/" + file));
+    const ModelRun r = runModel(d);
+    printRun(file, 20, d.sampleCount(), r);
+    const QuadLayoutGraph& g = r.layout.graph;
+    EXPECT_TRUE(g.validity.valid) << g.validity.failure;
+    EXPECT_TRUE(r.layout.separated);
+    EXPECT_EQ(g.validity.euler, -4); // genus 3
+    EXPECT_EQ(g.validity.valenceMismatches, 0);
+    EXPECT_EQ(g.mergedSingularities, 0);
+    if (g.validity.valid) expectConsistentLayout(d, r.layout);
+    // Every node of valence other than 4 holds exactly one singularity (Theorem 5.1.1).
+    for (const LayoutNode& n : g.nodes) EXPECT_EQ(n.valence == 4, n.singularities.empty());
+}
+
+/// The benchmark table of the note (thesis Table 5.1 beside ours); slow, run by hand with
+/// --gtest_also_run_disabled_tests --gtest_filter=*Table*. QUADCRUST_STAGE2_MODELS picks
+/// models (e.g. "block,ferti"), QUADCRUST_STAGE2_MAXSTARTS sets maxStartsPerIndicator.
+TEST(LayoutStage2, DISABLED_SharedModelsTable)
+{
+    const std::string dir = test::sharedDataDir();
+    if (dir.empty()) return;
+    struct Model {
+        const char* file;
+        int thesisPatches;
+    };
+    for (const Model& m : {Model{"clean/3holes.off", 20}, Model{"clean/block.off", 76}, Model{"clean/fertility.off", 98},
+                           Model{"clean/joint.off", 79}, Model{"clean/rocker-arm.obj", 115}, Model{"clean/eight.off", 0},
+                           Model{"clean/bob_small.ply", 0}, Model{"clean/spot.obj", 0}, Model{"clean/bunny_libigl.off", 0},
+                           Model{"clean/casting.off", 0}, Model{"clean/fandisk.off", 0}}) {
+        const char* only = std::getenv("QUADCRUST_STAGE2_MODELS"); // e.g. "block,fertility"
+        if (only && !std::strstr(only, std::string(m.file).substr(6, 5).c_str())) continue;
+        SCOPED_TRACE(m.file);
+        const TriangleMeshDomain d(io::read(dir + "/" + m.file));
+        DualLoopLayoutOptions o;
+        if (const char* starts = std::getenv("QUADCRUST_STAGE2_MAXSTARTS")) o.maxStartsPerIndicator = std::stoul(starts);
+        const ModelRun r = runModel(d, o);
+        printRun(m.file, m.thesisPatches, d.sampleCount(), r);
+        EXPECT_TRUE(r.layout.graph.validity.valid) << r.layout.graph.validity.failure;
+    }
+}
+
+/// Without M2-simplicity (the builder may cross accepted loops on M2, the greedy keeps
+/// candidates that do) the same model no longer gives a valid layout.
+TEST(LayoutStage2, WithoutM2SimplicityTheSharedModelFailsValidation)
+{
+    const std::string dir = test::sharedDataDir();
+    if (dir.empty()) return;
+    const char* file = std::getenv("QUADCRUST_STAGE2_TEETH") ? std::getenv("QUADCRUST_STAGE2_TEETH") : "clean/3holes.off";
+    const TriangleMeshDomain d(io::read(dir + "/" + file));
+    DualLoopLayoutOptions o;
+    o.loops.forbidCrossings = false;
+    o.keepArrangementM2Simple = false;
+    o.maxStartsPerIndicator = 16; // fewer propagations per candidate: this test only needs the failure
+    const ModelRun r = runModel(d, o);
+    printRun(file, 20, d.sampleCount(), r);
+    EXPECT_FALSE(r.layout.graph.validity.valid);
+    EXPECT_FALSE(r.layout.graph.validity.d1Transversal) << r.layout.graph.validity.failure;
+    // The premise, checked independently of primalisation: some accepted loops cross on M2.
+    CrossField f = computeCrossField(d);
+    findSingularities(d, f);
+    const DualLoopBuilder b(d, f);
+    int crossings = 0;
+    const auto& loops = r.layout.loops;
+    for (std::size_t i = 0; i < loops.size(); ++i)
+        for (std::size_t j = 0; j < loops.size(); ++j)
+            if (i != j) crossings += b.crossingsOnM2(loops[i], loops[j]);
+    EXPECT_GT(crossings, 0);
+}
