@@ -6,11 +6,13 @@
 /// patch, duplicated faces, a loose patch). The demo writes it in two formats, reads it back
 /// through the readers users' files go through, reports its statistics and draws previews.
 /// It then builds the crust with gap bridging and computes geodesic distances on it across the
-/// defects, and a geodesic path. Later stages (decals, layout) extend this job as they land.
+/// defects, a geodesic path and a decal. Later stages (layout) extend this job as they land.
 #include "geodesy/crust_distance.h"
 #include "geodesy/crust_path.h"
+#include "geodesy/parameterization.h"
 #include "io/detail/atomic_file.h"
 #include "io/errors.h"
+#include "io/image.h"
 #include "io/mesh_stats.h"
 #include "io/read.h"
 #include "io/synthetic.h"
@@ -158,11 +160,15 @@ void addDemoCommand(CLI::App& app, Context& ctx)
                     field = solver.solve(src);
                     d = solver.atVertices(field.node);
                 }
+                // The path goes to the farthest vertex on the top of the torus (z > 0.2), the
+                // side the preview looks at.
                 std::size_t far = 0;
+                double farDistance = -1;
                 for (std::size_t v = 0; v < d.size(); ++v)
                     if (std::isfinite(d[v])) {
                         ++reached;
-                        if (d[v] > maxDistance) maxDistance = d[v], far = v;
+                        maxDistance = std::max(maxDistance, d[v]);
+                        if (fromPly.positions[v][2] > 0.2 && d[v] > farDistance) farDistance = d[v], far = v;
                     }
                 {
                     auto t = ctx.phase("path");
@@ -174,7 +180,7 @@ void addDemoCommand(CLI::App& app, Context& ctx)
                 RenderOptions ro;
                 ro.scalar = d;
                 for (std::size_t k = 1; k < path.points.size(); ++k)
-                    ro.segments.push_back({path.points[k - 1], path.points[k], {1.0, 1.0, 1.0}});
+                    ro.segments.push_back({path.points[k - 1], path.points[k], {1.0, 1.0, 1.0}, 4.0});
                 ro.dots.push_back({source, {1.0, 1.0, 1.0}, 7});
                 ro.dots.push_back({fromPly.positions[far], {0.9, 0.1, 0.1}, 7});
                 renderToPng(distPng, fromPly, ro);
@@ -186,12 +192,58 @@ void addDemoCommand(CLI::App& app, Context& ctx)
             ctx.say("geodesic distances from vertex 0 across holes and crack: reached " +
                     std::to_string(reached) + " of " + std::to_string(fromPly.vertexCount()) +
                     " vertices, max distance " + std::to_string(maxDistance) +
-                    "; path to the farthest vertex: length " + std::to_string(path.length) +
+                    "; path to the farthest vertex on top: length " + std::to_string(path.length) +
                     (path.bridged ? ", crossing a bridged hole" : ""));
 
-            ctx.result["outputs"] = {ply, obj, infoPath, png, vdb, distPly, distPng, pathObj};
+            // === A decal around vertex 0 on the broken model: the center-point parameterisation
+            // (polar map of the crust distance, 10.4) with a generated image whose quadrants show
+            // its orientation.
+            const std::string decalImg = dir + "decal.png", decalObj = dir + "broken_torus_decal.obj";
+            const std::string decalPng = dir + "broken_torus_decal.png";
+            geodesy::VertexParam decal;
+            {
+                auto t = ctx.phase("decal");
+                io::Image img(128, 128);
+                for (int y = 0; y < 128; ++y)
+                    for (int x = 0; x < 128; ++x) {
+                        std::uint8_t* px = img.pixel(x, y);
+                        const bool ring = std::abs(std::hypot(x - 63.5, y - 63.5) - 40) < 6;
+                        const bool top = y < 64, left = x < 64;
+                        const std::array<std::uint8_t, 3> c = ring ? std::array<std::uint8_t, 3>{250, 250, 250}
+                                                              : top && left ? std::array<std::uint8_t, 3>{220, 40, 40}
+                                                              : top         ? std::array<std::uint8_t, 3>{240, 200, 30}
+                                                              : left        ? std::array<std::uint8_t, 3>{40, 90, 220}
+                                                                            : std::array<std::uint8_t, 3>{40, 170, 70};
+                        px[0] = c[0], px[1] = c[1], px[2] = c[2], px[3] = 255;
+                    }
+                io::writePng(decalImg, img);
+                voxel::NodeComplex nodes(crust.crust);
+                const voxel::NodeNormals normals = voxel::computeNodeNormals(fromPly, crust.crust, nodes);
+                geodesy::CrustDistanceSolver solver(fromPly, crust.crust, nodes, &normals);
+                geodesy::CenterParamOptions po;
+                po.up = {0, 0, 1};
+                po.size = 0.9;
+                decal = geodesy::centerPointParam(solver, fromPly.positions[0], po);
+                io::ObjWriteOptions oo;
+                oo.material = "decal";
+                oo.textureImage = "decal.png";
+                for (const auto& uv : decal.uv)
+                    oo.texcoords.push_back(std::isfinite(uv[0]) ? std::array<float, 2>{float(uv[0]), float(uv[1])}
+                                                                : std::array<float, 2>{-1.f, -1.f});
+                io::writeObj(decalObj, fromPly, oo);
+                RenderOptions ro;
+                const geodesy::Vec3& n = decal.normal;
+                ro.azimuthDeg = std::atan2(n[1], n[0]) * 180 / M_PI;
+                ro.elevationDeg = std::asin(std::clamp(n[2], -1.0, 1.0)) * 180 / M_PI;
+                renderDecalToPng(decalPng, fromPly, decal.uv, img, ro);
+            }
+            ctx.result["decal"] = {{"covered_vertices", decal.coveredVertices}, {"size", 0.9}};
+            ctx.say("decal of side 0.9 around vertex 0: " +
+                    std::to_string(decal.coveredVertices) + " vertices inside it");
+
+            ctx.result["outputs"] = {ply, obj, infoPath, png, vdb, distPly, distPng, pathObj, decalImg, decalObj, decalPng};
             ctx.result["model"] = info;
-            ctx.result["ran"] = {"generate", "write", "read", "statistics", "preview", "voxelize", "distance", "path"};
+            ctx.result["ran"] = {"generate", "write", "read", "statistics", "preview", "voxelize", "distance", "path", "decal"};
             ctx.say("read back: " + std::string(io::kindName(stats.kind)) + ", " +
                     std::to_string(stats.components) + " components, " +
                     std::to_string(stats.boundaryLoops) + " boundary loops, " +
@@ -204,7 +256,8 @@ void addDemoCommand(CLI::App& app, Context& ctx)
             ctx.say("  broken_torus.png                    preview: boundary edges red, non-manifold blue");
             ctx.say("  broken_torus_crust.vdb              its crust with bridged gaps (OpenVDB)");
             ctx.say("  broken_torus_distance.ply, .png     geodesic distances on the crust (property `distance`)");
-            ctx.say("  broken_torus_path.obj               geodesic path to the farthest vertex (drawn in the .png)");
+            ctx.say("  broken_torus_path.obj               geodesic path to the farthest vertex on top (in the .png)");
+            ctx.say("  broken_torus_decal.obj, .png        a decal (decal.png): texture coordinates + picture");
         };
     });
 }

@@ -74,38 +74,15 @@ void writePathCsv(const std::string& path, const geodesy::CrustPath& p)
     io::writeCsv(path, {"x", "y", "z"}, cols);
 }
 
-/// @brief The input coloured by the source's distances with the path drawn over it, white with a
-/// dark edge. RenderOptions segments are one pixel wide, so the path is drawn as parallel copies
-/// offset in the image plane of renderToPng()'s orthographic view (same frame: bounding-box
-/// centre and radius, azimuth and elevation).
+/// @brief The input coloured by the source's distances with the path drawn over it in white,
+/// 4 pixels wide; the ends as white (from) and red (to) dots.
 void writePreview(const std::string& png, const io::RawGeometry& geom, const std::vector<double>& scalar,
                   const geodesy::CrustPath& p, const Vec3& from, const Vec3& to)
 {
     RenderOptions ro;
     ro.scalar = scalar;
-    Vec3 lo = geom.positions.empty() ? Vec3{0, 0, 0} : geom.positions[0], hi = lo;
-    for (const auto& q : geom.positions)
-        for (int a = 0; a < 3; ++a) lo[a] = std::min(lo[a], q[a]), hi[a] = std::max(hi[a], q[a]);
-    const double radius = std::max(1e-30, 0.5 * geodesy::norm(hi - lo));
-    const double az = ro.azimuthDeg * M_PI / 180, el = ro.elevationDeg * M_PI / 180;
-    const Vec3 toEye{std::cos(el) * std::cos(az), std::cos(el) * std::sin(az), std::sin(el)};
-    const Vec3 right = geodesy::normalized(geodesy::cross(Vec3{0, 0, 1}, toEye));
-    const Vec3 up = geodesy::cross(toEye, right);
-    const double pixel = 2 * radius / (0.95 * std::min(ro.width, ro.height)); // one output pixel
-    // Copies offset across each segment in the image plane: a white core 3.5 pixels wide
-    // with a dark pixel-wide edge on each side (copies along a segment would overlap it).
-    for (std::size_t k = 1; k < p.points.size(); ++k) {
-        const Vec3 d = p.points[k] - p.points[k - 1];
-        const double sx = geodesy::dot(d, right), sy = geodesy::dot(d, up);
-        const double sl = std::hypot(sx, sy);
-        const Vec3 across = sl > 0 ? (1.0 / sl) * ((-sy) * right + sx * up) : right;
-        for (int i = -5; i <= 5; ++i) {
-            const Vec3 off = (0.5 * i * pixel) * across;
-            const std::array<double, 3> rgb = std::abs(i) <= 3 ? std::array<double, 3>{1.0, 1.0, 1.0}
-                                                               : std::array<double, 3>{0.05, 0.05, 0.05};
-            ro.segments.push_back({p.points[k - 1] + off, p.points[k] + off, rgb});
-        }
-    }
+    for (std::size_t k = 1; k < p.points.size(); ++k)
+        ro.segments.push_back({p.points[k - 1], p.points[k], {1.0, 1.0, 1.0}, 4.0});
     ro.dots.push_back({from, {1.0, 1.0, 1.0}, 7});
     ro.dots.push_back({to, {0.9, 0.1, 0.1}, 7});
     renderToPng(png, geom, ro);

@@ -6,6 +6,7 @@
 #include "io/mesh_stats.h"
 #include "io/read.h"
 #include "tools/cli_context.h"
+#include "tools/crust_options.h"
 #include "tools/memory_budget.h"
 #include "tools/render.h"
 #include "voxel/crust_io.h"
@@ -34,28 +35,6 @@ struct VoxelizeArgs {
     std::string memoryBudget, preview;
     bool noNormals = false;
 };
-
-/// `W` (model units), `W%` (of the bounding-box diagonal) or `auto`; empty = the default
-/// (auto for point clouds, none otherwise).
-double gapWidth(const std::string& spec, const io::RawGeometry& geom)
-{
-    const bool points = geom.fileFaces == 0;
-    if (spec.empty()) return points ? voxel::autoGapWidth(geom) : 0.0;
-    if (spec == "auto") return voxel::autoGapWidth(geom);
-    const bool percent = spec.back() == '%';
-    const std::string num = percent ? spec.substr(0, spec.size() - 1) : spec;
-    std::size_t used = 0;
-    double w = 0;
-    try {
-        w = std::stod(num, &used);
-    } catch (const std::exception&) {
-        used = 0;
-    }
-    if (used != num.size() || num.empty() || !std::isfinite(w) || w < 0)
-        throw CLI::ValidationError("--close-gaps",
-                                   "expected a width W >= 0, W% or auto, got '" + spec + "'");
-    return percent ? voxel::gapWidthFromPercent(voxel::boundingBox(geom), w) : w;
-}
 
 } // namespace
 

@@ -88,15 +88,37 @@ void defectEdges(const io::RawGeometry& g, std::vector<std::array<std::uint32_t,
     }
 }
 
-} // namespace
+/// @brief The orthographic view every picture uses: looking at the centre of the box [lo, hi]
+/// from the azimuth and elevation of the options, the box's bounding sphere filling 95% of the
+/// shorter side of a W × H canvas. One frame, so pictures of the same model line up.
+struct ViewFrame {
+    Vec3 centre, toEye, right, up, light;
+    double radius = 1, scale = 1;
+    int W = 0, H = 0;
+    ViewFrame(const Vec3& lo, const Vec3& hi, const RenderOptions& opts, int width, int height)
+        : W(width), H(height)
+    {
+        centre = {(lo[0] + hi[0]) / 2, (lo[1] + hi[1]) / 2, (lo[2] + hi[2]) / 2};
+        radius = std::max(1e-30, 0.5 * std::sqrt(dot(sub(hi, lo), sub(hi, lo))));
+        const double az = opts.azimuthDeg * M_PI / 180, el = opts.elevationDeg * M_PI / 180;
+        toEye = {std::cos(el) * std::cos(az), std::cos(el) * std::sin(az), std::sin(el)};
+        right = normalized(cross(Vec3{0, 0, 1}, toEye));
+        up = cross(toEye, right);
+        scale = 0.95 * std::min(W, H) / (2 * radius);
+        light = normalized(Vec3{toEye[0] + 0.3 * up[0] - 0.2 * right[0], toEye[1] + 0.3 * up[1] - 0.2 * right[1],
+                                toEye[2] + 0.3 * up[2] - 0.2 * right[2]});
+    }
+    /// Canvas x, y and depth towards the eye.
+    Vec3 project(const Vec3& p) const
+    {
+        const Vec3 d = sub(p, centre);
+        return Vec3{W / 2.0 + scale * dot(d, right), H / 2.0 - scale * dot(d, up), dot(d, toEye)};
+    }
+};
 
-void renderToPng(const std::string& path, const io::RawGeometry& g, const RenderOptions& opts)
+/// @brief The view of @p g's bounding box (renderToPng and renderDecalToPng share it).
+ViewFrame viewOfPositions(const io::RawGeometry& g, const RenderOptions& opts, int W, int H)
 {
-    constexpr int kSuper = 2;
-    const int W = opts.width * kSuper, H = opts.height * kSuper;
-    Canvas canvas(W, H);
-
-    // === View frame: orthographic, looking at the bounding-box centre.
     Vec3 lo{std::numeric_limits<double>::max(), std::numeric_limits<double>::max(),
             std::numeric_limits<double>::max()};
     Vec3 hi{-lo[0], -lo[1], -lo[2]};
@@ -106,22 +128,24 @@ void renderToPng(const std::string& path, const io::RawGeometry& g, const Render
             hi[a] = std::max(hi[a], p[a]);
         }
     if (g.positions.empty()) lo = hi = Vec3{0, 0, 0};
-    const Vec3 centre{(lo[0] + hi[0]) / 2, (lo[1] + hi[1]) / 2, (lo[2] + hi[2]) / 2};
-    const double radius = std::max(1e-30, 0.5 * std::sqrt(dot(sub(hi, lo), sub(hi, lo))));
-    const double az = opts.azimuthDeg * M_PI / 180, el = opts.elevationDeg * M_PI / 180;
-    const Vec3 toEye{std::cos(el) * std::cos(az), std::cos(el) * std::sin(az), std::sin(el)};
-    const Vec3 right = normalized(cross(Vec3{0, 0, 1}, toEye));
-    const Vec3 up = cross(toEye, right);
-    const double scale = 0.95 * std::min(W, H) / (2 * radius);
-    auto project = [&](const Vec3& p) {
-        const Vec3 d = sub(p, centre);
-        return Vec3{W / 2.0 + scale * dot(d, right), H / 2.0 - scale * dot(d, up), dot(d, toEye)};
-    };
+    return ViewFrame(lo, hi, opts, W, H);
+}
+
+} // namespace
+
+void renderToPng(const std::string& path, const io::RawGeometry& g, const RenderOptions& opts)
+{
+    constexpr int kSuper = 2;
+    const int W = opts.width * kSuper, H = opts.height * kSuper;
+    Canvas canvas(W, H);
+
+    // === View frame: orthographic, looking at the bounding-box centre.
+    const ViewFrame view = viewOfPositions(g, opts, W, H);
+    const Vec3& light = view.light;
+    const double radius = view.radius;
+    auto project = [&view](const Vec3& p) { return view.project(p); };
     std::vector<Vec3> screen(g.positions.size());
     for (std::size_t i = 0; i < g.positions.size(); ++i) screen[i] = project(g.positions[i]);
-    const Vec3 light = normalized(Vec3{toEye[0] + 0.3 * up[0] - 0.2 * right[0],
-                                       toEye[1] + 0.3 * up[1] - 0.2 * right[1],
-                                       toEye[2] + 0.3 * up[2] - 0.2 * right[2]});
 
     double smin = std::numeric_limits<double>::max(), smax = -smin;
     const bool useScalar = opts.scalar.size() == g.positions.size() && !g.positions.empty();
@@ -222,13 +246,14 @@ void renderToPng(const std::string& path, const io::RawGeometry& g, const Render
         const float bias = float(0.01 * radius);
         for (const auto& sg : opts.segments) {
             const Vec3 a = project(sg.a), b = project(sg.b);
+            const int brush = std::max(kSuper, int(std::lround(sg.widthPx * kSuper))), half = brush / 2;
             const int steps = std::max(1, int(std::ceil(std::max(std::abs(b[0] - a[0]), std::abs(b[1] - a[1])))));
             for (int s = 0; s <= steps; ++s) {
                 const double t = double(s) / steps;
                 const int x = int(a[0] + t * (b[0] - a[0])), y = int(a[1] + t * (b[1] - a[1]));
                 const float z = float(a[2] + t * (b[2] - a[2])) + bias;
-                for (int dy = 0; dy < kSuper; ++dy)
-                    for (int dx = 0; dx < kSuper; ++dx) canvas.plot(x + dx, y + dy, z, sg.rgb);
+                for (int dy = -half; dy < brush - half; ++dy)
+                    for (int dx = -half; dx < brush - half; ++dx) canvas.plot(x + dx, y + dy, z, sg.rgb);
             }
         }
         for (const auto& dot : opts.dots) {
@@ -322,21 +347,10 @@ CellPictureStats renderCellsToPng(const std::string& path, const CellPicture& pi
             lo[a] = std::min(lo[a], c[a]);
             hi[a] = std::max(hi[a], c[a] + 1);
         }
-    const Vec3 wlo = pic.grid.corner(lo), whi = pic.grid.corner(hi);
-    const Vec3 centre{(wlo[0] + whi[0]) / 2, (wlo[1] + whi[1]) / 2, (wlo[2] + whi[2]) / 2};
-    const double radius = std::max(1e-30, 0.5 * std::sqrt(dot(sub(whi, wlo), sub(whi, wlo))));
-    const double az = opts.azimuthDeg * M_PI / 180, el = opts.elevationDeg * M_PI / 180;
-    const Vec3 toEye{std::cos(el) * std::cos(az), std::cos(el) * std::sin(az), std::sin(el)};
-    const Vec3 right = normalized(cross(Vec3{0, 0, 1}, toEye));
-    const Vec3 up = cross(toEye, right);
-    const double scale = 0.95 * std::min(W, H) / (2 * radius);
-    auto project = [&](const Vec3& p) {
-        const Vec3 d = sub(p, centre);
-        return Vec3{W / 2.0 + scale * dot(d, right), H / 2.0 - scale * dot(d, up), dot(d, toEye)};
-    };
-    const Vec3 light = normalized(Vec3{toEye[0] + 0.3 * up[0] - 0.2 * right[0],
-                                       toEye[1] + 0.3 * up[1] - 0.2 * right[1],
-                                       toEye[2] + 0.3 * up[2] - 0.2 * right[2]});
+    const ViewFrame view(pic.grid.corner(lo), pic.grid.corner(hi), opts, W, H);
+    const Vec3 &toEye = view.toEye, &light = view.light;
+    const double scale = view.scale;
+    auto project = [&view](const Vec3& p) { return view.project(p); };
 
     // === Per axis: the face towards the viewer (+a or -a) as a screen parallelogram
     // s0 + u·A + v·B (u, v in [0, 1]), identical for every cell up to translation.
@@ -487,31 +501,12 @@ void renderDecalToPng(const std::string& path, const io::RawGeometry& g, const s
     Canvas canvas(W, H);
 
     // === View frame: as renderToPng(), so both pictures of one model line up.
-    Vec3 lo{std::numeric_limits<double>::max(), std::numeric_limits<double>::max(),
-            std::numeric_limits<double>::max()};
-    Vec3 hi{-lo[0], -lo[1], -lo[2]};
-    for (const auto& p : g.positions)
-        for (int a = 0; a < 3; ++a) {
-            lo[a] = std::min(lo[a], p[a]);
-            hi[a] = std::max(hi[a], p[a]);
-        }
-    if (g.positions.empty()) lo = hi = Vec3{0, 0, 0};
-    const Vec3 centre{(lo[0] + hi[0]) / 2, (lo[1] + hi[1]) / 2, (lo[2] + hi[2]) / 2};
-    const double radius = std::max(1e-30, 0.5 * std::sqrt(dot(sub(hi, lo), sub(hi, lo))));
-    const double az = opts.azimuthDeg * M_PI / 180, el = opts.elevationDeg * M_PI / 180;
-    const Vec3 toEye{std::cos(el) * std::cos(az), std::cos(el) * std::sin(az), std::sin(el)};
-    const Vec3 right = normalized(cross(Vec3{0, 0, 1}, toEye));
-    const Vec3 up = cross(toEye, right);
-    const double scale = 0.95 * std::min(W, H) / (2 * radius);
-    auto project = [&](const Vec3& p) {
-        const Vec3 d = sub(p, centre);
-        return Vec3{W / 2.0 + scale * dot(d, right), H / 2.0 - scale * dot(d, up), dot(d, toEye)};
-    };
+    const ViewFrame view = viewOfPositions(g, opts, W, H);
+    const Vec3& light = view.light;
+    const double radius = view.radius;
+    auto project = [&view](const Vec3& p) { return view.project(p); };
     std::vector<Vec3> screen(g.positions.size());
     for (std::size_t i = 0; i < g.positions.size(); ++i) screen[i] = project(g.positions[i]);
-    const Vec3 light = normalized(Vec3{toEye[0] + 0.3 * up[0] - 0.2 * right[0],
-                                       toEye[1] + 0.3 * up[1] - 0.2 * right[1],
-                                       toEye[2] + 0.3 * up[2] - 0.2 * right[2]});
     auto decalColor = [&](double u, double v) -> std::array<double, 3> {
         if (!(u >= 0 && u <= 1 && v >= 0 && v <= 1)) return base;
         const auto s = sampleImageBilinear(image, u, v);

@@ -32,6 +32,7 @@ struct RenderOptions {
     struct Segment {
         std::array<double, 3> a{}, b{}; ///< end points (model units)
         std::array<double, 3> rgb{};    ///< colour, components in [0, 1]
+        double widthPx = 1;             ///< line width in output pixels
     };
     /// @brief A round dot drawn over the surface (e.g. a singularity).
     struct Dot {
