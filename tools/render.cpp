@@ -61,6 +61,46 @@ struct Canvas {
     }
 };
 
+/// @brief Box-filters the supersampled @p canvas (@p super × @p super samples per pixel) into
+/// a @p width × @p height opaque image.
+io::Image downsample(const Canvas& canvas, int width, int height, int super)
+{
+    io::Image img(width, height);
+    for (int y = 0; y < height; ++y)
+        for (int x = 0; x < width; ++x) {
+            double acc[3] = {0, 0, 0};
+            for (int sy = 0; sy < super; ++sy)
+                for (int sx = 0; sx < super; ++sx) {
+                    const auto& c = canvas.rgb[std::size_t(y * super + sy) * canvas.w + x * super + sx];
+                    for (int q = 0; q < 3; ++q) acc[q] += c[q];
+                }
+            std::uint8_t* px = img.pixel(x, y);
+            for (int q = 0; q < 3; ++q)
+                px[q] = std::uint8_t(std::clamp(acc[q] / (super * super), 0.0, 1.0) * 255 + 0.5);
+            px[3] = 255;
+        }
+    return img;
+}
+
+/// @brief Round dots with a dark rim (visible on any surface colour), depth-biased by @p bias
+/// towards the viewer; @p project maps model space to canvas x, y, depth.
+template <typename Project>
+void drawDots(Canvas& canvas, const std::vector<RenderOptions::Dot>& dots, const Project& project, float bias,
+              int super)
+{
+    for (const auto& dot : dots) {
+        const auto c = project(dot.p);
+        const int r = std::max(1, int(std::lround(dot.radiusPx * super)));
+        for (int dy = -r; dy <= r; ++dy)
+            for (int dx = -r; dx <= r; ++dx)
+                if (dx * dx + dy * dy <= r * r) {
+                    const bool rim = dx * dx + dy * dy > (r - super) * (r - super);
+                    canvas.plot(int(c[0]) + dx, int(c[1]) + dy, float(c[2]) + bias,
+                                rim ? std::array<double, 3>{0.1, 0.1, 0.1} : dot.rgb);
+                }
+    }
+}
+
 /// Edges used by exactly one face (boundary) or more than two (non-manifold), as vertex pairs.
 void defectEdges(const io::RawGeometry& g, std::vector<std::array<std::uint32_t, 2>>& boundary,
                  std::vector<std::array<std::uint32_t, 2>>& nonmanifold)
@@ -256,37 +296,10 @@ void renderToPng(const std::string& path, const io::RawGeometry& g, const Render
                     for (int dx = -half; dx < brush - half; ++dx) canvas.plot(x + dx, y + dy, z, sg.rgb);
             }
         }
-        for (const auto& dot : opts.dots) {
-            const Vec3 c = project(dot.p);
-            const int r = std::max(1, int(std::lround(dot.radiusPx * kSuper)));
-            const float z = float(c[2]) + 2 * bias;
-            for (int dy = -r; dy <= r; ++dy)
-                for (int dx = -r; dx <= r; ++dx)
-                    if (dx * dx + dy * dy <= r * r) {
-                        // A dark rim keeps dots visible on any surface colour.
-                        const bool rim = dx * dx + dy * dy > (r - kSuper) * (r - kSuper);
-                        canvas.plot(int(c[0]) + dx, int(c[1]) + dy, z,
-                                    rim ? std::array<double, 3>{0.1, 0.1, 0.1} : dot.rgb);
-                    }
-        }
+        drawDots(canvas, opts.dots, project, 2 * bias, kSuper);
     }
 
-    // === Downsample and write.
-    io::Image img(opts.width, opts.height);
-    for (int y = 0; y < opts.height; ++y)
-        for (int x = 0; x < opts.width; ++x) {
-            double acc[3] = {0, 0, 0};
-            for (int sy = 0; sy < kSuper; ++sy)
-                for (int sx = 0; sx < kSuper; ++sx) {
-                    const auto& c = canvas.rgb[std::size_t(y * kSuper + sy) * W + x * kSuper + sx];
-                    for (int q = 0; q < 3; ++q) acc[q] += c[q];
-                }
-            std::uint8_t* px = img.pixel(x, y);
-            for (int q = 0; q < 3; ++q)
-                px[q] = std::uint8_t(std::clamp(acc[q] / (kSuper * kSuper), 0.0, 1.0) * 255 + 0.5);
-            px[3] = 255;
-        }
-    io::writePng(path, img);
+    io::writePng(path, downsample(canvas, opts.width, opts.height, kSuper));
 }
 
 // === Cell pictures (voxel crusts)
@@ -445,22 +458,11 @@ CellPictureStats renderCellsToPng(const std::string& path, const CellPicture& pi
         if (xray[i])
             for (int q = 0; q < 3; ++q) canvas.rgb[i][q] = float(0.45 * canvas.rgb[i][q] + 0.55 * bridgeRgb[q]);
 
-    // === Downsample and write.
-    io::Image img(opts.width, opts.height);
-    for (int y = 0; y < opts.height; ++y)
-        for (int x = 0; x < opts.width; ++x) {
-            double acc[3] = {0, 0, 0};
-            for (int sy = 0; sy < kSuper; ++sy)
-                for (int sx = 0; sx < kSuper; ++sx) {
-                    const auto& c = canvas.rgb[std::size_t(y * kSuper + sy) * W + x * kSuper + sx];
-                    for (int q = 0; q < 3; ++q) acc[q] += c[q];
-                }
-            std::uint8_t* px = img.pixel(x, y);
-            for (int q = 0; q < 3; ++q)
-                px[q] = std::uint8_t(std::clamp(acc[q] / (kSuper * kSuper), 0.0, 1.0) * 255 + 0.5);
-            px[3] = 255;
-            if (px[0] > px[1] + 40 && px[1] > px[2] + 30) ++stats.bridgePixels;
-        }
+    const io::Image img = downsample(canvas, opts.width, opts.height, kSuper);
+    for (std::size_t i = 0; i < img.rgba.size(); i += 4) {
+        const std::uint8_t* px = img.rgba.data() + i;
+        if (px[0] > px[1] + 40 && px[1] > px[2] + 30) ++stats.bridgePixels;
+    }
     io::writePng(path, img);
     return stats;
 }
@@ -566,34 +568,9 @@ void renderDecalToPng(const std::string& path, const io::RawGeometry& g, const s
 
     // === Dots (e.g. the decal centre), slightly biased towards the viewer.
     const float bias = float(0.02 * radius);
-    for (const auto& dot : opts.dots) {
-        const Vec3 c = project(dot.p);
-        const int r = std::max(1, int(std::lround(dot.radiusPx * kSuper)));
-        for (int dy = -r; dy <= r; ++dy)
-            for (int dx = -r; dx <= r; ++dx)
-                if (dx * dx + dy * dy <= r * r) {
-                    const bool rim = dx * dx + dy * dy > (r - kSuper) * (r - kSuper);
-                    canvas.plot(int(c[0]) + dx, int(c[1]) + dy, float(c[2]) + bias,
-                                rim ? std::array<double, 3>{0.1, 0.1, 0.1} : dot.rgb);
-                }
-    }
+    drawDots(canvas, opts.dots, project, bias, kSuper);
 
-    // === Downsample and write.
-    io::Image img(opts.width, opts.height);
-    for (int y = 0; y < opts.height; ++y)
-        for (int x = 0; x < opts.width; ++x) {
-            double acc[3] = {0, 0, 0};
-            for (int sy = 0; sy < kSuper; ++sy)
-                for (int sx = 0; sx < kSuper; ++sx) {
-                    const auto& c = canvas.rgb[std::size_t(y * kSuper + sy) * W + x * kSuper + sx];
-                    for (int q = 0; q < 3; ++q) acc[q] += c[q];
-                }
-            std::uint8_t* px = img.pixel(x, y);
-            for (int q = 0; q < 3; ++q)
-                px[q] = std::uint8_t(std::clamp(acc[q] / (kSuper * kSuper), 0.0, 1.0) * 255 + 0.5);
-            px[3] = 255;
-        }
-    io::writePng(path, img);
+    io::writePng(path, downsample(canvas, opts.width, opts.height, kSuper));
 }
 
 } // namespace quadcrust::tools

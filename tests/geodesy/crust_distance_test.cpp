@@ -12,6 +12,7 @@
 #include "io/errors.h"
 #include "io/read.h"
 #include "io/synthetic.h"
+#include "tests/geodesy/crust_fixture.h"
 #include "tests/geodesy/test_meshes.h"
 #include "tests/layout/shapes.h"
 #include "tests/support/test_data.h"
@@ -44,28 +45,14 @@ using geodesy::operator+;
 using geodesy::operator*;
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
-/// Crust, nodes and normals of one model at one resolution.
-struct CrustSetup {
-    voxel::VoxelizeResult vox;
-    std::unique_ptr<voxel::NodeComplex> nodes;
-    voxel::NodeNormals normals;
-    CrustSetup(const io::RawGeometry& g, int resolution, double closeGaps = 0)
-    {
-        voxel::VoxelizeOptions vo;
-        vo.resolution = resolution;
-        vo.closeGaps = closeGaps;
-        vox = voxel::voxelize(g, vo);
-        nodes = std::make_unique<voxel::NodeComplex>(vox.crust);
-        normals = voxel::computeNodeNormals(g, vox.crust, *nodes);
-    }
-};
+using CrustSetup = CrustFixture;
 
 /// Distances at the vertices of @p g from @p src on its crust.
 std::vector<double> crustDistances(const io::RawGeometry& g, int res, const CrustSources& src,
                                    CrustDistanceOptions opts = {}, double closeGaps = 0)
 {
-    CrustSetup s(g, res, closeGaps);
-    CrustDistanceSolver solver(g, s.vox.crust, *s.nodes, &s.normals, opts);
+    CrustSetup s(g, res, closeGaps, opts);
+    const CrustDistanceSolver& solver = *s.solver;
     return solver.atVertices(solver.solve(src).node);
 }
 
@@ -367,7 +354,7 @@ std::vector<std::array<double, 2>> polarAtVertices(const io::RawGeometry& g, int
                                                    const geodesy::PolarOptions& po)
 {
     CrustSetup s(g, res);
-    CrustDistanceSolver solver(g, s.vox.crust, *s.nodes, &s.normals);
+    const CrustDistanceSolver& solver = *s.solver;
     const auto field = solver.solvePolar(source, po);
     std::vector<double> u(field.uv.size()), v(field.uv.size());
     for (std::size_t n = 0; n < u.size(); ++n) {
@@ -466,7 +453,7 @@ TEST(CrustDistance, SolverIsReusableAndDistancesAreSymmetric)
 {
     const io::RawGeometry g = io::makeSphere(1.0, 96, 48);
     CrustSetup s(g, 96);
-    CrustDistanceSolver solver(g, s.vox.crust, *s.nodes, &s.normals);
+    const CrustDistanceSolver& solver = *s.solver;
     const std::uint32_t a = 100, b = 3000;
     CrustSources sa, sb;
     sa.vertices = {a};
@@ -489,13 +476,13 @@ TEST(CrustDistance, SameFieldForAnyThreadCount)
     {
         tbb::global_control c(tbb::global_control::max_allowed_parallelism, 1);
         CrustSetup s(g, 128);
-        CrustDistanceSolver solver(g, s.vox.crust, *s.nodes, &s.normals);
+        const CrustDistanceSolver& solver = *s.solver;
         one = solver.solve(src).node;
     }
     {
         tbb::global_control c(tbb::global_control::max_allowed_parallelism, 2);
         CrustSetup s(g, 128);
-        CrustDistanceSolver solver(g, s.vox.crust, *s.nodes, &s.normals);
+        const CrustDistanceSolver& solver = *s.solver;
         two = solver.solve(src).node;
     }
     EXPECT_EQ(one, two);
@@ -525,7 +512,7 @@ TEST(CrustDistance, SourcesOutOfReachAreInputErrors)
     io::RawGeometry g = makePlaneGrid(16, 1.0, 0.0);
     g.sourcePath = "plane.obj";
     CrustSetup s(g, 32);
-    CrustDistanceSolver solver(g, s.vox.crust, *s.nodes, &s.normals);
+    const CrustDistanceSolver& solver = *s.solver;
     CrustSources far;
     far.points = {{0.5, 0.5, 0.4}}; // 12 voxels above the plane
     const std::string detail = inputErrorDetail([&] { solver.solve(far); }, "plane.obj");
@@ -546,7 +533,7 @@ TEST(CrustDistance, FaceAndPolylineSourcesGiveDistanceToTheSet)
     // of a strip.
     const io::RawGeometry g = makePlaneGrid(32, 1.0, 0.0);
     CrustSetup s(g, 64);
-    CrustDistanceSolver solver(g, s.vox.crust, *s.nodes, &s.normals);
+    const CrustDistanceSolver& solver = *s.solver;
     CrustSources line;
     line.polylines = {{{0.5, 0.0, 0.0}, {0.5, 0.5, 0.0}, {0.5, 1.0, 0.0}}};
     const auto d = solver.atVertices(solver.solve(line).node);

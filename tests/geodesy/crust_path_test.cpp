@@ -10,6 +10,7 @@
 #include "io/read.h"
 #include "io/synthetic.h"
 #include "io/write.h"
+#include "tests/geodesy/crust_fixture.h"
 #include "tests/geodesy/test_meshes.h"
 #include "tests/support/test_data.h"
 #include "voxel/node_complex.h"
@@ -36,22 +37,9 @@ using geodesy::operator+;
 using geodesy::operator-;
 using geodesy::operator*;
 
-/// Crust, nodes, normals and solver of one model.
-struct PathSetup {
-    voxel::VoxelizeResult vox;
-    std::unique_ptr<voxel::NodeComplex> nodes;
-    voxel::NodeNormals normals;
-    std::unique_ptr<CrustDistanceSolver> solver;
-    PathSetup(const io::RawGeometry& g, int resolution, double closeGaps = 0)
-    {
-        voxel::VoxelizeOptions vo;
-        vo.resolution = resolution;
-        vo.closeGaps = closeGaps;
-        vox = voxel::voxelize(g, vo);
-        nodes = std::make_unique<voxel::NodeComplex>(vox.crust);
-        normals = voxel::computeNodeNormals(g, vox.crust, *nodes);
-        solver = std::make_unique<CrustDistanceSolver>(g, vox.crust, *nodes, &normals);
-    }
+/// The crust fixture with a path query.
+struct PathSetup : CrustFixture {
+    using CrustFixture::CrustFixture;
     double voxel() const { return vox.voxelSize; }
     CrustPath path(const io::RawGeometry& g, const Vec3& from, const Vec3& to, const CrustPathOptions& o = {}) const
     {

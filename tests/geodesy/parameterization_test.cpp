@@ -9,6 +9,7 @@
 #include "geodesy/crust_distance.h"
 #include "io/errors.h"
 #include "io/synthetic.h"
+#include "tests/geodesy/crust_fixture.h"
 #include "tests/geodesy/test_meshes.h"
 #include "voxel/node_complex.h"
 #include "voxel/normals.h"
@@ -30,24 +31,7 @@ using geodesy::CenterParamOptions;
 using geodesy::CrustDistanceSolver;
 using geodesy::Vec3;
 
-/// Crust, nodes, normals and solver of one model at one resolution.
-struct CrustSolver {
-    voxel::VoxelizeResult vox;
-    std::unique_ptr<voxel::NodeComplex> nodes;
-    voxel::NodeNormals normals;
-    std::unique_ptr<CrustDistanceSolver> solver;
-    CrustSolver(const io::RawGeometry& g, int resolution, double closeGaps = 0)
-    {
-        voxel::VoxelizeOptions vo;
-        vo.resolution = resolution;
-        vo.closeGaps = closeGaps;
-        vox = voxel::voxelize(g, vo);
-        nodes = std::make_unique<voxel::NodeComplex>(vox.crust);
-        normals = voxel::computeNodeNormals(g, vox.crust, *nodes);
-        solver = std::make_unique<CrustDistanceSolver>(g, vox.crust, *nodes, &normals);
-    }
-    double voxelSize() const { return vox.voxelSize; }
-};
+using CrustSolver = CrustFixture;
 
 /// Two coplanar halves of the unit square (z = 0) with a gap of @p gap around x = 0.5.
 io::RawGeometry splitPlane(std::uint32_t n, double gap)
