@@ -466,7 +466,7 @@ struct Command {
     double sourceTolerance = 0;
 };
 
-// Every command that exists; a new command (path, decal, param, layout) is one more row.
+// Every command that exists; a new command (decal, layout) is one more row.
 const std::vector<Command> kCommands = {
     {"info", {"info", "{in}", "--json"}, "", Output::None, true},
     // The corpus's 6-point cloud is as sparse as it is wide: its automatic gap width needs more
@@ -475,6 +475,10 @@ const std::vector<Command> kCommands = {
     {"distance", {"distance", "{in}", "--domain", "mesh", "--source-vertex", "0", "-o", "{out}"}, "x.txt", Output::Txt, false},
     {"distance_crust", {"distance", "{in}", "--resolution", "32", "--source-vertex", "0", "-o", "{out}"}, "x.txt", Output::Txt, false, 2.0 / 32},
     {"field", {"field", "{in}", "-o", "{out}"}, "x.ply", Output::Ply, false},
+    // Fixed points: vertices of the corpus's octahedron. Damaged inputs elsewhere in space give
+    // "farther than 2 voxels from the crust" (exit 3).
+    {"path", {"path", "{in}", "--resolution", "32", "--from", "1,0,0", "--to", "0,0,1", "-o", "{out}"}, "x.obj", Output::Ply, false},
+    {"param", {"param", "{in}", "--resolution", "32", "--center", "1,0,0", "-o", "{out}"}, "x.ply", Output::Ply, false},
 };
 
 /// Test names and failure messages show the command's name, not its bytes.
