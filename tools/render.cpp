@@ -101,6 +101,45 @@ void drawDots(Canvas& canvas, const std::vector<RenderOptions::Dot>& dots, const
     }
 }
 
+/// @brief Fan-triangulates @p g's faces and fills them into @p canvas with two-sided Lambert
+/// shading against @p light. @p screen holds the projected vertices; @p color(t, w0, w1, w2)
+/// gives the unshaded colour at barycentric weights (w0, w1, w2) of triangle t[3].
+template <typename Color>
+void rasterizeFaces(Canvas& canvas, const io::RawGeometry& g, const std::vector<Vec3>& screen, const Vec3& light,
+                    const Color& color)
+{
+    const int W = canvas.w, H = canvas.h;
+    for (std::size_t f = 0; f < g.faceCount(); ++f) {
+        const std::uint32_t n = g.faceDegree(f);
+        const std::uint32_t* c = g.faceBegin(f);
+        for (std::uint32_t k = 1; k + 1 < n; ++k) {
+            const std::uint32_t t[3] = {c[0], c[k], c[k + 1]};
+            const Vec3 nrm = normalized(cross(sub(g.positions[t[1]], g.positions[t[0]]),
+                                              sub(g.positions[t[2]], g.positions[t[0]])));
+            const double shade = 0.25 + 0.75 * std::abs(dot(nrm, light));
+            const Vec3 &a = screen[t[0]], &b = screen[t[1]], &d = screen[t[2]];
+            const double area = (b[0] - a[0]) * (d[1] - a[1]) - (b[1] - a[1]) * (d[0] - a[0]);
+            if (std::abs(area) < 1e-12) continue;
+            const int x0 = std::max(0, int(std::floor(std::min({a[0], b[0], d[0]}))));
+            const int x1 = std::min(W - 1, int(std::ceil(std::max({a[0], b[0], d[0]}))));
+            const int y0 = std::max(0, int(std::floor(std::min({a[1], b[1], d[1]}))));
+            const int y1 = std::min(H - 1, int(std::ceil(std::max({a[1], b[1], d[1]}))));
+            for (int y = y0; y <= y1; ++y)
+                for (int x = x0; x <= x1; ++x) {
+                    const double px = x + 0.5, py = y + 0.5;
+                    const double w1 = ((px - a[0]) * (d[1] - a[1]) - (py - a[1]) * (d[0] - a[0])) / area;
+                    const double w2 = ((b[0] - a[0]) * (py - a[1]) - (b[1] - a[1]) * (px - a[0])) / area;
+                    const double w0 = 1 - w1 - w2;
+                    if (w0 < 0 || w1 < 0 || w2 < 0) continue;
+                    const double z = w0 * a[2] + w1 * b[2] + w2 * d[2];
+                    std::array<double, 3> col = color(t, w0, w1, w2);
+                    for (auto& q : col) q *= shade;
+                    canvas.plot(x, y, float(z), col);
+                }
+        }
+    }
+}
+
 /// Edges used by exactly one face (boundary) or more than two (non-manifold), as vertex pairs.
 void defectEdges(const io::RawGeometry& g, std::vector<std::array<std::uint32_t, 2>>& boundary,
                  std::vector<std::array<std::uint32_t, 2>>& nonmanifold)
@@ -203,37 +242,14 @@ void renderToPng(const std::string& path, const io::RawGeometry& g, const Render
     };
 
     // === Faces (fan-triangulated), two-sided Lambert shading.
-    for (std::size_t f = 0; f < g.faceCount(); ++f) {
-        const std::uint32_t n = g.faceDegree(f);
-        const std::uint32_t* c = g.faceBegin(f);
-        for (std::uint32_t k = 1; k + 1 < n; ++k) {
-            const std::uint32_t t[3] = {c[0], c[k], c[k + 1]};
-            const Vec3 nrm = normalized(cross(sub(g.positions[t[1]], g.positions[t[0]]),
-                                              sub(g.positions[t[2]], g.positions[t[0]])));
-            const double shade = 0.25 + 0.75 * std::abs(dot(nrm, light));
-            const Vec3 &a = screen[t[0]], &b = screen[t[1]], &d = screen[t[2]];
-            const double area = (b[0] - a[0]) * (d[1] - a[1]) - (b[1] - a[1]) * (d[0] - a[0]);
-            if (std::abs(area) < 1e-12) continue;
-            const int x0 = std::max(0, int(std::floor(std::min({a[0], b[0], d[0]}))));
-            const int x1 = std::min(W - 1, int(std::ceil(std::max({a[0], b[0], d[0]}))));
-            const int y0 = std::max(0, int(std::floor(std::min({a[1], b[1], d[1]}))));
-            const int y1 = std::min(H - 1, int(std::ceil(std::max({a[1], b[1], d[1]}))));
-            const auto ca = vertexColor(t[0]), cb = vertexColor(t[1]), cd = vertexColor(t[2]);
-            for (int y = y0; y <= y1; ++y)
-                for (int x = x0; x <= x1; ++x) {
-                    const double px = x + 0.5, py = y + 0.5;
-                    const double w1 = ((px - a[0]) * (d[1] - a[1]) - (py - a[1]) * (d[0] - a[0])) / area;
-                    const double w2 = ((b[0] - a[0]) * (py - a[1]) - (b[1] - a[1]) * (px - a[0])) / area;
-                    const double w0 = 1 - w1 - w2;
-                    if (w0 < 0 || w1 < 0 || w2 < 0) continue;
-                    const double z = w0 * a[2] + w1 * b[2] + w2 * d[2];
-                    std::array<double, 3> col;
-                    for (int q = 0; q < 3; ++q)
-                        col[q] = shade * (w0 * ca[q] + w1 * cb[q] + w2 * cd[q]);
-                    canvas.plot(x, y, float(z), col);
-                }
-        }
-    }
+    std::vector<std::array<double, 3>> colors(g.positions.size());
+    for (std::size_t v = 0; v < colors.size(); ++v) colors[v] = vertexColor(std::uint32_t(v));
+    rasterizeFaces(canvas, g, screen, light, [&](const std::uint32_t* t, double w0, double w1, double w2) {
+        const auto &ca = colors[t[0]], &cb = colors[t[1]], &cd = colors[t[2]];
+        std::array<double, 3> col;
+        for (int q = 0; q < 3; ++q) col[q] = w0 * ca[q] + w1 * cb[q] + w2 * cd[q];
+        return col;
+    });
 
     // === Points without faces: small depth-tested splats.
     if (g.faceCount() == 0) {
@@ -516,37 +532,11 @@ void renderDecalToPng(const std::string& path, const io::RawGeometry& g, const s
     };
 
     // === Faces: (u, v) interpolated per pixel, the image sampled there.
-    for (std::size_t f = 0; f < g.faceCount(); ++f) {
-        const std::uint32_t n = g.faceDegree(f);
-        const std::uint32_t* c = g.faceBegin(f);
-        for (std::uint32_t k = 1; k + 1 < n; ++k) {
-            const std::uint32_t t[3] = {c[0], c[k], c[k + 1]};
-            const Vec3 nrm = normalized(cross(sub(g.positions[t[1]], g.positions[t[0]]),
-                                              sub(g.positions[t[2]], g.positions[t[0]])));
-            const double shade = 0.25 + 0.75 * std::abs(dot(nrm, light));
-            const Vec3 &a = screen[t[0]], &b = screen[t[1]], &d = screen[t[2]];
-            const double area = (b[0] - a[0]) * (d[1] - a[1]) - (b[1] - a[1]) * (d[0] - a[0]);
-            if (std::abs(area) < 1e-12) continue;
-            const int x0 = std::max(0, int(std::floor(std::min({a[0], b[0], d[0]}))));
-            const int x1 = std::min(W - 1, int(std::ceil(std::max({a[0], b[0], d[0]}))));
-            const int y0 = std::max(0, int(std::floor(std::min({a[1], b[1], d[1]}))));
-            const int y1 = std::min(H - 1, int(std::ceil(std::max({a[1], b[1], d[1]}))));
-            for (int y = y0; y <= y1; ++y)
-                for (int x = x0; x <= x1; ++x) {
-                    const double px = x + 0.5, py = y + 0.5;
-                    const double w1 = ((px - a[0]) * (d[1] - a[1]) - (py - a[1]) * (d[0] - a[0])) / area;
-                    const double w2 = ((b[0] - a[0]) * (py - a[1]) - (b[1] - a[1]) * (px - a[0])) / area;
-                    const double w0 = 1 - w1 - w2;
-                    if (w0 < 0 || w1 < 0 || w2 < 0) continue;
-                    const double z = w0 * a[2] + w1 * b[2] + w2 * d[2];
-                    const double u = w0 * uv[t[0]][0] + w1 * uv[t[1]][0] + w2 * uv[t[2]][0];
-                    const double v = w0 * uv[t[0]][1] + w1 * uv[t[1]][1] + w2 * uv[t[2]][1];
-                    auto col = decalColor(u, v);
-                    for (auto& q : col) q *= shade;
-                    canvas.plot(x, y, float(z), col);
-                }
-        }
-    }
+    rasterizeFaces(canvas, g, screen, light, [&](const std::uint32_t* t, double w0, double w1, double w2) {
+        const double u = w0 * uv[t[0]][0] + w1 * uv[t[1]][0] + w2 * uv[t[2]][0];
+        const double v = w0 * uv[t[0]][1] + w1 * uv[t[1]][1] + w2 * uv[t[2]][1];
+        return decalColor(u, v);
+    });
 
     // === Points without faces: splats coloured at their own (u, v).
     if (g.faceCount() == 0) {
