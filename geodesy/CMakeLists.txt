@@ -17,6 +17,7 @@ add_library(quadcrust_geodesy STATIC
   discrete_metric.cpp
   mesh_fast_marching.cpp
   crust_distance.cpp
+  crust_sweep.cpp
   detail/point_planes.cpp
   crust_path.cpp
   parameterization.cpp

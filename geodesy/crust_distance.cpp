@@ -5,6 +5,7 @@
 #include "geodesy/crust_distance.h"
 
 #include "geodesy/detail/closest_point.h"
+#include "geodesy/detail/crust_kernel.h"
 #include "geodesy/detail/point_planes.h"
 #include "io/errors.h"
 #include "io/progress.h"
@@ -32,13 +33,7 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 using NodeId = voxel::NodeComplex::NodeId;
 
 Vec3 toVec(const std::array<float, 3>& v) { return {double(v[0]), double(v[1]), double(v[2])}; }
-
-std::string pointText(const Vec3& p)
-{
-    std::ostringstream s;
-    s << p[0] << ',' << p[1] << ',' << p[2];
-    return s.str();
-}
+using detail::pointText;
 
 } // namespace
 
@@ -135,24 +130,6 @@ struct CrustDistanceSolver::Impl {
     bool hasNormal(NodeId n) const { return normals && normals->normals.size() == nodes.size() && normals->has(n); }
     Vec3 normal(NodeId n) const { return toVec(normals->normals[n]); }
 
-    /// Closest point to @p x on input face @p f (fan triangles; segments; points).
-    Vec3 closestOnFace(std::size_t f, const Vec3& x) const
-    {
-        const std::uint32_t deg = geom.faceDegree(f);
-        const std::uint32_t* v = geom.faceBegin(f);
-        const auto& P = geom.positions;
-        if (deg == 1) return P[v[0]];
-        if (deg == 2) return detail::closestOnSegment(x, P[v[0]], P[v[1]]);
-        Vec3 best{};
-        double bestD = kInf;
-        for (std::uint32_t k = 1; k + 1 < deg; ++k) {
-            const Vec3 q = detail::closestOnTriangle(x, P[v[0]], P[v[k]], P[v[k + 1]]);
-            const double d = dot(q - x, q - x);
-            if (d < bestD) bestD = d, best = q;
-        }
-        return best;
-    }
-
     void placeNodes();
     void initSources(const CrustSources& src, std::vector<double>& dist, std::uint64_t& count) const;
     /// Per-solve state of the polar map (10.3.2).
@@ -202,13 +179,7 @@ void CrustDistanceSolver::Impl::placeNodes()
             if (items.empty()) continue;
             std::sort(items.begin(), items.end());
             items.erase(std::unique(items.begin(), items.end()), items.end());
-            double bestD = kInf;
-            for (std::uint32_t f : items) {
-                const Vec3 q = closestOnFace(f, x);
-                const double d = dot(q - x, q - x);
-                if (d < bestD) bestD = d, position[n] = q;
-            }
-            moved[n] = 1;
+            moved[n] = detail::projectOntoFaces(geom, items, x, position[n]);
         }
     });
     for (std::uint8_t m : moved) projected += m;
@@ -217,11 +188,7 @@ void CrustDistanceSolver::Impl::placeNodes()
 void CrustDistanceSolver::Impl::initSources(const CrustSources& src, std::vector<double>& dist,
                                             std::uint64_t& count) const
 {
-    const std::string& file = geom.sourcePath;
-    const voxel::GridSpec& grid = nodes.grid();
-    const voxel::CellBox bounds = crust.bounds();
-    std::vector<voxel::CellCoord> cells;
-
+    auto contains = [&](const voxel::CellCoord& c) { return crust.contains(c); };
     // Distance from node n to an element given by its closest-point function.
     auto seed = [&](const std::vector<voxel::CellCoord>& touched, auto closest) {
         for (const voxel::CellCoord& c : touched) {
@@ -229,12 +196,9 @@ void CrustDistanceSolver::Impl::initSources(const CrustSources& src, std::vector
             for (NodeId n : nodes.cellNodes(c)) {
                 if (n == voxel::NodeComplex::kNoNode) continue;
                 const Vec3& p = position[n];
-                Vec3 v = p - closest(p);
-                if (opts.tangentPlaneInit && hasNormal(n)) {
-                    const Vec3 nn = normal(n);
-                    v = v - dot(v, nn) * nn;
-                }
-                const double d = norm(v);
+                const bool useNormal = opts.tangentPlaneInit && hasNormal(n);
+                const Vec3 nn = useNormal ? normal(n) : Vec3{};
+                const double d = detail::seedValue(p, closest(p), useNormal ? &nn : nullptr);
                 if (d < dist[n]) {
                     if (dist[n] == kInf) ++count;
                     dist[n] = d;
@@ -242,81 +206,7 @@ void CrustDistanceSolver::Impl::initSources(const CrustSources& src, std::vector
             }
         }
     };
-    auto fixed = [&](const Vec3& p, const std::string& what) {
-        voxel::FixedPoint f;
-        if (!std::isfinite(p[0]) || !std::isfinite(p[1]) || !std::isfinite(p[2]) || !voxel::toFixed(grid, p, f))
-            throw InputError(file, what + " " + pointText(p) + " is not a finite point inside the grid");
-        return f;
-    };
-    auto touchedCells = [&](const voxel::FixedPoint& a, const voxel::FixedPoint& b, const voxel::FixedPoint& c) {
-        cells.clear();
-        if (!bounds.empty()) voxel::appendTriangleCells(a, b, c, bounds, cells);
-        return std::any_of(cells.begin(), cells.end(), [&](const voxel::CellCoord& q) { return crust.contains(q); });
-    };
-
-    // Point sources: the cells whose closed cube contains the point, else the nearest crust
-    // cell within the snap radius.
-    auto pointSource = [&](const Vec3& p, const std::string& what) {
-        const voxel::FixedPoint f = fixed(p, what);
-        if (!touchedCells(f, f, f)) {
-            const voxel::CellCoord c0 = voxel::cellContaining(f);
-            const int r = int(std::ceil(opts.snapRadiusVoxels));
-            double best = kInf;
-            voxel::CellCoord bestCell{};
-            for (int dz = -r; dz <= r; ++dz)
-                for (int dy = -r; dy <= r; ++dy)
-                    for (int dx = -r; dx <= r; ++dx) {
-                        const voxel::CellCoord c{c0[0] + dx, c0[1] + dy, c0[2] + dz};
-                        if (!crust.contains(c)) continue;
-                        const Vec3 m = grid.center(c);
-                        const double d = norm(m - p);
-                        if (d < best) best = d, bestCell = c; // scan order makes ties deterministic
-                    }
-            if (!(best <= opts.snapRadiusVoxels * grid.voxelSize))
-                throw InputError(file, what + " " + pointText(p) + " is farther than " +
-                                           std::to_string(opts.snapRadiusVoxels) +
-                                           " voxels from the crust");
-            cells.assign(1, bestCell);
-        }
-        seed(cells, [&](const Vec3&) { return p; });
-    };
-
-    for (const Vec3& p : src.points) pointSource(p, "source");
-    for (std::uint32_t v : src.vertices) {
-        if (v >= geom.vertexCount())
-            throw InputError(file, "source vertex " + std::to_string(v) + " out of range [0, " +
-                                       std::to_string(geom.vertexCount()) + ")");
-        pointSource(geom.positions[v], "source vertex " + std::to_string(v) + " at");
-    }
-    for (const auto& line : src.polylines) {
-        if (line.empty()) throw InputError(file, "empty source polyline");
-        if (line.size() == 1) {
-            pointSource(line[0], "source");
-            continue;
-        }
-        for (std::size_t k = 0; k + 1 < line.size(); ++k) {
-            const Vec3 a = line[k], b = line[k + 1];
-            const voxel::FixedPoint fa = fixed(a, "source polyline point"), fb = fixed(b, "source polyline point");
-            touchedCells(fa, fb, fb);
-            seed(cells, [&](const Vec3& p) { return detail::closestOnSegment(p, a, b); });
-        }
-    }
-    for (std::uint32_t f : src.faces) {
-        if (f >= geom.faceCount())
-            throw InputError(file, "source face " + std::to_string(f) + " out of range [0, " +
-                                       std::to_string(geom.faceCount()) + ")");
-        const std::uint32_t deg = geom.faceDegree(f);
-        const std::uint32_t* v = geom.faceBegin(f);
-        for (std::uint32_t k = 0; k == 0 || k + 1 < deg; ++k) {
-            const std::uint32_t i0 = v[0], i1 = v[std::min(k + 1, deg - 1)], i2 = v[std::min(k + 2, deg - 1)];
-            const voxel::FixedPoint a = fixed(geom.positions[i0], "source face corner"),
-                                    b = fixed(geom.positions[i1], "source face corner"),
-                                    c = fixed(geom.positions[i2], "source face corner");
-            touchedCells(a, b, c);
-            seed(cells, [&](const Vec3& p) { return closestOnFace(f, p); });
-            if (deg <= 3) break;
-        }
-    }
+    detail::forEachSource(src, geom, nodes.grid(), crust.bounds(), opts.snapRadiusVoxels, contains, seed);
 }
 
 void CrustDistanceSolver::Impl::updatePolar(Polar& polar, const std::vector<double>& dist,
@@ -361,7 +251,6 @@ void CrustDistanceSolver::Impl::propagate(std::vector<double>& dist, CrustDistan
     std::priority_queue<Entry, std::vector<Entry>, std::greater<Entry>> heap;
     for (std::size_t n = 0; n < N; ++n)
         if (dist[n] < kInf) heap.push({dist[n], NodeId(n)});
-    const bool useLattice = opts.update == CrustUpdate::FirstOrder;
     const bool stvd = opts.update == CrustUpdate::Stvd;
     // STVD: the predecessor tree; a node's value is measured over the chain of its last k
     // edges (9.6: the sum vector of an unfolded chain; on projected nodes the chord).
@@ -381,31 +270,7 @@ void CrustDistanceSolver::Impl::propagate(std::vector<double>& dist, CrustDistan
             if (m == voxel::NodeComplex::kNoNode || final[m]) continue;
             ++updates;
             double best = dist[m];
-            if (useLattice) {
-                // Gradient-based first-order update: per axis the smaller finalised neighbour.
-                double da[3];
-                int k = 0;
-                for (int axis = 0; axis < 3; ++axis) {
-                    double v = kInf;
-                    for (int s = 0; s < 2; ++s) {
-                        const NodeId q = nodes.neighbor(m, 2 * axis + s);
-                        if (q != voxel::NodeComplex::kNoNode && final[q]) v = std::min(v, dist[q]);
-                    }
-                    if (v < kInf) da[k++] = v;
-                }
-                std::sort(da, da + k);
-                for (; k > 0; --k) {
-                    double sum = 0, sq = 0;
-                    for (int i = 0; i < k; ++i) sum += da[i], sq += da[i] * da[i];
-                    const double disc = sum * sum - k * (sq - h * h);
-                    if (disc < 0) continue;
-                    const double u = (sum + std::sqrt(disc)) / k;
-                    if (u >= da[k - 1]) {
-                        best = std::min(best, u);
-                        break;
-                    }
-                }
-            } else if (stvd) {
+            if (stvd) {
                 const Vec3& pm = position[m];
                 NodeId a = p;
                 for (int j = 0; j < opts.k && a != voxel::NodeComplex::kNoNode; ++j, a = pred[a]) {
@@ -413,27 +278,14 @@ void CrustDistanceSolver::Impl::propagate(std::vector<double>& dist, CrustDistan
                     if (c < best) best = c, pred[m] = p;
                 }
             } else {
-                const Vec3& pm = position[m];
-                best = std::min(best, d + norm(pm - pp));
-                if (opts.update == CrustUpdate::Circular) {
-                    // Candidates that include p (the others were tried when their last node
-                    // was finalised).
-                    NodeId fin[6];
-                    int nf = 0;
-                    for (int e = 0; e < 6; ++e) {
-                        const NodeId q = nodes.neighbor(m, e);
-                        if (q != voxel::NodeComplex::kNoNode && q != p && final[q]) fin[nf++] = q;
-                    }
-                    for (int i = 0; i < nf; ++i) {
-                        const NodeId qi = fin[i];
-                        best = std::min(best, detail::circularUpdate2(pp, d, position[qi], dist[qi], pm));
-                        for (int j = i + 1; j < nf; ++j) {
-                            const NodeId qj = fin[j];
-                            best = std::min(best, detail::circularUpdate3(pp, d, position[qi], dist[qi],
-                                                                          position[qj], dist[qj], pm));
-                        }
-                    }
-                }
+                best = detail::relaxNode(opts.update, pp, d, dir ^ 1, position[m], best, h,
+                                         [&](int e, const Vec3*& pos, double& value) {
+                                             const NodeId q = nodes.neighbor(m, e);
+                                             if (q == voxel::NodeComplex::kNoNode || !final[q]) return false;
+                                             pos = &position[q];
+                                             value = dist[q];
+                                             return true;
+                                         });
             }
             if (best < dist[m]) {
                 dist[m] = best;

@@ -7,6 +7,7 @@
 
 #include <cstddef>
 #include <string>
+#include <vector>
 
 namespace quadcrust {
 class ProgressSink;
@@ -43,6 +44,22 @@ RawGeometry readPly(const char* data, std::size_t size, const std::string& path,
 RawGeometry readStl(const char* data, std::size_t size, const std::string& path, const ReadOptions& opts = {});
 RawGeometry readXyz(const char* data, std::size_t size, const std::string& path, const ReadOptions& opts = {});
 /// @}
+
+/// @brief A PLY file's geometry and one of its scalar vertex properties (e.g. the `distance`
+/// that `quadcrust distance -o F.ply` writes).
+struct PlyVertexScalar {
+    RawGeometry geom;
+    std::string name;           ///< the property read
+    std::vector<double> values; ///< one per vertex, in file order (as stored: NaN stays NaN)
+};
+
+/// @brief Reads the PLY file @p path as read() does and keeps its scalar vertex property
+/// @p name; with an empty @p name, the first vertex property that is not a position, normal or
+/// colour.
+/// @throw InputError as read(); if the file is not PLY or its vertex element has no such
+/// scalar property (the message lists the properties it has).
+PlyVertexScalar readPlyVertexScalar(const std::string& path, const std::string& name = "",
+                                    const ReadOptions& opts = {});
 
 /// @brief Reads a PCD file (through PCL); needs the file on disk.
 RawGeometry readPcd(const std::string& path, const ReadOptions& opts = {});

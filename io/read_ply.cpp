@@ -14,6 +14,7 @@
 /// Written by hand rather than through the PLY readers of PCL or OpenMesh (both dependencies):
 /// they parse through iostreams, report problems by printing instead of naming the record, do
 /// not bound header counts before allocating, and do not triangulate range grids.
+#include "io/detail/file_buffer.h"
 #include "io/detail/large_buffer.h"
 #include "io/detail/text_scanner.h"
 #include "io/errors.h"
@@ -84,7 +85,7 @@ bool parseType(std::string_view s, Type& t)
 }
 
 /// What a property is used for. Everything that is not understood is None and skipped.
-enum class Role : std::uint8_t { None, X, Y, Z, NX, NY, NZ, Red, Green, Blue, Alpha, Indices, Count };
+enum class Role : std::uint8_t { None, X, Y, Z, NX, NY, NZ, Red, Green, Blue, Alpha, Indices, Scalar, Count };
 constexpr std::size_t kRoles = static_cast<std::size_t>(Role::Count);
 
 struct Property {
@@ -424,9 +425,20 @@ public:
         : mScanner(data, size, path), mData(data), mSize(size), mPath(path), mOpts(opts)
     {}
 
+    /// @brief Also keep the scalar vertex property @p name (empty: the first one that is not a
+    /// position, normal or colour); see readPlyVertexScalar().
+    void keepScalar(const std::string& name)
+    {
+        mWantScalar = true;
+        mScalarName = name;
+    }
+    std::vector<double>& scalar() { return mScalar; }
+    const std::string& scalarName() const { return mScalarName; }
+
     RawGeometry run()
     {
         mHeader = parseHeader(mScanner);
+        if (mWantScalar) selectScalar();
         const Header& h = mHeader;
         mPos = reinterpret_cast<const unsigned char*>(h.dataBegin);
         mEnd = reinterpret_cast<const unsigned char*>(mData + mSize);
@@ -462,6 +474,26 @@ public:
 
 private:
     // === Per element setup
+
+    void selectScalar()
+    {
+        Element& v = mHeader.elements[static_cast<std::size_t>(mHeader.vertexElement)];
+        Property* found = nullptr;
+        std::string names;
+        for (Property& p : v.props) {
+            names += (names.empty() ? "" : ", ") + p.name;
+            if (found) continue;
+            if (mScalarName.empty() ? (p.role == Role::None && !p.isList) : p.name == mScalarName) found = &p;
+        }
+        if (!found && mScalarName.empty())
+            throw InputError(mPath, "element vertex has no property besides positions, normals and colours (it has " +
+                                        names + ")");
+        if (!found) throw InputError(mPath, "element vertex has no property " + quoted(mScalarName) + " (it has " + names + ")");
+        if (found->isList) throw InputError(mPath, "vertex property " + quoted(found->name) + " is a list, not a scalar");
+        if (found->role == Role::None) found->role = Role::Scalar;
+        mScalarRole = static_cast<int>(found->role);
+        mScalarName = found->name;
+    }
 
     std::uint64_t bytesLeft() const
     {
@@ -543,6 +575,7 @@ private:
                                      static_cast<float>(vals[static_cast<int>(Role::NY)]),
                                      static_cast<float>(vals[static_cast<int>(Role::NZ)])});
         if (mHeader.hasColors) storeColor(vals);
+        if (mScalarRole >= 0) mScalar.push_back(vals[mScalarRole]);
     }
 
     void storeColor(const double* vals)
@@ -680,7 +713,7 @@ private:
         }
         // The most common layout by far: float x, y, z next to each other.
         const bool packedFloat = !Swap && xyzFloat && offY == offX + 4 && offZ == offX + 8;
-        const bool onlyXyz = fields.size() == 3;
+        const bool onlyXyz = fields.size() == 3 && mScalarRole < 0;
         double vals[kRoles] = {};
         for (std::uint64_t rec = 0; rec < e.count; ++rec) {
             const unsigned char* r = base + rec * stride;
@@ -935,6 +968,10 @@ private:
     const unsigned char* mEnd = nullptr;
     const unsigned char* mRecordStart = nullptr;
     std::vector<std::uint32_t> mGrid;
+    bool mWantScalar = false;
+    std::string mScalarName;
+    int mScalarRole = -1;
+    std::vector<double> mScalar;
 };
 
 } // namespace
@@ -945,6 +982,24 @@ RawGeometry readPly(const char* data, std::size_t size, const std::string& path,
     RawGeometry g = decoder.run();
     g.fileFaces = g.faceCount() - g.report.rangeGridTriangles;
     return g;
+}
+
+PlyVertexScalar readPlyVertexScalar(const std::string& path, const std::string& name, const ReadOptions& opts)
+{
+    detail::FileBuffer file(path);
+    if (file.size() == 0) throw InputError(path, "file is empty");
+    if (file.size() < 4 || std::memcmp(file.data(), "ply", 3) != 0)
+        throw InputError(path, "not a PLY file (vertex properties are read from PLY only)");
+    PlyDecoder decoder(file.data(), file.size(), path, opts);
+    decoder.keepScalar(name);
+    PlyVertexScalar out;
+    out.geom = decoder.run();
+    out.geom.fileFaces = out.geom.faceCount() - out.geom.report.rangeGridTriangles;
+    if (out.geom.positions.empty()) throw InputError(path, "no vertices");
+    out.geom.sourcePath = path;
+    out.name = decoder.scalarName();
+    out.values = std::move(decoder.scalar());
+    return out;
 }
 
 } // namespace quadcrust::io

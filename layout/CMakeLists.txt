@@ -21,6 +21,7 @@ add_library(quadcrust_layout STATIC
   separation.cpp
   primalize.cpp
   dual_loop_layout.cpp
+  refinement.cpp
 )
 add_library(quadcrust::layout ALIAS quadcrust_layout)
 target_include_directories(quadcrust_layout PUBLIC ${PROJECT_SOURCE_DIR})

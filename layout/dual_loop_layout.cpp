@@ -5,8 +5,10 @@
 #include "layout/dual_loop_layout.h"
 
 #include "io/errors.h"
+#include "io/progress.h"
 #include "layout/cross_field.h"
 #include "layout/detail/vec.h"
+#include "layout/refinement.h"
 #include "layout/separation.h"
 #include "layout/triangle_mesh_domain.h"
 
@@ -20,6 +22,7 @@
 #include <numeric>
 #include <queue>
 #include <set>
+#include <string>
 #include <unordered_map>
 #include <unordered_set>
 
@@ -87,6 +90,18 @@ struct Greedy {
     DualLoopLayoutStats& stats;
     std::vector<Indicator> ind;
     std::vector<Candidate> cand;
+    quadcrust::detail::ProgressPhase* phase = nullptr; ///< reports indicators no longer alive
+    /// Propagations by start M4 vertex (found or not), kept across accepted loops while they
+    /// stay admissible (invalidateCache()).
+    std::unordered_map<std::uint32_t, DualLoop> built;
+
+    void reportProgress() const
+    {
+        if (!phase) return;
+        std::uint64_t dead = 0;
+        for (const Indicator& in : ind) dead += !in.alive;
+        phase->update(dead);
+    }
 
     void addPair(const SeparationIndicator& si)
     {
@@ -141,17 +156,70 @@ struct Greedy {
                 if (v != kNoIndex && !builder.isBranchPoint(v)) starts.push_back(v);
             }
         }
-        stats.propagations += starts.size();
         ++stats.candidatesComputed;
-        std::vector<DualLoop> loops(starts.size());
+        // === Propagate from the starts not in the cache (in parallel; each result goes to
+        // its own slot, so the outcome does not depend on the thread count).
+        std::vector<std::uint32_t> fresh;
+        for (std::uint32_t v : starts)
+            if (!built.count(v) && std::find(fresh.begin(), fresh.end(), v) == fresh.end()) fresh.push_back(v);
+        stats.propagations += fresh.size();
+        std::vector<DualLoop> loops(fresh.size());
+        tbb::parallel_for(std::size_t(0), fresh.size(), [&](std::size_t k) { loops[k] = builder.build(fresh[k]); });
+        for (std::size_t k = 0; k < fresh.size(); ++k) built.emplace(fresh[k], std::move(loops[k]));
+        // === The cheapest that cuts the indicator (ties: the first start).
+        std::vector<char> cutting(starts.size(), 0);
         tbb::parallel_for(std::size_t(0), starts.size(), [&](std::size_t k) {
-            DualLoop l = builder.build(starts[k]);
-            if (l.found && cuts(in, l)) loops[k] = std::move(l);
+            const DualLoop& l = built.at(starts[k]);
+            cutting[k] = l.found && cuts(in, l);
         });
-        std::size_t best = loops.size();
-        for (std::size_t k = 0; k < loops.size(); ++k)
-            if (loops[k].found && (best == loops.size() || loops[k].cost < loops[best].cost)) best = k;
-        return best == loops.size() ? DualLoop{} : loops[best];
+        const DualLoop* best = nullptr;
+        for (std::size_t k = 0; k < starts.size(); ++k) {
+            const DualLoop& l = built.at(starts[k]);
+            if (cutting[k] && (!best || l.cost < best->cost)) best = &l;
+        }
+        return best ? *best : DualLoop{};
+    }
+
+    /// The cheapest loop already propagated (from any start) that cuts @p in and is not an
+    /// accepted one; ties go to the smaller start vertex.
+    DualLoop cheapestCachedCut(const Indicator& in) const
+    {
+        std::vector<std::uint32_t> keys;
+        for (const auto& [v, l] : built)
+            if (l.found) keys.push_back(v);
+        std::sort(keys.begin(), keys.end());
+        std::vector<char> cutting(keys.size(), 0);
+        tbb::parallel_for(std::size_t(0), keys.size(), [&](std::size_t k) {
+            const DualLoop& l = built.at(keys[k]);
+            if (!cuts(in, l)) return;
+            for (const DualLoop& a : builder.accepted())
+                if (sameCycle(a, l)) return;
+            cutting[k] = 1;
+        });
+        const DualLoop* best = nullptr;
+        for (std::size_t k = 0; k < keys.size(); ++k) {
+            const DualLoop& l = built.at(keys[k]);
+            if (cutting[k] && (!best || l.cost < best->cost)) best = &l;
+        }
+        return best ? *best : DualLoop{};
+    }
+
+    /// After @p accepted joined the arrangement: cached loops that cross it on M2 are no longer
+    /// admissible and are dropped. The others are kept: they pass the builder's final checks
+    /// as before, and since accepting a loop only forbids propagation steps, a new propagation
+    /// from the same start would find none cheaper; a start without a loop keeps having none.
+    void invalidateCache(const DualLoop& accepted)
+    {
+        std::vector<std::uint32_t> keys;
+        for (const auto& [v, l] : built) keys.push_back(v);
+        std::sort(keys.begin(), keys.end());
+        std::vector<char> drop(keys.size(), 0);
+        tbb::parallel_for(std::size_t(0), keys.size(), [&](std::size_t k) {
+            const DualLoop& l = built.at(keys[k]);
+            drop[k] = l.found && builder.crossingsOnM2(accepted, l) > 0;
+        });
+        for (std::size_t k = 0; k < keys.size(); ++k)
+            if (drop[k]) built.erase(keys[k]);
     }
 
     /// Whether two loops pass the same mesh vertices (on M; a loop and its reverse, or its
@@ -175,7 +243,8 @@ struct Greedy {
             for (std::uint32_t i : c.cuts) covered[i] = 1;
         for (std::uint32_t i = 0; i < ind.size(); ++i) {
             if (!ind[i].alive || ind[i].hopeless || covered[i]) continue;
-            DualLoop loop = candidateFor(ind[i]);
+            DualLoop loop = opts.reuseCachedLoops ? cheapestCachedCut(ind[i]) : DualLoop{};
+            if (!loop.found) loop = candidateFor(ind[i]);
             for (const DualLoop& a : builder.accepted())
                 if (loop.found && sameCycle(a, loop)) loop = DualLoop{}; // runs along an accepted loop all the way
             if (!loop.found) {
@@ -205,10 +274,12 @@ struct Greedy {
             Candidate c = std::move(cand[best]);
             cand.erase(cand.begin() + long(best));
             builder.accept(c.loop);
+            invalidateCache(c.loop);
             ++accepted;
             // === 2. SIs it cuts are done.
             for (std::uint32_t i = 0; i < ind.size(); ++i)
                 if (ind[i].alive && cuts(ind[i], c.loop)) ind[i].alive = false;
+            reportProgress();
             // === 3. Candidates that cross it on M2, or cut nothing left, are dropped.
             std::vector<Candidate> keep;
             for (Candidate& o : cand) {
@@ -368,22 +439,41 @@ struct Greedy {
     }
 };
 
-} // namespace
-
-DualLoopLayout buildDualLoopLayout(const TriangleMeshDomain& domain, const CrossField& field,
-                                   const std::vector<Singularity>& singularities, const DualLoopLayoutOptions& opts)
+/// Drops loops the layout does not need, latest first: a loop goes if the layout without it is
+/// still valid, with no more merged singularities and no more valence mismatches (Theorem
+/// 5.1.1) than before. Greedy separation accepts a loop for the SIs it cuts at the time; loops accepted
+/// later often cut them too, and a loop then only adds patches (often thin ones, where it runs
+/// along another loop).
+void removeRedundantLoops(const TriangleMeshDomain& domain, const std::vector<Singularity>& singularities,
+                          DualLoopLayout& out)
 {
+    // Validity is not monotone in the set of loops, so passes repeat until none removes a loop:
+    // then no single loop left can go.
+    for (bool removed = true; removed;) {
+        removed = false;
+        for (std::size_t k = out.loops.size(); k-- > 0;) {
+            std::vector<DualLoop> fewer = out.loops;
+            fewer.erase(fewer.begin() + long(k));
+            QuadLayoutGraph g = primalize(domain, fewer, singularities);
+            if (!g.validity.valid || g.mergedSingularities > out.graph.mergedSingularities ||
+                g.validity.valenceMismatches > out.graph.validity.valenceMismatches)
+                continue;
+            out.loops = std::move(fewer);
+            out.graph = std::move(g);
+            ++out.stats.removedLoops;
+            removed = true;
+        }
+    }
+}
+
+/// Stage 2 on one domain, without refinement.
+DualLoopLayout buildOnce(const TriangleMeshDomain& domain, const CrossField& field,
+                         const std::vector<Singularity>& singularities, const DualLoopLayoutOptions& opts,
+                         int level)
+{
+    const std::string where = level == 0 ? "" : " (mesh refined " + std::to_string(level) + "x)";
     DualLoopLayout out;
     DualLoopLayoutStats& st = out.stats;
-    if (opts.maxPostValidationRounds < 0)
-        throw InputError("", "dual loop layout: post-validation rounds must be >= 0");
-    for (const Singularity& s : singularities)
-        if (s.cell >= domain.cellCount())
-            throw InputError("", "dual loop layout: singularity cell " + std::to_string(s.cell) + " out of range");
-    for (std::uint32_t c = 0; c < domain.cellCount(); ++c)
-        if (domain.cell(c).boundary)
-            throw InputError("", "dual loop layout: the mesh has a boundary (closed meshes only so far)");
-
     auto t = Clock::now();
     DualLoopBuilder builder(domain, field, opts.loops);
     st.secondsCoverings = since(t);
@@ -396,12 +486,22 @@ DualLoopLayout buildDualLoopLayout(const TriangleMeshDomain& domain, const Cross
 
     // === Greedy steps, then post-validation rounds with further steps.
     t = Clock::now();
-    g.run();
+    {
+        quadcrust::detail::ProgressPhase phase(opts.progress, "dual loops" + where, g.ind.size());
+        g.phase = &phase;
+        g.run();
+        g.phase = nullptr;
+    }
     std::set<std::pair<std::uint32_t, std::uint32_t>> tried;
     g.validate(tried, out.separated);
     for (int round = 0; round < opts.maxPostValidationRounds && !out.separated; ++round) {
         ++st.postValidationRounds;
-        if (g.run() == 0) break; // the new SIs have no cutting loop: post-validation is stuck
+        quadcrust::detail::ProgressPhase phase(
+            opts.progress, "dual loops" + where + ": post-validation round " + std::to_string(round + 1), g.ind.size());
+        g.phase = &phase;
+        const std::size_t accepted = g.run();
+        g.phase = nullptr;
+        if (accepted == 0) break; // the new SIs have no cutting loop: post-validation is stuck
         if (g.validate(tried, out.separated) == 0) break;
     }
     st.secondsLoops = since(t);
@@ -414,7 +514,48 @@ DualLoopLayout buildDualLoopLayout(const TriangleMeshDomain& domain, const Cross
 
     t = Clock::now();
     out.graph = primalize(domain, out.loops, singularities);
+    if (opts.removeRedundantLoops && out.graph.validity.valid) removeRedundantLoops(domain, singularities, out);
     st.secondsPrimalise = since(t);
+    out.singularities = singularities;
+    return out;
+}
+
+} // namespace
+
+DualLoopLayout buildDualLoopLayout(const TriangleMeshDomain& domain, const CrossField& field,
+                                   const std::vector<Singularity>& singularities, const DualLoopLayoutOptions& opts)
+{
+    if (opts.maxPostValidationRounds < 0)
+        throw InputError("", "dual loop layout: post-validation rounds must be >= 0");
+    if (opts.maxRefinements < 0)
+        throw InputError("", "dual loop layout: refinements must be >= 0, got " + std::to_string(opts.maxRefinements));
+    for (const Singularity& s : singularities)
+        if (s.cell >= domain.cellCount())
+            throw InputError("", "dual loop layout: singularity cell " + std::to_string(s.cell) + " out of range");
+    for (std::uint32_t c = 0; c < domain.cellCount(); ++c)
+        if (domain.cell(c).boundary)
+            throw InputError("", "dual loop layout: the mesh has a boundary (closed meshes only so far)");
+
+    DualLoopLayout out = buildOnce(domain, field, singularities, opts, 0);
+    // === Too coarse: refine (field and singularities carried over) and start again. The
+    // seconds of every attempt count.
+    RefinedDomain current;
+    for (int level = 1; level <= opts.maxRefinements && !out.graph.validity.valid &&
+                        (domain.sampleCount() << (2 * level)) <= opts.maxRefinedSamples;
+         ++level) {
+        const auto t = Clock::now();
+        current = level == 1 ? refineForLayout(domain, field, singularities)
+                             : refineForLayout(*current.domain, current.field, current.singularities);
+        const double refineSeconds = since(t);
+        const DualLoopLayoutStats before = out.stats;
+        out = buildOnce(*current.domain, current.field, current.singularities, opts, level);
+        out.refined = current.domain;
+        out.stats.refinements = level;
+        out.stats.secondsCoverings += before.secondsCoverings + refineSeconds;
+        out.stats.secondsIndicators += before.secondsIndicators;
+        out.stats.secondsLoops += before.secondsLoops;
+        out.stats.secondsPrimalise += before.secondsPrimalise;
+    }
     return out;
 }
 

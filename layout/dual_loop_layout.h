@@ -1,8 +1,8 @@
 // SPDX-License-Identifier: MPL-2.0
 /// @file dual_loop_layout.h
 /// @brief Stage 2 driver (thesis 5.1.5, 5.2.2, 5.2.3; [CBK12]): greedy singularity separation
-/// with lazy candidates and maximum-first selection, post-validation by flood fill, and
-/// primalisation into a layout graph.
+/// with lazy candidates and maximum-first selection, post-validation by flood fill,
+/// primalisation into a layout graph, and removal of loops the valid layout does not need.
 ///
 /// Separation indicators (SIs) are of two kinds here:
 /// - pair SIs: a mesh path between two singularities (SeparationIndicators, heuristic I); the
@@ -16,8 +16,11 @@
 ///   post-validation only (and on a surface without singularities, e.g. a torus, only so).
 ///
 /// Singularities that no loop can separate (e.g. two on one mesh edge: their SI has no inner
-/// vertex to start a loop from; the thesis splits such edges first, which is not done here)
-/// end up merged in one node (QuadLayoutGraph::mergedSingularities); the layout stays valid.
+/// vertex to start a loop from) end up merged in one node (QuadLayoutGraph::mergedSingularities);
+/// the layout stays valid. The thesis splits such edges first; here the mesh is refined only
+/// when the arrangement on the input does not give a valid layout (a mesh too coarse for the
+/// loops it needs, e.g. joint.off with 446 faces): 1-to-4 splits with the field carried over
+/// (refinement.h), then the stage runs again on the finer mesh.
 /// Closed meshes only (no boundary curves or feature curves yet, thesis 5.3).
 #pragma once
 
@@ -26,6 +29,7 @@
 #include "layout/singularities.h"
 
 #include <cstddef>
+#include <memory>
 #include <vector>
 
 namespace quadcrust {
@@ -41,16 +45,35 @@ class TriangleMeshDomain;
 struct DualLoopLayoutOptions {
     DualLoopOptions loops;
     /// Candidate search: front propagations per SI at most (two M4 pre-images per vertex,
-    /// the vertices evenly spaced along the SI). 0 = every vertex.
-    std::size_t maxStartsPerIndicator = 48;
+    /// the vertices evenly spaced along the SI). 0 = every vertex. On the shared models 16
+    /// gives the same layouts as 48 (3holes, block, fertility, rocker-arm) in about 2/3 of
+    /// the time: the cheapest cutting loop passes near every vertex of a short SI.
+    std::size_t maxStartsPerIndicator = 16;
     /// Post-validation rounds (flood fill, new SIs, further greedy steps); 0 disables it.
     int maxPostValidationRounds = 16;
     /// Step 3 of the greedy algorithm: drop candidates that cross an accepted loop on M2.
     /// Off only to show in tests that M2-simplicity is what makes layouts valid (together
     /// with DualLoopOptions::forbidCrossings = false).
     bool keepArrangementM2Simple = true;
+    /// Step 4: an SI no candidate cuts first takes the cheapest loop already propagated (from
+    /// the starts of other SIs) that cuts it, and gets its own propagations only if there is none.
+    bool reuseCachedLoops = false;
+    /// After separation: drop loops (latest first) without which the layout stays valid with no
+    /// further merged singularities (fewer patches; see DualLoopLayoutStats::removedLoops).
+    bool removeRedundantLoops = true;
     /// Upper bound on accepted loops (a guard, not a tuning knob).
     std::size_t maxLoops = 400;
+    /// When the arrangement on the input mesh does not give a valid layout (on coarse meshes
+    /// admissible loops may not exist between close singularities), the mesh is refined by
+    /// 1-to-4 splits with the field carried over (refineForLayout(), same singularities) and
+    /// the whole stage runs again, up to this many times. 0 = never refine.
+    int maxRefinements = 2;
+    /// No refinement that would give more samples (faces) than this: a fine mesh that fails
+    /// is not helped by splitting, and every split quadruples the stage's cost.
+    std::size_t maxRefinedSamples = 60000;
+    /// Progress of the loop phase: separation indicators cut so far out of those known (the
+    /// total grows when post-validation adds indicators). Null = none.
+    ProgressSink* progress = nullptr;
 };
 
 /// @brief Counters and timings of one run (seconds are wall clock).
@@ -64,16 +87,31 @@ struct DualLoopLayoutStats {
     std::size_t candidatesComputed = 0;
     std::size_t propagations = 0;
     int postValidationRounds = 0;
+    int refinements = 0;                ///< 1-to-4 refinements of the input before success
+    std::size_t removedLoops = 0;       ///< accepted loops dropped as redundant at the end
+    /// Over every attempt (refinements included); coverings include the refinement itself,
+    /// primalise the redundant-loop pass.
     double secondsCoverings = 0, secondsIndicators = 0, secondsLoops = 0, secondsPrimalise = 0;
 };
 
 /// @brief The result: the loop arrangement and its primal layout graph.
+///
+/// Loops, nodes, arcs and patches refer to the mesh of domain(): the input domain, or its
+/// refinement when the input was too coarse (stats.refinements > 0). Singularity indices keep
+/// the order of the list given; their cells on the refined mesh are in `singularities`.
 struct DualLoopLayout {
     std::vector<DualLoop> loops;       ///< in the order accepted
     QuadLayoutGraph graph;
     DualLoopLayoutStats stats;
     /// Post-validation found every region a disc holding at most one singularity.
     bool separated = false;
+    /// The refined domain the layout was built on; null when built on the input domain.
+    std::shared_ptr<const TriangleMeshDomain> refined;
+    /// The singularities on domain() (the input list, cells moved to the refined mesh).
+    std::vector<Singularity> singularities;
+
+    /// @brief The domain the loops and the graph refer to.
+    const TriangleMeshDomain& domain(const TriangleMeshDomain& input) const { return refined ? *refined : input; }
 };
 
 /// @brief Builds the dual loop arrangement for @p singularities (from findSingularities on

@@ -54,6 +54,7 @@ quadcrust_add_test(layout_covering_test     SOURCES layout/covering_test.cpp    
 quadcrust_add_test(layout_dual_loops_test   SOURCES layout/dual_loops_test.cpp   LIBS quadcrust::layout)
 quadcrust_add_test(layout_separation_test   SOURCES layout/separation_test.cpp   LIBS quadcrust::layout TBB::tbb)
 quadcrust_add_test(layout_stage2_test       SOURCES layout/layout_stage2_test.cpp LIBS quadcrust::layout TBB::tbb)
+quadcrust_add_test(layout_refinement_test   SOURCES layout/refinement_test.cpp   LIBS quadcrust::layout)
 # --- geodesy
 quadcrust_add_test(geodesy_surface_mesh_test SOURCES geodesy/surface_mesh_test.cpp LIBS quadcrust::geodesy)
 quadcrust_add_test(geodesy_surface_norm_test SOURCES geodesy/surface_norm_test.cpp LIBS quadcrust::geodesy)
@@ -63,6 +64,7 @@ quadcrust_add_test(geodesy_stvd_meta_graph_test SOURCES geodesy/stvd_meta_graph_
 quadcrust_add_test(geodesy_lanthier_test SOURCES geodesy/lanthier_test.cpp LIBS quadcrust::geodesy)
 quadcrust_add_test(geodesy_mesh_fast_marching_test SOURCES geodesy/mesh_fast_marching_test.cpp LIBS quadcrust::geodesy)
 quadcrust_add_test(geodesy_crust_distance_test SOURCES geodesy/crust_distance_test.cpp LIBS quadcrust::geodesy)
+quadcrust_add_test(geodesy_crust_sweep_test SOURCES geodesy/crust_sweep_test.cpp LIBS quadcrust::geodesy)
 quadcrust_add_test(geodesy_crust_path_test SOURCES geodesy/crust_path_test.cpp LIBS quadcrust::geodesy nlohmann_json::nlohmann_json)
 quadcrust_add_test(geodesy_parameterization_test SOURCES geodesy/parameterization_test.cpp LIBS quadcrust::geodesy)
 quadcrust_add_test(geodesy_distance_cli_test SOURCES geodesy/distance_cli_test.cpp LIBS quadcrust::io nlohmann_json::nlohmann_json)
@@ -70,7 +72,9 @@ quadcrust_add_test(geodesy_distance_cli_test SOURCES geodesy/distance_cli_test.c
 quadcrust_add_test(tools_info_shared_data_test SOURCES tools/info_shared_data_test.cpp LIBS nlohmann_json::nlohmann_json)
 quadcrust_add_test(tools_voxelize_cli_test SOURCES tools/voxelize_cli_test.cpp LIBS nlohmann_json::nlohmann_json quadcrust::voxel)
 quadcrust_add_test(tools_decal_cli_test SOURCES tools/decal_cli_test.cpp LIBS nlohmann_json::nlohmann_json quadcrust::io)
+quadcrust_add_test(tools_render_cli_test SOURCES tools/render_cli_test.cpp LIBS quadcrust::io)
 quadcrust_add_test(tools_cli_test     SOURCES tools/cli_test.cpp LIBS nlohmann_json::nlohmann_json quadcrust::io)
+quadcrust_add_test(tools_layout_cli_test SOURCES tools/layout_cli_test.cpp LIBS nlohmann_json::nlohmann_json quadcrust::io)
 
 if(QUADCRUST_BUILD_BENCHMARKS)
   add_subdirectory(bench)

@@ -14,6 +14,9 @@ add_executable(quadcrust
   cmd_path.cpp
   cmd_param.cpp
   cmd_decal.cpp
+  cmd_render.cpp
+  polyline_obj.cpp
+  cmd_layout.cpp
   crust_options.cpp
   render.cpp
   memory_budget.cpp

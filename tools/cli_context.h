@@ -96,7 +96,9 @@ void addDistanceCommand(CLI::App& app, Context& ctx);
 void addPathCommand(CLI::App& app, Context& ctx);
 void addParamCommand(CLI::App& app, Context& ctx);
 void addDecalCommand(CLI::App& app, Context& ctx);
+void addRenderCommand(CLI::App& app, Context& ctx);
 void addVoxelizeCommand(CLI::App& app, Context& ctx);
+void addLayoutCommand(CLI::App& app, Context& ctx);
 /// @}
 
 } // namespace quadcrust::tools

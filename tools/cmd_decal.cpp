@@ -1,8 +1,9 @@
 // SPDX-License-Identifier: MPL-2.0
 /// @file cmd_decal.cpp
-/// @brief `quadcrust decal INPUT --image DECAL.png --center X,Y,Z … -o OUT.obj|.ply`: decal
-/// texturing with the center-point parameterisation (thesis 10.4), across holes, gaps and
-/// loose components wherever the crust bridges them.
+/// @brief `quadcrust decal INPUT --image DECAL.png (--center X,Y,Z … | --corners A;B;C;D |
+/// --curves FILE) -o OUT.obj|.ply`: decal texturing with the center-point, corner-point or
+/// boundary-curve parameterisation (thesis 10.4), across holes, gaps and loose components
+/// wherever the crust bridges them.
 ///
 /// OBJ output: the input with one texture coordinate per vertex, an MTL and a texture
 /// `<stem>_decal.png` beside the OBJ. The texture is the decal image with a one-texel border
@@ -43,7 +44,7 @@ struct DecalArgs {
     std::string image;
     std::string output;
     std::string preview;
-    CenterArgs center;
+    LocalParamArgs local;
 };
 
 /// @brief `dir/model.obj` → `dir/model_decal.png`.
@@ -119,26 +120,29 @@ void addDecalCommand(CLI::App& app, Context& ctx)
 {
     auto* cmd = app.add_subcommand(
         "decal",
-        "Decal texturing with the center-point parameterisation (thesis 10.4): the image's\n"
-        "square of side --size is centred at --center, up along --up (or +u along --tangent),\n"
-        "rotated by --rotate degrees; works across holes and gaps (with --close-gaps), on soups\n"
-        "and point clouds.\n"
+        "Decal texturing (thesis 10.4): the image's square of side --size is centred at\n"
+        "--center, up along --up (or +u along --tangent), rotated by --rotate degrees; or its\n"
+        "corners (bottom left, bottom right, top right, top left) are pinned to --corners A;B;C;D\n"
+        "and its sides follow the geodesics between them; or its sides follow --curves FILE\n"
+        "(see `quadcrust param --help`). Works across holes and gaps (with --close-gaps), on\n"
+        "soups and point clouds.\n"
         "  .obj: the input with one vt per vertex + an MTL + OUT_decal.png (the image with a\n"
         "        transparent one-texel border; uv outside the square are clamped onto it).\n"
         "  .ply: the decal baked into vertex colours over light grey (or the input's colours).\n\n"
         "Examples:\n"
         "  quadcrust decal part.obj --image logo.png --center 0,0.1,0.5 --up 0,0,1 --size 3% -o part_logo.obj\n"
-        "  quadcrust decal scan.xyz --image logo.png --center 1,2,3 --size 0.2 -o scan_logo.ply --preview p.png");
+        "  quadcrust decal scan.xyz --image logo.png --center 1,2,3 --size 0.2 -o scan_logo.ply --preview p.png\n"
+        "  quadcrust decal part.obj --image logo.png --corners '0,0,1;1,0,1;1,1,1;0,1,1' -o part_logo.ply");
     auto a = std::make_shared<DecalArgs>();
     cmd->add_option("INPUT", a->input, "Mesh, soup or point cloud (OBJ, OFF, PLY, STL, PCD, XYZ)")->required();
     cmd->add_option("--image", a->image, "The decal image (PNG; alpha is honoured)")->required();
     cmd->add_option("-o,--output", a->output, "Result: .obj (+ .mtl + _decal.png) or .ply (vertex colours)")
         ->required();
     cmd->add_option("--preview", a->preview, "Also render the decalled model to this PNG");
-    addCenterOptions(cmd, a->center);
+    addLocalParamOptions(cmd, a->local);
 
     cmd->callback([&ctx, a] {
-        checkCenterArgs(a->center);
+        checkLocalParamArgs(a->local);
         const std::string ext = lowerExtensionOf(a->output);
         if (ext != "obj" && ext != "ply")
             throw CLI::ValidationError("--output", "expected a .obj or .ply file, got '" + a->output + "'");
@@ -158,7 +162,7 @@ void addDecalCommand(CLI::App& app, Context& ctx)
                 ro.progress = ctx.progress();
                 geom = io::read(a->input, ro);
             }
-            const CenterResult r = runCenterParam(ctx, geom, a->center);
+            const LocalParamResult r = runLocalParam(ctx, geom, a->local);
             {
                 auto t = ctx.phase("write");
                 if (ext == "obj") {
@@ -176,6 +180,7 @@ void addDecalCommand(CLI::App& app, Context& ctx)
                 const auto view = viewFacing(r);
                 ro.azimuthDeg = view[0];
                 ro.elevationDeg = view[1];
+                for (const auto& c : r.corners) ro.dots.push_back({c, {1.0, 1.0, 1.0}, 4});
                 renderDecalToPng(a->preview, geom, r.param.uv, decal, ro,
                                  {kBase[0] / 255.0, kBase[1] / 255.0, kBase[2] / 255.0});
                 ctx.result["preview"] = a->preview;
@@ -185,7 +190,8 @@ void addDecalCommand(CLI::App& app, Context& ctx)
             ctx.result["image_size"] = nlohmann::json::array({decal.width, decal.height});
             ctx.result["output"] = a->output;
             std::string line = a->input + ": decal " + a->image + " (" + std::to_string(decal.width) + "x" +
-                               std::to_string(decal.height) + ", side " + std::to_string(r.size) + ") on " +
+                               std::to_string(decal.height) +
+                               (r.mode == "center" ? ", side " + std::to_string(r.size) : ", " + r.mode) + ") on " +
                                std::to_string(r.param.coveredVertices) + " of " +
                                std::to_string(geom.vertexCount()) + " vertices";
             if (r.distortion.available)

@@ -4,6 +4,7 @@
 /// 10.3, the default), or anisotropic distances on the input triangle mesh (`--domain mesh`,
 /// thesis chapter 9).
 #include "geodesy/crust_distance.h"
+#include "geodesy/crust_sweep.h"
 #include "geodesy/surface_distance.h"
 #include "geodesy/surface_mesh.h"
 #include "geodesy/surface_norm.h"
@@ -14,9 +15,13 @@
 #include "io/write.h"
 #include "tools/cli_context.h"
 #include "tools/crust_options.h"
+#include "tools/memory_budget.h"
 #include "tools/render.h"
+#include "voxel/voxelize.h"
 
 #include <CLI/CLI.hpp>
+#include <tbb/global_control.h>
+#include <tbb/task_arena.h>
 
 #include <algorithm>
 #include <cmath>
@@ -152,6 +157,8 @@ struct DistanceArgs {
     std::string output;
     std::string preview;
     CrustArgs crust;
+    bool sweep = false;       ///< --sweep: the out-of-core solver (thesis 10.5.2)
+    std::string memoryBudget; ///< --memory-budget SIZE (empty: none)
 };
 
 } // namespace
@@ -283,6 +290,136 @@ void runMesh(Context& ctx, DistanceArgs& a, geodesy::SurfaceDistanceOptions opts
     reportDistances(ctx, a, geom, r.distance, a.method + " distances (" + a.metric + ")");
 }
 
+/// @brief The crust options of @p a as voxelize() takes them (grid, gaps, tiles).
+voxel::VoxelizeOptions voxelizeOptions(const DistanceArgs& a, const io::RawGeometry& geom)
+{
+    voxel::VoxelizeOptions vo;
+    vo.resolution = a.crust.resolution;
+    vo.voxelSize = a.crust.voxelSize;
+    vo.tileSize = a.crust.tileSize;
+    vo.closeGaps = gapWidth(a.crust.closeGaps, geom);
+    vo.memoryInUse = std::uint64_t(peakRssMb() * 1048576.0);
+    return vo;
+}
+
+int workerThreads()
+{
+    return int(std::min<std::size_t>(std::size_t(tbb::this_task_arena::max_concurrency()),
+                                      tbb::global_control::active_value(tbb::global_control::max_allowed_parallelism)));
+}
+
+std::uint64_t parseBudget(const DistanceArgs& a)
+{
+    if (a.memoryBudget.empty()) return 0;
+    try {
+        return parseMemorySize(a.memoryBudget);
+    } catch (const std::invalid_argument& e) {
+        throw CLI::ValidationError("--memory-budget", e.what());
+    }
+}
+
+/// @brief Refuses (usage error) a --memory-budget the in-memory solver cannot meet, before the
+/// crust is built: the crust build with node normals (voxel::planCrustMemory()) plus the
+/// solver's per-node arrays (positions, values, flags, heap: about 64 bytes per node).
+void checkInMemoryBudget(const DistanceArgs& a, const io::RawGeometry& geom)
+{
+    const std::uint64_t budget = parseBudget(a);
+    if (budget == 0 || !a.crust.crustFile.empty()) return;
+    voxel::VoxelizeOptions vo = voxelizeOptions(a, geom);
+    vo.memoryBudget = budget;
+    const voxel::MemoryPlan plan = voxel::planCrustMemory(geom, vo, workerThreads());
+    const std::uint64_t solver = std::uint64_t(64 * 1.2) * plan.counts.nodes;
+    const std::uint64_t needed = plan.minimumPeak + solver;
+    if (plan.fits && needed <= budget) return;
+    throw CLI::ValidationError("--memory-budget", a.memoryBudget + " is too small for the in-memory solver: it needs " +
+                                                      (plan.lowerBound ? "more than " : "about ") +
+                                                      formatMemorySize(needed) + "; try --sweep");
+}
+
+/// @brief `distance --sweep`: the sweeping solver (thesis 10.5.2); no crust is built whole.
+void runSweep(Context& ctx, DistanceArgs& a, const io::RawGeometry& geom, const geodesy::CrustSources& src)
+{
+    const std::uint64_t budget = parseBudget(a);
+    voxel::VoxelizeOptions vo = voxelizeOptions(a, geom);
+    const voxel::GridSpec grid = voxel::gridFor(geom, vo);
+    // === Memory: the bridge precomputation (a record-free crust, tiled to fit) and the sweep
+    std::uint64_t estimate = 0;
+    std::int64_t tileSize = a.crust.tileSize;
+    if (budget > 0) {
+        std::uint64_t bridgePhase = 0;
+        if (vo.closeGaps > 0) {
+            vo.memoryBudget = budget;
+            vo.planNodeNormals = false;
+            vo.crust.recordFaces = false;
+            vo.crust.recordVertices = false;
+            const voxel::MemoryPlan plan = voxel::planCrustMemory(geom, vo, workerThreads());
+            if (!plan.fits)
+                throw CLI::ValidationError("--memory-budget", a.memoryBudget + " is too small even for --sweep: its gap "
+                                                              "closing needs " + (plan.lowerBound ? "more than " : "about ") +
+                                                              formatMemorySize(plan.minimumPeak) +
+                                                              " (try a smaller --close-gaps or --close-gaps 0)");
+            tileSize = plan.tileSize;
+            bridgePhase = plan.estimate.peak;
+        }
+        estimate = std::max(bridgePhase, vo.memoryInUse + geodesy::estimateSweepMemory(geom, grid, 0));
+        if (estimate > budget)
+            throw CLI::ValidationError("--memory-budget", a.memoryBudget + " is too small even for --sweep: it needs about " +
+                                                          formatMemorySize(estimate) +
+                                                          " (element index and front); try a lower --resolution");
+    }
+    geodesy::CrustSweepOptions so;
+    so.distance.update = a.update == "first-order" ? geodesy::CrustUpdate::FirstOrder
+                         : a.update == "dijkstra"  ? geodesy::CrustUpdate::Dijkstra
+                                                   : geodesy::CrustUpdate::Circular;
+    so.distance.placement = a.nodes == "lattice" ? geodesy::NodePlacement::Lattice : geodesy::NodePlacement::Projected;
+    so.distance.progress = ctx.progress();
+    so.closeGaps = vo.closeGaps;
+    so.tileSize = tileSize;
+    std::unique_ptr<geodesy::CrustSweepSolver> solver;
+    {
+        auto t = ctx.phase("index");
+        solver = std::make_unique<geodesy::CrustSweepSolver>(geom, grid, so);
+    }
+    geodesy::CrustSweepField field;
+    {
+        auto t = ctx.phase("solve");
+        field = solver->solveAtVertices(src);
+    }
+    {
+        auto t = ctx.phase("write");
+        writeVertexValues(a.output, geom, "distance", field.values);
+    }
+    std::vector<geodesy::Vec3> marks = src.points;
+    for (auto v : src.vertices) marks.push_back(geom.positions[v]);
+    writePreview(ctx, a, geom, field.values, marks);
+    const std::int64_t resolution = std::max({grid.dims[0], grid.dims[1], grid.dims[2]}) - 2;
+    ctx.result["domain"] = "crust";
+    ctx.result["method"] = a.method;
+    ctx.result["update"] = a.update;
+    ctx.result["node_placement"] = a.nodes;
+    ctx.result["sweep"] = true;
+    ctx.result["resolution"] = resolution;
+    ctx.result["voxel_size"] = grid.voxelSize;
+    ctx.result["close_gaps"] = so.closeGaps;
+    ctx.result["bridge_cells"] = solver->bridgeCells();
+    ctx.result["projected_nodes"] = field.projectedNodes;
+    ctx.result["source_nodes"] = field.sourceNodes;
+    ctx.result["reached_nodes"] = field.reachedNodes;
+    ctx.result["node_updates"] = field.updates;
+    ctx.result["peak_live_cells"] = field.peakLiveCells;
+    ctx.result["peak_live_nodes"] = field.peakLiveNodes;
+    ctx.result["peak_live_blocks"] = field.peakLiveBlocks;
+    ctx.result["block_builds"] = field.blockBuilds;
+    ctx.result["index_mb"] = double(solver->indexBytes()) / 1048576.0;
+    if (budget > 0) {
+        ctx.result["memory_budget_mb"] = double(budget) / 1048576.0;
+        ctx.result["memory_estimate_mb"] = double(estimate) / 1048576.0;
+    }
+    reportDistances(ctx, a, geom, field.values,
+                    "sweeping crust distances (resolution " + std::to_string(resolution) + ", peak " +
+                        std::to_string(field.peakLiveCells) + " live cells)");
+}
+
 void runCrust(Context& ctx, DistanceArgs& a, const io::RawGeometry& geom)
 {
     geodesy::CrustSources src;
@@ -298,6 +435,8 @@ void runCrust(Context& ctx, DistanceArgs& a, const io::RawGeometry& geom)
         const io::RawGeometry pts = io::read(a.sourcesFile, ro);
         src.points.insert(src.points.end(), pts.positions.begin(), pts.positions.end());
     }
+    if (a.sweep) return runSweep(ctx, a, geom, src);
+    checkInMemoryBudget(a, geom);
     PreparedCrust pc = prepareCrust(ctx, geom, a.crust);
     geodesy::CrustDistanceOptions o;
     o.update = a.update == "first-order" ? geodesy::CrustUpdate::FirstOrder
@@ -401,6 +540,13 @@ void addDistanceCommand(CLI::App& app, Context& ctx)
         ->required();
     cmd->add_option("--preview", a->preview, "Also render the distance field to this PNG");
     addCrustOptions(cmd, a->crust);
+    cmd->add_flag("--sweep", a->sweep,
+                  "crust: sweeping (out-of-core) Fast Marching (thesis 10.5.2): cells are created as the "
+                  "front reaches them and released behind it, for resolutions whose crust does not fit "
+                  "in memory; same values; JSON adds peak_live_cells");
+    cmd->add_option("--memory-budget", a->memoryBudget,
+                    "crust: peak memory allowed, e.g. 4G (K/M/G/T are 1024-based); refuses at once (exit 2) "
+                    "if the estimate does not fit, suggesting --sweep when only the in-memory solver is too big");
 
     cmd->callback([&ctx, a] {
         // === Usage checks at parse time (exit code 2)
@@ -426,7 +572,13 @@ void addDistanceCommand(CLI::App& app, Context& ctx)
             if (a->sourceVertices.empty() && a->sourcePoints.empty() && a->sourcesFile.empty())
                 throw CLI::RequiredError("--source, --source-vertex or --sources");
             for (const auto& s : a->sourcePoints) parsePoint(s, "--source");
+            if (a->sweep && a->method == "stvd")
+                throw CLI::ValidationError("--sweep", "the sweeping solver runs Fast Marching only (--method fm)");
+            if (a->sweep && !a->crust.crustFile.empty())
+                throw CLI::ValidationError("--sweep", "--sweep never builds the whole crust and cannot reuse --crust");
         }
+        if (mesh && a->sweep) throw CLI::ValidationError("--sweep", "--sweep works on the crust, not --domain mesh");
+        if (!a->memoryBudget.empty()) parseBudget(*a);
         opts.repair = a->repair == "none" ? 0 : a->repair == "iterative" ? 2 : 1;
         opts.k = a->k;
         opts.steiner = a->steiner;

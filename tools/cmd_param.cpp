@@ -1,8 +1,8 @@
 // SPDX-License-Identifier: MPL-2.0
 /// @file cmd_param.cpp
-/// @brief `quadcrust param INPUT --center X,Y,Z … -o OUT`: the center-point parameterisation
-/// (thesis 10.4) per input vertex / point, and the center-point options shared with `decal`
-/// (tools/center_param.h).
+/// @brief `quadcrust param INPUT (--center X,Y,Z … | --corners A;B;C;D | --curves FILE) -o OUT`:
+/// the center-point, corner-point or boundary-curve parameterisation (thesis 10.4) per input
+/// vertex / point, and the options shared with `decal` (tools/center_param.h).
 #include "geodesy/crust_distance.h"
 #include "geodesy/parameterization.h"
 #include "io/errors.h"
@@ -12,6 +12,7 @@
 #include "tools/center_param.h"
 #include "tools/cli_context.h"
 #include "tools/crust_options.h"
+#include "tools/polyline_obj.h"
 #include "tools/render.h"
 
 #include <CLI/CLI.hpp>
@@ -72,7 +73,7 @@ struct ParamArgs {
     std::string input;
     std::string output;
     std::string preview;
-    CenterArgs center;
+    LocalParamArgs local;
 };
 
 /// @brief Writes (u, v) per vertex by the extension of @p output (see the command help).
@@ -109,23 +110,6 @@ void writeParam(const std::string& output, const io::RawGeometry& geom, const st
     }
 }
 
-/// @brief The preview texture: an 8×8 checkerboard over [0,1]², white and teal, with the
-/// top-left square orange so the orientation shows (up = +v, right = +u).
-io::Image checkerImage()
-{
-    constexpr int kSide = 256, kSquare = kSide / 8;
-    io::Image img(kSide, kSide);
-    for (int y = 0; y < kSide; ++y)
-        for (int x = 0; x < kSide; ++x) {
-            const int a = x / kSquare, b = y / kSquare;
-            std::uint32_t c = (a + b) % 2 ? 0x2a9d8fffu : 0xf4f4f4ffu;
-            if (a == 0 && b == 0) c = 0xf4a261ffu;
-            std::uint8_t* p = img.pixel(x, y);
-            for (int q = 0; q < 4; ++q) p[q] = std::uint8_t(c >> (24 - 8 * q));
-        }
-    return img;
-}
-
 } // namespace
 
 std::string lowerExtensionOf(const std::string& path)
@@ -138,7 +122,7 @@ std::string lowerExtensionOf(const std::string& path)
     return e;
 }
 
-std::array<double, 2> viewFacing(const CenterResult& r)
+std::array<double, 2> viewFacing(const LocalParamResult& r)
 {
     const Vec3 n = geodesy::normalized(r.param.normal);
     if (geodesy::norm(n) == 0) return {35, 25};
@@ -148,23 +132,154 @@ std::array<double, 2> viewFacing(const CenterResult& r)
     return {az, std::clamp(el, -89.0, 89.0)};
 }
 
-void addCenterOptions(CLI::App* cmd, CenterArgs& a)
+const char* const kCurvesFormatHelp =
+    "an OBJ file with `v` lines and exactly four `l` polylines, in the order u0, v0, u1, v1: u0 and u1 "
+    "are the sides where u = 0 and u = 1, v0 and v1 where v = 0 and v = 1; each may run in either "
+    "direction, consecutive curves (and v1, u0) must meet within 3 voxels (`quadcrust path` writes "
+    "such polylines)";
+
+namespace {
+
+/// @brief `X,Y,Z;X,Y,Z;X,Y,Z;X,Y,Z` → four points.
+/// @throw CLI::ValidationError for anything else.
+std::array<Vec3, 4> parseCorners(const std::string& text)
 {
-    cmd->add_option("--center", a.center, "Centre of the decal on the surface, X,Y,Z")->required();
-    auto* up = cmd->add_option("--up", a.up, "The image's up (+v) follows this direction X,Y,Z projected into "
-                                             "the tangent plane at the centre");
-    cmd->add_option("--tangent", a.tangent, "The image's +u direction X,Y,Z (instead of --up)")->excludes(up);
-    cmd->add_option("--normal", a.normal, "Side the decal is seen from, X,Y,Z (default: the crust normal "
-                                          "at the centre)");
-    cmd->add_option("--size", a.size, "Side of the decal square: S (model units) or S% of the "
+    std::vector<std::string> parts;
+    std::size_t start = 0;
+    while (true) {
+        const std::size_t semi = text.find(';', start);
+        parts.push_back(text.substr(start, semi == std::string::npos ? std::string::npos : semi - start));
+        if (semi == std::string::npos) break;
+        start = semi + 1;
+    }
+    if (parts.size() != 4)
+        throw CLI::ValidationError("--corners", "expected four points X,Y,Z;X,Y,Z;X,Y,Z;X,Y,Z, got " +
+                                                    std::to_string(parts.size()) + " in '" + text + "'");
+    std::array<Vec3, 4> out;
+    for (int k = 0; k < 4; ++k) out[k] = parsePoint(parts[k], "--corners");
+    return out;
+}
+
+void addDistortionJson(Context& ctx, const io::RawGeometry& geom, const LocalParamResult& r)
+{
+    const auto& p = r.param;
+    ctx.result["mode"] = r.mode;
+    ctx.result["covered_vertices"] = p.coveredVertices;
+    ctx.result["reached_vertices"] = p.reachedVertices;
+    ctx.result["vertices"] = geom.vertexCount();
+    ctx.result["angle_distortion"] = meanMaxJson(r.distortion, r.distortion.angle);
+    ctx.result["area_distortion"] = meanMaxJson(r.distortion, r.distortion.area);
+    ctx.result["distortion_elements"] = r.distortion.elements;
+    ctx.result["distortion_from"] = r.distortion.fromPoints ? "points" : "faces";
+    ctx.result["center"] = vecJson(p.center);
+    ctx.result["normal"] = vecJson(p.normal);
+    ctx.result["u_axis"] = vecJson(p.uAxis);
+    ctx.result["v_axis"] = vecJson(p.vAxis);
+}
+
+/// @brief The quadrilateral modes (--corners, --curves) of runLocalParam().
+LocalParamResult runQuadParam(Context& ctx, const io::RawGeometry& geom, const LocalParamArgs& a)
+{
+    LocalParamResult r;
+    r.mode = a.corners.empty() ? "curves" : "corners";
+    std::array<Vec3, 4> corners{};
+    std::array<std::vector<Vec3>, 4> curves;
+    if (!a.corners.empty()) {
+        corners = parseCorners(a.corners);
+    } else {
+        // The file first: a malformed curves file fails before the crust is built.
+        const ObjPolylines obj = readObjPolylines(a.curves);
+        if (obj.lines.size() != 4)
+            throw InputError(a.curves, "expected four `l` polylines (u0, v0, u1, v1), found " +
+                                           std::to_string(obj.lines.size()));
+        for (int k = 0; k < 4; ++k) curves[k] = obj.lines[k];
+    }
+    PreparedCrust pc = prepareCrust(ctx, geom, a.crust);
+    geodesy::QuadParam q;
+    {
+        auto t = ctx.phase("param");
+        geodesy::CrustDistanceOptions o;
+        o.progress = ctx.progress();
+        const geodesy::CrustDistanceSolver solver(geom, pc.crust, *pc.nodes, &pc.normals, o);
+        if (!a.corners.empty()) {
+            try {
+                q = geodesy::cornerPointParam(solver, corners, geom, pc.crust);
+            } catch (const InputError& e) {
+                throw InputError(e.file(), "--corners: " + e.detail());
+            }
+        } else {
+            try {
+                q = geodesy::boundaryCurveParam(solver, curves, geom);
+            } catch (const InputError& e) {
+                // The curves are what is wrong, whichever check found it.
+                throw InputError(a.curves, e.detail());
+            }
+        }
+    }
+    r.param = std::move(q.param);
+    r.curves = q.curves;
+    r.corners.assign(q.corners.begin(), q.corners.end());
+    {
+        auto t = ctx.phase("distortion");
+        r.distortion = geodesy::parameterizationDistortion(geom, r.param.uv);
+    }
+    addDistortionJson(ctx, geom, r);
+    nlohmann::json cj = nlohmann::json::array();
+    for (const auto& c : q.corners) cj.push_back(vecJson(c));
+    ctx.result["corners"] = cj;
+    ctx.result["side_lengths"] = q.curveLength;
+    ctx.result["bridged"] = q.bridged;
+    ctx.result["inside_nodes"] = q.insideNodes;
+    if (r.param.coveredVertices == 0)
+        ctx.note(geom.sourcePath + ": no vertex lies inside the quadrilateral; distortion not measured");
+    else if (!r.distortion.available)
+        ctx.note(geom.sourcePath + ": no element lies entirely inside the quadrilateral; distortion not measured");
+    return r;
+}
+
+} // namespace
+
+void addLocalParamOptions(CLI::App* cmd, LocalParamArgs& a)
+{
+    auto* center = cmd->add_option("--center", a.center, "Centre of the decal on the surface, X,Y,Z");
+    auto* corners = cmd->add_option("--corners", a.corners,
+                                    "Corner points X,Y,Z;X,Y,Z;X,Y,Z;X,Y,Z of the image's (0,0), (1,0), (1,1), "
+                                    "(0,1) (counter-clockwise seen from the side the decal is viewed from): "
+                                    "geodesics between consecutive corners bound the decal")
+                        ->excludes(center);
+    cmd->add_option("--curves", a.curves, std::string("Boundary curves of the decal: ") + kCurvesFormatHelp)
+        ->excludes(center)
+        ->excludes(corners);
+    auto* up = cmd->add_option("--up", a.up, "--center: the image's up (+v) follows this direction X,Y,Z "
+                                             "projected into the tangent plane at the centre");
+    cmd->add_option("--tangent", a.tangent, "--center: the image's +u direction X,Y,Z (instead of --up)")->excludes(up);
+    cmd->add_option("--normal", a.normal, "--center: side the decal is seen from, X,Y,Z (default: the crust "
+                                          "normal at the centre)");
+    cmd->add_option("--size", a.size, "--center: side of the decal square: S (model units) or S% of the "
                                       "bounding-box diagonal (default 20%)");
-    cmd->add_option("--rotate", a.rotate, "Counter-clockwise rotation of the image about the normal, degrees")
+    cmd->add_option("--rotate", a.rotate, "--center: counter-clockwise rotation of the image about the normal, "
+                                          "degrees")
         ->capture_default_str();
     addCrustOptions(cmd, a.crust);
 }
 
-void checkCenterArgs(const CenterArgs& a)
+void checkLocalParamArgs(const LocalParamArgs& a)
 {
+    const int modes = !a.center.empty() + !a.corners.empty() + !a.curves.empty();
+    if (modes != 1) throw CLI::ValidationError("--center", "give one of --center, --corners or --curves");
+    if (a.center.empty()) {
+        const char* given = !a.up.empty()        ? "--up"
+                            : !a.tangent.empty() ? "--tangent"
+                            : !a.normal.empty()  ? "--normal"
+                            : !a.size.empty()    ? "--size"
+                            : a.rotate != 0      ? "--rotate"
+                                                 : nullptr;
+        if (given)
+            throw CLI::ValidationError(given, std::string(given) + " applies to --center only (the corners or "
+                                                                   "curves fix the decal's frame and size)");
+        if (!a.corners.empty()) parseCorners(a.corners);
+        return;
+    }
     parsePoint(a.center, "--center");
     if (!a.up.empty()) parsePoint(a.up, "--up");
     if (!a.tangent.empty()) parsePoint(a.tangent, "--tangent");
@@ -186,8 +301,9 @@ void checkCenterArgs(const CenterArgs& a)
     }
 }
 
-CenterResult runCenterParam(Context& ctx, const io::RawGeometry& geom, const CenterArgs& a)
+LocalParamResult runLocalParam(Context& ctx, const io::RawGeometry& geom, const LocalParamArgs& a)
 {
+    if (a.center.empty()) return runQuadParam(ctx, geom, a);
     geodesy::CenterParamOptions po;
     const Vec3 center = parsePoint(a.center, "--center");
     if (!a.up.empty()) po.up = parsePoint(a.up, "--up");
@@ -197,7 +313,8 @@ CenterResult runCenterParam(Context& ctx, const io::RawGeometry& geom, const Cen
     po.rotationDeg = a.rotate;
 
     PreparedCrust pc = prepareCrust(ctx, geom, a.crust);
-    CenterResult r;
+    LocalParamResult r;
+    r.mode = "center";
     r.size = po.size;
     {
         auto t = ctx.phase("param");
@@ -217,21 +334,10 @@ CenterResult runCenterParam(Context& ctx, const io::RawGeometry& geom, const Cen
         auto t = ctx.phase("distortion");
         r.distortion = geodesy::parameterizationDistortion(geom, r.param.uv);
     }
-    const auto& p = r.param;
-    ctx.result["covered_vertices"] = p.coveredVertices;
-    ctx.result["reached_vertices"] = p.reachedVertices;
-    ctx.result["vertices"] = geom.vertexCount();
-    ctx.result["angle_distortion"] = meanMaxJson(r.distortion, r.distortion.angle);
-    ctx.result["area_distortion"] = meanMaxJson(r.distortion, r.distortion.area);
-    ctx.result["distortion_elements"] = r.distortion.elements;
-    ctx.result["distortion_from"] = r.distortion.fromPoints ? "points" : "faces";
+    addDistortionJson(ctx, geom, r);
     ctx.result["size"] = r.size;
     ctx.result["rotate"] = a.rotate;
-    ctx.result["center"] = vecJson(p.center);
-    ctx.result["normal"] = vecJson(p.normal);
-    ctx.result["u_axis"] = vecJson(p.uAxis);
-    ctx.result["v_axis"] = vecJson(p.vAxis);
-    if (p.coveredVertices == 0)
+    if (r.param.coveredVertices == 0)
         ctx.note(geom.sourcePath + ": no vertex lies inside the decal square (size " + std::to_string(r.size) +
                  "); try a larger --size");
     else if (!r.distortion.available)
@@ -243,24 +349,31 @@ void addParamCommand(CLI::App& app, Context& ctx)
 {
     auto* cmd = app.add_subcommand(
         "param",
-        "Local parameterisation around a centre point (thesis 10.4): the polar map of the\n"
-        "crust distance (d, theta) to (u, v), rotated and scaled so that the square of side\n"
-        "--size centred at --center maps to [0,1]^2 ((0.5, 0.5) at the centre). Works across\n"
-        "holes and gaps (with --close-gaps), on soups and point clouds. Reports the angle and\n"
-        "area distortion over the covered region.\n\n"
-        "Example:\n"
-        "  quadcrust param scan.ply --center 0.1,0.2,0.3 --up 0,0,1 --size 5% -o uv.obj --json");
+        "Local parameterisation on the crust (thesis 10.4), one of:\n"
+        "  --center: the polar map of the crust distance (d, theta) to (u, v), rotated and scaled\n"
+        "    so that the square of side --size centred at --center maps to [0,1]^2;\n"
+        "  --corners A;B;C;D: geodesics between consecutive corners bound a quadrilateral; the\n"
+        "    distance fields of opposite sides are blended, u = d_u0/(d_u0 + d_u1) and likewise\n"
+        "    v, so that A, B, C, D map to (0,0), (1,0), (1,1), (0,1);\n"
+        "  --curves FILE: the same blend for four given curves u0, v0, u1, v1 (an OBJ with four\n"
+        "    `l` polylines in that order, each in either direction, meeting at their ends).\n"
+        "Outside the quadrilateral (where the fields of a pair of opposite sides grow the same\n"
+        "way) (u, v) continues beyond [0,1]^2. Works across holes and gaps (with --close-gaps),\n"
+        "on soups and point clouds. Reports the angle and area distortion over the covered region.\n\n"
+        "Examples:\n"
+        "  quadcrust param scan.ply --center 0.1,0.2,0.3 --up 0,0,1 --size 5% -o uv.obj --json\n"
+        "  quadcrust param part.obj --corners '0,0,1;1,0,1;1,1,1;0,1,1' -o uv.ply");
     auto a = std::make_shared<ParamArgs>();
     cmd->add_option("INPUT", a->input, "Mesh, soup or point cloud (OBJ, OFF, PLY, STL, PCD, XYZ)")->required();
     cmd->add_option("-o,--output", a->output,
                     "Result: .obj (the input with one vt per vertex; unreached vertices get -1 -1), "
                     ".ply (float u, v properties, nan unreached) or .csv (x,y,z,u,v)")
         ->required();
-    cmd->add_option("--preview", a->preview, "Also render a (u, v) checkerboard (8x8, orange square top left) of the decal square to this PNG");
-    addCenterOptions(cmd, a->center);
+    cmd->add_option("--preview", a->preview, "Also render a (u, v) checkerboard (8x8, orange square top left) of the decal region to this PNG");
+    addLocalParamOptions(cmd, a->local);
 
     cmd->callback([&ctx, a] {
-        checkCenterArgs(a->center);
+        checkLocalParamArgs(a->local);
         const std::string ext = lowerExtensionOf(a->output);
         if (ext != "obj" && ext != "ply" && ext != "csv")
             throw CLI::ValidationError("--output", "expected a .obj, .ply or .csv file, got '" + a->output + "'");
@@ -275,7 +388,7 @@ void addParamCommand(CLI::App& app, Context& ctx)
                 ro.progress = ctx.progress();
                 geom = io::read(a->input, ro);
             }
-            const CenterResult r = runCenterParam(ctx, geom, a->center);
+            const LocalParamResult r = runLocalParam(ctx, geom, a->local);
             {
                 auto t = ctx.phase("write");
                 writeParam(a->output, geom, r.param.uv);
@@ -286,15 +399,16 @@ void addParamCommand(CLI::App& app, Context& ctx)
                 const auto view = viewFacing(r);
                 ro.azimuthDeg = view[0];
                 ro.elevationDeg = view[1];
-                ro.dots.push_back({r.param.center, {1.0, 1.0, 1.0}, 5});
-                renderDecalToPng(a->preview, geom, r.param.uv, checkerImage(), ro);
+                if (r.mode == "center") ro.dots.push_back({r.param.center, {1.0, 1.0, 1.0}, 5});
+                for (const auto& c : r.corners) ro.dots.push_back({c, {1.0, 1.0, 1.0}, 4});
+                renderDecalToPng(a->preview, geom, r.param.uv, checkerboardImage(), ro);
                 ctx.result["preview"] = a->preview;
             }
             ctx.result["input"] = a->input;
             ctx.result["output"] = a->output;
-            std::string line = a->input + ": center-point parameterisation: " +
-                               std::to_string(r.param.coveredVertices) + " of " +
-                               std::to_string(geom.vertexCount()) + " vertices in the decal square";
+            std::string line = a->input + ": " + (r.mode == "center" ? "center-point" : r.mode == "corners" ? "corner-point" : "boundary-curve") +
+                               " parameterisation: " + std::to_string(r.param.coveredVertices) + " of " +
+                               std::to_string(geom.vertexCount()) + " vertices in the decal region";
             if (r.distortion.available)
                 line += ", angle distortion mean " + std::to_string(r.distortion.angle.mean) + " median " +
                         std::to_string(r.distortion.angle.median) + " max " +

@@ -47,6 +47,8 @@ int main(int argc, char** argv)
     tools::addPathCommand(app, ctx);
     tools::addParamCommand(app, ctx);
     tools::addDecalCommand(app, ctx);
+    tools::addRenderCommand(app, ctx);
+    tools::addLayoutCommand(app, ctx);
 
     try {
         app.parse(argc, argv);

@@ -25,6 +25,7 @@ using geodesy::Vec3;
 using geodesy::cross;
 using geodesy::dot;
 using geodesy::normalized;
+using geodesy::norm;
 Vec3 sub(const Vec3& a, const Vec3& b) { return geodesy::operator-(a, b); }
 
 /// Perceptually ordered blue → teal → yellow → red ramp for scalars in [0, 1].
@@ -98,6 +99,25 @@ void drawDots(Canvas& canvas, const std::vector<RenderOptions::Dot>& dots, const
                     canvas.plot(int(c[0]) + dx, int(c[1]) + dy, float(c[2]) + bias,
                                 rim ? std::array<double, 3>{0.1, 0.1, 0.1} : dot.rgb);
                 }
+    }
+}
+
+/// @brief Overlay segments with a square brush of their width, depth-biased by @p bias.
+template <typename Project>
+void drawSegments(Canvas& canvas, const std::vector<RenderOptions::Segment>& segments, const Project& project,
+                  float bias, int super)
+{
+    for (const auto& sg : segments) {
+        const Vec3 a = project(sg.a), b = project(sg.b);
+        const int brush = std::max(super, int(std::lround(sg.widthPx * super))), half = brush / 2;
+        const int steps = std::max(1, int(std::ceil(std::max(std::abs(b[0] - a[0]), std::abs(b[1] - a[1])))));
+        for (int s = 0; s <= steps; ++s) {
+            const double t = double(s) / steps;
+            const int x = int(a[0] + t * (b[0] - a[0])), y = int(a[1] + t * (b[1] - a[1]));
+            const float z = float(a[2] + t * (b[2] - a[2])) + bias;
+            for (int dy = -half; dy < brush - half; ++dy)
+                for (int dx = -half; dx < brush - half; ++dx) canvas.plot(x + dx, y + dy, z, sg.rgb);
+        }
     }
 }
 
@@ -180,8 +200,24 @@ struct ViewFrame {
         centre = {(lo[0] + hi[0]) / 2, (lo[1] + hi[1]) / 2, (lo[2] + hi[2]) / 2};
         radius = std::max(1e-30, 0.5 * std::sqrt(dot(sub(hi, lo), sub(hi, lo))));
         const double az = opts.azimuthDeg * M_PI / 180, el = opts.elevationDeg * M_PI / 180;
-        toEye = {std::cos(el) * std::cos(az), std::cos(el) * std::sin(az), std::sin(el)};
-        right = normalized(cross(Vec3{0, 0, 1}, toEye));
+        // Frame (e1, e2, U) around the up axis: for U = +z it is (x, y, z), so the default view
+        // is the one every picture has always used.
+        Vec3 U = normalized(Vec3{opts.upAxis[0], opts.upAxis[1], opts.upAxis[2]});
+        if (norm(U) == 0) U = {0, 0, 1};
+        int a = 0;
+        for (int k = 1; k < 3; ++k)
+            if (std::abs(U[k]) > std::abs(U[a])) a = k;
+        Vec3 e1{0, 0, 0};
+        e1[(a + 1) % 3] = 1;
+        e1 = normalized(sub(e1, geodesy::operator*(dot(e1, U), U)));
+        const Vec3 e2 = cross(U, e1);
+        const double ce = std::cos(el), se = std::sin(el), ca = std::cos(az), sa = std::sin(az);
+        for (int k = 0; k < 3; ++k) toEye[k] = ce * (ca * e1[k] + sa * e2[k]) + se * U[k];
+        right = cross(U, toEye);
+        // Along the up axis the cross product vanishes; its limit is the azimuth's tangent.
+        right = norm(right) > 1e-9 ? normalized(right) : normalized(Vec3{-sa * e1[0] + ca * e2[0],
+                                                                          -sa * e1[1] + ca * e2[1],
+                                                                          -sa * e1[2] + ca * e2[2]});
         up = cross(toEye, right);
         scale = 0.95 * std::min(W, H) / (2 * radius);
         light = normalized(Vec3{toEye[0] + 0.3 * up[0] - 0.2 * right[0], toEye[1] + 0.3 * up[1] - 0.2 * right[1],
@@ -244,10 +280,22 @@ void renderToPng(const std::string& path, const io::RawGeometry& g, const Render
     // === Faces (fan-triangulated), two-sided Lambert shading.
     std::vector<std::array<double, 3>> colors(g.positions.size());
     for (std::size_t v = 0; v < colors.size(); ++v) colors[v] = vertexColor(std::uint32_t(v));
+    // Isolines: the scalar interpolated per pixel, darkened within 6% of a step around each
+    // multiple of the step (a band in value, so it widens where the field is flat).
+    const bool isolines = useScalar && opts.isolines > 0 && smax > smin;
+    const double step = isolines ? (smax - smin) / opts.isolines : 1.0;
     rasterizeFaces(canvas, g, screen, light, [&](const std::uint32_t* t, double w0, double w1, double w2) {
         const auto &ca = colors[t[0]], &cb = colors[t[1]], &cd = colors[t[2]];
         std::array<double, 3> col;
         for (int q = 0; q < 3; ++q) col[q] = w0 * ca[q] + w1 * cb[q] + w2 * cd[q];
+        if (isolines) {
+            const double s = w0 * opts.scalar[t[0]] + w1 * opts.scalar[t[1]] + w2 * opts.scalar[t[2]];
+            if (std::isfinite(s)) {
+                const double f = (s - smin) / step, frac = f - std::floor(f);
+                if (std::min(frac, 1 - frac) < 0.06 && f > 0.5 && f < opts.isolines - 0.5)
+                    for (auto& q : col) q *= 0.35;
+            }
+        }
         return col;
     });
 
@@ -300,18 +348,7 @@ void renderToPng(const std::string& path, const io::RawGeometry& g, const Render
     // === Overlay segments and dots (slightly biased towards the viewer, like defect edges).
     if (!opts.segments.empty() || !opts.dots.empty()) {
         const float bias = float(0.01 * radius);
-        for (const auto& sg : opts.segments) {
-            const Vec3 a = project(sg.a), b = project(sg.b);
-            const int brush = std::max(kSuper, int(std::lround(sg.widthPx * kSuper))), half = brush / 2;
-            const int steps = std::max(1, int(std::ceil(std::max(std::abs(b[0] - a[0]), std::abs(b[1] - a[1])))));
-            for (int s = 0; s <= steps; ++s) {
-                const double t = double(s) / steps;
-                const int x = int(a[0] + t * (b[0] - a[0])), y = int(a[1] + t * (b[1] - a[1]));
-                const float z = float(a[2] + t * (b[2] - a[2])) + bias;
-                for (int dy = -half; dy < brush - half; ++dy)
-                    for (int dx = -half; dx < brush - half; ++dx) canvas.plot(x + dx, y + dy, z, sg.rgb);
-            }
-        }
+        drawSegments(canvas, opts.segments, project, bias, kSuper);
         drawDots(canvas, opts.dots, project, 2 * bias, kSuper);
     }
 
@@ -485,6 +522,22 @@ CellPictureStats renderCellsToPng(const std::string& path, const CellPicture& pi
 
 // === Decal pictures (appended for `decal`)
 
+io::Image checkerboardImage(int squares, int side)
+{
+    squares = std::max(1, squares);
+    side = std::max(squares, side);
+    io::Image img(side, side);
+    for (int y = 0; y < side; ++y)
+        for (int x = 0; x < side; ++x) {
+            const int a = x * squares / side, b = y * squares / side;
+            std::uint32_t c = (a + b) % 2 ? 0x2a9d8fffu : 0xf4f4f4ffu;
+            if (a == 0 && b == 0) c = 0xf4a261ffu;
+            std::uint8_t* p = img.pixel(x, y);
+            for (int q = 0; q < 4; ++q) p[q] = std::uint8_t(c >> (24 - 8 * q));
+        }
+    return img;
+}
+
 std::array<double, 4> sampleImageBilinear(const io::Image& image, double u, double v)
 {
     if (image.width <= 0 || image.height <= 0) return {0, 0, 0, 0};
@@ -556,8 +609,9 @@ void renderDecalToPng(const std::string& path, const io::RawGeometry& g, const s
         }
     }
 
-    // === Dots (e.g. the decal centre), slightly biased towards the viewer.
+    // === Segments and dots (e.g. the decal centre), slightly biased towards the viewer.
     const float bias = float(0.02 * radius);
+    drawSegments(canvas, opts.segments, project, 0.5f * bias, kSuper);
     drawDots(canvas, opts.dots, project, bias, kSuper);
 
     io::writePng(path, downsample(canvas, opts.width, opts.height, kSuper));

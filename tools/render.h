@@ -22,8 +22,8 @@ namespace quadcrust::tools {
 struct RenderOptions {
     int width = 800;
     int height = 800;
-    double azimuthDeg = 35;   ///< view direction around +z
-    double elevationDeg = 25; ///< above the xy-plane
+    double azimuthDeg = 35;   ///< view direction around the up axis (+z: from +x towards +y)
+    double elevationDeg = 25; ///< above the plane normal to the up axis, in [−90, 90]
     bool markDefects = false; ///< boundary edges red, non-manifold edges blue
     /// One value per vertex (e.g. a distance), drawn with a colour map; inf/NaN drawn grey.
     std::vector<double> scalar;
@@ -42,6 +42,14 @@ struct RenderOptions {
     };
     std::vector<Segment> segments; ///< drawn after faces and defect edges, depth-tested
     std::vector<Dot> dots;         ///< drawn last, depth-tested
+
+    /// The model direction that points up in the picture (unit or not; nonzero). Azimuth 0 looks
+    /// from the coordinate axis after the largest component of up (x for up = z, z for up = y,
+    /// y for up = x). Looking straight along it (elevation ±90°), the azimuth still turns the
+    /// picture as in the limit of the views beside it.
+    std::array<double, 3> upAxis{0, 0, 1};
+    /// With a scalar: this many dark isolines at equal steps over its range (0 = none).
+    int isolines = 0;
 };
 
 /// @brief Renders @p geom and writes the PNG atomically.
@@ -72,6 +80,11 @@ CellPictureStats renderCellsToPng(const std::string& path, const CellPicture& ce
 
 // === Decal pictures (appended for `decal`)
 
+/// @brief The (u, v) test texture of previews and `render --uv`: an @p squares × @p squares
+/// checkerboard over [0,1]² of @p side pixels, white (244) and teal (42, 157, 143), with the
+/// top-left square orange (244, 162, 97) so that the orientation shows (up = +v, right = +u).
+io::Image checkerboardImage(int squares = 8, int side = 256);
+
 /// @brief Bilinear sample of @p image at texture coordinates (@p u, @p v) in [0,1]² (v = 0 at
 /// the image's bottom row, as in OBJ), clamped to the edge texels: premultiplied
 /// (r·a, g·a, b·a) and alpha, all in [0, 1].
@@ -80,7 +93,7 @@ std::array<double, 4> sampleImageBilinear(const io::Image& image, double u, doub
 /// @brief Renders @p geom like renderToPng() (same view and shading) with the decal @p image
 /// mapped by one (u, v) per vertex in @p uv: faces sample the image per pixel (bilinear, alpha
 /// blended over @p base), point splats at their own (u, v); outside [0,1]² or NaN: @p base.
-/// Uses @p opts' size, view and dots.
+/// Uses @p opts' size, view, segments and dots.
 /// @throw RuntimeError if the file cannot be written; std::invalid_argument if @p uv does not
 /// have one entry per vertex.
 void renderDecalToPng(const std::string& path, const io::RawGeometry& geom,

@@ -106,14 +106,15 @@ void clipWords(std::uint64_t (&w)[8], const openvdb::Coord& o, const CellBox& bo
 
 // The erosion works on the foreground mask (solid ∪ bridge) leaf by leaf. Leaves are never
 // added or deleted while it runs, so leaf indices and neighbour tables stay valid.
-// With a domain box (tiles), cells outside it are unknown and taint propagates (morphology.h).
+// With a domain box (tiles), the cells of @p unknown (the bridge candidates of the one-cell
+// ring around the domain) start tainted and taint propagates (morphology.h).
 class Eroder {
 public:
     // @p watch (with a domain): stop as soon as a tainted cell enters this box.
-    Eroder(MaskTree& fg, const BoolTree& state, const CellBox* domain, const CellBox* watch = nullptr)
+    Eroder(MaskTree& fg, const BoolTree& state, const CellBox* domain, const MaskTree* unknown = nullptr,
+           const CellBox* watch = nullptr)
         : mHasDomain(domain != nullptr), mHasWatch(domain && watch)
     {
-        if (domain) mDomain = *domain;
         if (mHasWatch) mWatch = *watch;
         fg.getNodes(mLeaves);
         const std::size_t n = mLeaves.size();
@@ -127,7 +128,6 @@ public:
         if (mHasDomain) {
             mTaint.resize(n);
             mNewTaint.resize(n);
-            mNearEdge.assign(n, 0);
         }
         tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 64), [&](const tbb::blocked_range<std::size_t>& r) {
             for (std::size_t i = r.begin(); i < r.end(); ++i) {
@@ -146,7 +146,8 @@ public:
                 LeafMask cand = mLeaves[i]->getValueMask();
                 cand -= solid;
                 if (!cand.isOff()) mPending[i] = 0xFF;
-                if (mHasDomain) mNearEdge[i] = !blockInside(o, mDomain, 1);
+                if (mHasDomain && unknown)
+                    if (const MaskLeaf* u = unknown->probeConstLeaf(o)) mTaint[i] = u->getValueMask();
             }
         });
     }
@@ -250,19 +251,6 @@ private:
         }
     }
 
-    // Cells outside the domain are unknown: set their bits in @p rows.
-    void addOutside(const openvdb::Coord& o, std::uint16_t* rows) const
-    {
-        const int z0 = std::max(-1, mDomain.lo[2] - o[2]), z1 = std::min(8, mDomain.hi[2] - o[2]);
-        const unsigned inside = z0 > z1 ? 0u : ((2u << (z1 + 1)) - (1u << (z0 + 1)));
-        for (int x = -1; x <= 8; ++x)
-            for (int y = -1; y <= 8; ++y) {
-                const bool out = o[0] + x < mDomain.lo[0] || o[0] + x > mDomain.hi[0] ||
-                                 o[1] + y < mDomain.lo[1] || o[1] + y > mDomain.hi[1];
-                rows[(x + 1) * 10 + (y + 1)] |= std::uint16_t(out ? 0x3FFu : (0x3FFu & ~inside));
-            }
-    }
-
     // True if the simple-point decision is the same whatever the @p unknown neighbours are
     // (tainted cells and cells outside the domain: present or absent in the untiled run).
     // Up to 6 unknowns are enumerated; beyond that the decision counts as uncertain.
@@ -301,7 +289,6 @@ private:
         buildRows(nbs, [this](std::int32_t id, int x) { return mLeaves[id]->getValueMask().template getWord<std::uint64_t>(x); }, rows);
         if (mHasDomain) {
             buildRows(nbs, [this](std::int32_t id, int x) { return mTaint[id].template getWord<std::uint64_t>(x); }, taint);
-            if (mNearEdge[i]) addOutside(mLeaves[i]->origin(), taint);
         }
 
         std::uint64_t removed = 0, tested = 0, tainted = 0;
@@ -333,13 +320,12 @@ private:
 
     bool mHasDomain, mHasWatch;
     bool mContaminated = false;
-    CellBox mDomain, mWatch;
+    CellBox mWatch;
     std::vector<MaskLeaf*> mLeaves;
     std::vector<std::array<std::int32_t, 27>> mNeighbours; // by neighbourBit(dx, dy, dz)
     std::vector<LeafMask> mSolid;
     std::vector<LeafMask> mRemove;
     std::vector<LeafMask> mTaint, mNewTaint;
-    std::vector<std::uint8_t> mNearEdge; // the leaf's padded block leaves the domain
     std::vector<std::uint8_t> mPending;  // bit q: class q may have changed
 };
 
@@ -362,7 +348,8 @@ TileOutcome closeTile(const BoolTree& state, const std::vector<const BoolLeaf*>&
     std::int32_t margin = 2 * gamma + 2;
     for (;;) {
         const CellBox domain = grow(interior, margin);
-        const CellBox source = grow(domain, gamma); // every cell whose dilation reaches domain
+        const CellBox ring = grow(domain, 1);     // the 26-neighbourhoods of the domain's cells
+        const CellBox source = grow(ring, gamma); // every cell whose dilation reaches the ring
         const bool whole = containsBox(domain, world);
 
         auto t0 = std::chrono::steady_clock::now();
@@ -385,22 +372,44 @@ TileOutcome closeTile(const BoolTree& state, const std::vector<const BoolLeaf*>&
         if (fg.empty()) return out;
         openvdb::tools::dilateActiveValues(fg, gamma, openvdb::tools::NN_FACE, openvdb::tools::IGNORE_TILES);
         fg.voxelizeActiveTiles();
-        // Keep the domain only: outside it the dilation is incomplete.
-        openvdb::tree::LeafManager<MaskTree> lm(fg);
-        lm.foreach([&domain](MaskLeaf& leaf, std::size_t) {
-            if (blockInside(leaf.origin(), domain, 0)) return;
-            std::uint64_t w[8];
-            auto& mask = leaf.getValueMask();
-            for (unsigned k = 0; k < 8; ++k) w[k] = mask.template getWord<std::uint64_t>(k);
-            clipWords(w, leaf.origin(), domain);
-            for (unsigned k = 0; k < 8; ++k) mask.template getWord<std::uint64_t>(k) = w[k];
-        });
+        // Keep the domain, and of the ring around it what is certain in the untiled run: its
+        // solid cells are present, cells the dilation missed are absent. Its bridge candidates
+        // are unknown (the untiled erosion may or may not have removed them): they leave the
+        // mask and start out tainted.
+        MaskTree unknown(false);
+        {
+            std::vector<MaskLeaf*> leaves;
+            fg.getNodes(leaves);
+            openvdb::tree::ValueAccessor<MaskTree> uacc(unknown);
+            for (MaskLeaf* leaf : leaves) {
+                const openvdb::Coord o = leaf->origin();
+                if (blockInside(o, domain, 0)) continue;
+                auto& mask = leaf->getValueMask();
+                std::uint64_t in[8], nearby[8], solid[8] = {};
+                for (unsigned k = 0; k < 8; ++k) in[k] = nearby[k] = mask.template getWord<std::uint64_t>(k);
+                clipWords(in, o, domain);
+                clipWords(nearby, o, ring);
+                if (const BoolLeaf* st = state.probeConstLeaf(o))
+                    for (unsigned k = 0; k < 8; ++k) solid[k] = detail::solidWord(*st, k);
+                MaskLeaf* unknownLeaf = nullptr;
+                for (unsigned k = 0; k < 8; ++k) {
+                    const std::uint64_t ringCells = nearby[k] & ~in[k];
+                    mask.template getWord<std::uint64_t>(k) = in[k] | (ringCells & solid[k]);
+                    if (const std::uint64_t u = ringCells & ~solid[k]) {
+                        if (!unknownLeaf) unknownLeaf = uacc.touchLeaf(o);
+                        unknownLeaf->getValueMask().template getWord<std::uint64_t>(k) = u;
+                    }
+                }
+            }
+        }
         openvdb::tools::pruneInactive(fg);
+        // The eroder reads taint through fg's leaves: give every unknown block one.
+        for (auto u = unknown.cbeginLeaf(); u; ++u) fg.touchLeaf(u->origin());
         out.peakCells = std::max<std::uint64_t>(out.peakCells, fg.activeVoxelCount());
         out.dilateSeconds += secondsSince(t0);
 
         t0 = std::chrono::steady_clock::now();
-        Eroder eroder(fg, state, whole ? nullptr : &domain, &interior);
+        Eroder eroder(fg, state, whole ? nullptr : &domain, &unknown, &interior);
         eroder.run(nullptr);
         out.erodeSeconds += secondsSince(t0);
         if (!whole && eroder.taintedIn(interior)) {

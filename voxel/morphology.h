@@ -22,10 +22,12 @@
 /// Tiling (10.5.2): with CloseGapsOptions::tileSize > 0 the dilation and erosion run per tile
 /// of T³ cells (in parallel), each on the tile grown by a margin, keeping only the tile's own
 /// cells. Because the erosion runs until stable, no fixed overlap bounds how far the boundary can
-/// influence the result; each tile therefore tracks taint: cells outside its box are unknown,
-/// and a bridge cell becomes tainted when its simple-point decision could differ for some
-/// presence/absence of its unknown or tainted 26-neighbours (enumerated when there are at most
-/// 6 of them, otherwise counted as uncertain); new taint wakes the neighbourhood like a removal.
+/// influence the result; each tile therefore tracks taint. Of the one-cell ring around the grown
+/// tile, solid cells are known present and cells outside the dilation known absent; its bridge
+/// candidates are unknown and start tainted. A bridge cell becomes tainted when its simple-point
+/// decision could differ for some presence/absence of its unknown or tainted 26-neighbours
+/// (enumerated when there are at most 6 of them, otherwise counted as uncertain); new taint
+/// wakes the neighbourhood like a removal.
 /// Untainted cells provably took every decision exactly as the untiled run does. If a tainted
 /// cell reaches the tile itself, the tile is recomputed with twice the margin (the initial
 /// margin is 2γ + 2, the thesis' half overlap 2γ + δ with δ = 2). The tiled result is therefore

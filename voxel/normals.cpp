@@ -14,6 +14,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <queue>
 
 namespace quadcrust::voxel {
@@ -163,8 +164,11 @@ NodeResult combine(std::vector<Vec>& ns, NormalOrientation orientation, double m
     return r;
 }
 
-// PCA normal of the points in the cells within @p radius of the node's corner.
-NodeResult pcaNormal(const io::RawGeometry& g, const Crust& crust, const CellCoord& nodeCell, int radius, int minPoints)
+// PCA normal of the points in the cells within @p radius of the node's corner;
+// @p pointsIn(c, visit) calls visit(v) for the points of solid cell c, ascending.
+template <typename PointsIn>
+NodeResult pcaNormalOf(const io::RawGeometry& g, const PointsIn& pointsIn, const CellCoord& nodeCell, int radius,
+                       int minPoints)
 {
     NodeResult r;
     // The node sits at corner nodeCell + 1; the cells within `radius` of it along each axis
@@ -174,13 +178,11 @@ NodeResult pcaNormal(const io::RawGeometry& g, const Crust& crust, const CellCoo
     for (int dx = 1 - radius; dx <= radius; ++dx)
         for (int dy = 1 - radius; dy <= radius; ++dy)
             for (int dz = 1 - radius; dz <= radius; ++dz) {
-                const std::int64_t si = crust.solidIndex({nodeCell[0] + dx, nodeCell[1] + dy, nodeCell[2] + dz});
-                if (si < 0) continue;
-                for (std::uint32_t v : crust.verticesInCell(std::size_t(si))) {
+                pointsIn(CellCoord{nodeCell[0] + dx, nodeCell[1] + dy, nodeCell[2] + dz}, [&](std::uint32_t v) {
                     const auto& p = g.positions[v];
                     pts.emplace_back(p[0], p[1], p[2]);
                     mean += pts.back();
-                }
+                });
             }
     if (int(pts.size()) < minPoints) return r;
     mean /= double(pts.size());
@@ -199,7 +201,70 @@ NodeResult pcaNormal(const io::RawGeometry& g, const Crust& crust, const CellCoo
     return r;
 }
 
+NodeResult pcaNormal(const io::RawGeometry& g, const Crust& crust, const CellCoord& nodeCell, int radius, int minPoints)
+{
+    auto pointsIn = [&](const CellCoord& c, const auto& visit) {
+        const std::int64_t si = crust.solidIndex(c);
+        if (si < 0) return;
+        for (std::uint32_t v : crust.verticesInCell(std::size_t(si))) visit(v);
+    };
+    return pcaNormalOf(g, pointsIn, nodeCell, radius, minPoints);
+}
+
+// Normals of the points @p ids (ascending, distinct) from the input normals.
+void pointNormals(const io::RawGeometry& g, const std::vector<std::uint32_t>& ids, std::vector<Vec>& ns)
+{
+    for (std::uint32_t id : ids) {
+        const auto& vn = g.normals[id];
+        Vec v{vn[0], vn[1], vn[2]};
+        if (!normalize(v)) continue;
+        if (v[0] != 0 || v[1] != 0 || v[2] != 0) ns.push_back(v);
+    }
+}
+
+std::array<float, 3> stored(const NodeResult& r)
+{
+    if (r.status != NodeResult::Stored) return {0, 0, 0};
+    return {float(r.normal[0]), float(r.normal[1]), float(r.normal[2])};
+}
+
 } // namespace
+
+std::array<float, 3> pointNodeNormal(const io::RawGeometry& geom, const CellCoord& nodeCell,
+                                     const std::function<std::vector<std::uint32_t>(const CellCoord&)>& pointsInCell,
+                                     const NodeNormalOptions& opts)
+{
+    if (!geom.hasNormals()) {
+        auto pointsIn = [&](const CellCoord& c, const auto& visit) {
+            for (std::uint32_t v : pointsInCell(c)) visit(v);
+        };
+        return stored(pcaNormalOf(geom, pointsIn, nodeCell, opts.pcaRadius, opts.pcaMinPoints));
+    }
+    std::vector<std::uint32_t> ids;
+    for (int d = 0; d < 8; ++d) {
+        const std::vector<std::uint32_t> row =
+            pointsInCell({nodeCell[0] + (d & 1), nodeCell[1] + (d >> 1 & 1), nodeCell[2] + (d >> 2 & 1)});
+        ids.insert(ids.end(), row.begin(), row.end());
+    }
+    std::sort(ids.begin(), ids.end());
+    ids.erase(std::unique(ids.begin(), ids.end()), ids.end());
+    std::vector<Vec> ns;
+    pointNormals(geom, ids, ns);
+    CombineScratch scratch;
+    return stored(combine(ns, opts.orientation, std::cos(opts.maxPairAngle), scratch));
+}
+
+std::array<float, 3> faceNodeNormal(const io::RawGeometry& geom, const std::vector<std::uint32_t>& faces,
+                                    const NodeNormalOptions& opts)
+{
+    std::vector<Vec> ns;
+    for (std::uint32_t f : faces) {
+        const Vec v = faceNormal(geom, f);
+        if (v[0] != 0 || v[1] != 0 || v[2] != 0) ns.push_back(v);
+    }
+    CombineScratch scratch;
+    return stored(combine(ns, opts.orientation, std::cos(opts.maxPairAngle), scratch));
+}
 
 NodeNormals computeNodeNormals(const io::RawGeometry& geom, const Crust& crust, const NodeComplex& nodes,
                                const NodeNormalOptions& opts)
@@ -247,16 +312,11 @@ NodeNormals computeNodeNormals(const io::RawGeometry& geom, const Crust& crust, 
             std::sort(ids.begin(), ids.end());
             ids.erase(std::unique(ids.begin(), ids.end()), ids.end());
             ns.clear();
-            for (std::uint32_t id : ids) {
-                Vec v;
-                if (useFaces) {
-                    v = faceN[id];
-                } else {
-                    const auto& vn = geom.normals[id];
-                    v = {vn[0], vn[1], vn[2]};
-                    if (!normalize(v)) continue;
-                }
-                if (v[0] != 0 || v[1] != 0 || v[2] != 0) ns.push_back(v);
+            if (useFaces) {
+                for (std::uint32_t id : ids)
+                    if (faceN[id][0] != 0 || faceN[id][1] != 0 || faceN[id][2] != 0) ns.push_back(faceN[id]);
+            } else {
+                pointNormals(geom, ids, ns);
             }
             res[i] = combine(ns, opts.orientation, minDot, scratch);
         }

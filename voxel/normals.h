@@ -28,6 +28,7 @@
 
 #include <array>
 #include <cstdint>
+#include <functional>
 #include <vector>
 
 namespace quadcrust {
@@ -81,5 +82,18 @@ struct NodeNormals {
 /// the thread count.
 NodeNormals computeNodeNormals(const io::RawGeometry& geom, const Crust& crust, const NodeComplex& nodes,
                                const NodeNormalOptions& opts = {});
+
+/// @brief The normal computeNodeNormals() gives a mesh node whose 8 incident cells hold the
+/// faces @p faces (ascending, distinct), before the orientation by propagation: the same vector
+/// up to its sign; (0, 0, 0) where it stores none. For solvers that create nodes one at a time
+/// (sweeping, thesis 10.5.2) and need only the tangent plane.
+std::array<float, 3> faceNodeNormal(const io::RawGeometry& geom, const std::vector<std::uint32_t>& faces,
+                                    const NodeNormalOptions& opts = {});
+/// @brief As faceNodeNormal() for a node (identified with @p nodeCell) of a point set: from the
+/// input normals of the points in its 8 incident cells, or by PCA when the input has none.
+/// @p pointsInCell gives the points of a cell, ascending (empty for cells outside the crust).
+std::array<float, 3> pointNodeNormal(const io::RawGeometry& geom, const std::array<std::int32_t, 3>& nodeCell,
+                                     const std::function<std::vector<std::uint32_t>(const std::array<std::int32_t, 3>&)>& pointsInCell,
+                                     const NodeNormalOptions& opts = {});
 
 } // namespace quadcrust::voxel

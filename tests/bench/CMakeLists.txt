@@ -15,8 +15,11 @@ target_compile_definitions(quadcrust_voxel_bench PRIVATE QUADCRUST_SHARED_DATA="
 target_link_libraries(quadcrust_voxel_bench PRIVATE quadcrust::voxel quadcrust::io TBB::tbb quadcrust_warnings)
 set_target_properties(quadcrust_voxel_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 
-# Crust geodesics (issue [G]): error vs exact polyhedral distances, node updates per second.
+# Crust geodesics (issue [G]), with OpenVDB's fast sweeping as the outside baseline.
+list(APPEND CMAKE_MODULE_PATH /usr/lib/x86_64-linux-gnu/cmake/OpenVDB)
+find_package(OpenVDB REQUIRED)
+# Error vs exact polyhedral distances, node updates per second.
 add_executable(quadcrust_crust_distance_bench EXCLUDE_FROM_ALL crust_distance_bench.cpp)
 target_compile_definitions(quadcrust_crust_distance_bench PRIVATE QUADCRUST_SHARED_DATA="${QUADCRUST_SHARED_DATA}")
-target_link_libraries(quadcrust_crust_distance_bench PRIVATE quadcrust::geodesy quadcrust::io TBB::tbb quadcrust_warnings)
+target_link_libraries(quadcrust_crust_distance_bench PRIVATE quadcrust::geodesy quadcrust::io TBB::tbb OpenVDB::openvdb quadcrust_warnings)
 set_target_properties(quadcrust_crust_distance_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)

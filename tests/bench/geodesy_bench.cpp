@@ -9,9 +9,13 @@
 /// tables. Not a test: build the target `quadcrust_geodesy_bench` and run it.
 ///   quadcrust_geodesy_bench [--out DIR] [--models a.off,b.obj,torus] [--metrics field,rot,curvature]
 ///                           [--ref-steiner S] [--no-ipopt] [--quick]
-/// Metrics: `field` a constant direction projected into each face (singular where the normal is
-/// parallel to it, and rapidly turning near there), `rot` circles around the z axis through the
-/// bounding-box centre (smooth on the synthetic torus), `curvature` the curvature tensor norm.
+/// Metrics: `field` a smooth line field (a constant direction projected into each face, then
+/// smoothed by 100 rounds of neighbour averaging; singular only where the topology forces it),
+/// `projected` the same field unsmoothed (it turns erratically where the normal is nearly parallel
+/// to the direction: shortcuts there that only fine Steiner graphs find), `rot` circles around the
+/// z axis through the bounding-box centre (smooth on the synthetic torus), `curvature` the
+/// curvature tensor norm. The Lanthier row with S/2 Steiner points (S = --ref-steiner) measures
+/// how far the reference itself is from converged.
 /// The model `torus` is a generated 96×48 torus (R 2, r 0.7).
 #include "geodesy/dijkstra.h"
 #include "geodesy/lanthier.h"
@@ -112,10 +116,47 @@ io::RawGeometry loadModel(const std::string& dataDir, const std::string& model)
     return io::read(dataDir + "/" + model);
 }
 
+/// Smooths a per-face line field: each iteration replaces a face's direction by the principal
+/// eigenvector (within the face plane) of the sum of u·uᵀ over the face and its edge neighbours.
+/// Outer products make the average sign-free, as a line field needs; the fixed point keeps only
+/// the singularities the topology forces, like the smooth fields of the thesis' Figure 9.10.
+std::vector<Vec3> smoothLineField(const SurfaceMesh& mesh, std::vector<Vec3> f, int iterations)
+{
+    std::vector<Vec3> next(f.size());
+    for (int it = 0; it < iterations; ++it) {
+        for (std::uint32_t i = 0; i < mesh.faceCount(); ++i) {
+            double t[3][3] = {};
+            auto add = [&](const Vec3& u) {
+                for (int r = 0; r < 3; ++r)
+                    for (int c = 0; c < 3; ++c) t[r][c] += u[r] * u[c];
+            };
+            add(f[i]);
+            for (std::uint32_t e : mesh.faceEdges(i))
+                for (std::uint32_t k = mesh.edgeFaceBegin(e); k < mesh.edgeFaceEnd(e); ++k)
+                    if (mesh.edgeFace(k) != i) add(f[mesh.edgeFace(k)]);
+            // 2×2 eigenproblem in the face frame (e1 = current direction, e2 = n × e1).
+            const Vec3 n = mesh.faceNormal(i);
+            const Vec3 e1 = f[i], e2 = cross(n, e1);
+            auto quad = [&](const Vec3& a, const Vec3& b) {
+                double q = 0;
+                for (int r = 0; r < 3; ++r)
+                    for (int c = 0; c < 3; ++c) q += a[r] * t[r][c] * b[c];
+                return q;
+            };
+            const double a = quad(e1, e1), b = quad(e1, e2), d = quad(e2, e2);
+            const double phi = 0.5 * std::atan2(2 * b, a - d);
+            next[i] = normalized(std::cos(phi) * e1 + std::sin(phi) * e2);
+        }
+        f.swap(next);
+    }
+    return f;
+}
+
 /// Per-face field of the named kind (see the file comment).
 std::vector<Vec3> benchField(const SurfaceMesh& mesh, const std::string& kind)
 {
-    if (kind != "rot") return projectedConstantField(mesh, normalized(Vec3{1, 0.3, 0.2}));
+    if (kind == "projected") return projectedConstantField(mesh, normalized(Vec3{1, 0.3, 0.2}));
+    if (kind != "rot") return smoothLineField(mesh, projectedConstantField(mesh, normalized(Vec3{1, 0.3, 0.2})), 100);
     Vec3 lo{1e300, 1e300, 1e300}, hi{-1e300, -1e300, -1e300};
     for (const Vec3& p : mesh.positions())
         for (int c = 0; c < 3; ++c) {
@@ -212,9 +253,10 @@ int main(int argc, char** argv)
     std::filesystem::create_directories(outDir);
     const std::vector<double> gammas = quick ? std::vector<double>{1, 20} : std::vector<double>{1, 10, 20, 50};
     const std::vector<int> ks = quick ? std::vector<int>{1, 4, 8} : std::vector<int>{1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12};
-    const std::vector<int> steiners = quick ? std::vector<int>{2, 5} : std::vector<int>{2, 5, 10, 20};
+    std::vector<int> steiners = quick ? std::vector<int>{2, 5} : std::vector<int>{2, 5, 10, 20};
+    if (refSteiner / 2 > steiners.back()) steiners.push_back(refSteiner / 2);
 
-    // === Reference validation at γ = 1 on a plane, where exact distances are Euclidean
+    // === Reference validation on a plane, where exact distances are known
     {
         io::RawGeometry g;
         const int n = 16;
@@ -230,18 +272,27 @@ int main(int argc, char** argv)
                 g.addTriangle(a, b, c);
                 g.addTriangle(a, c, d);
             }
+        // The plane is convex, so under a constant metric the distance is the metric length of
+        // the straight segment: exact at γ = 1 and, along a constant field, at γ = 20 too.
         SurfaceMesh mesh(g);
-        StandardNorm norm(mesh);
         const std::uint32_t src = (n / 2) * (n + 1) + n / 3;
-        std::vector<double> exact(mesh.vertexCount());
-        for (std::uint32_t v = 0; v < mesh.vertexCount(); ++v)
-            exact[v] = geodesy::norm(mesh.position(v) - mesh.position(src));
-        LanthierOptions lo;
-        lo.steiner = refSteiner;
-        const auto t0 = Clock::now();
-        const auto ref = lanthierDistance(norm, {src}, lo);
-        std::printf("reference check (plane, gamma 1, Lanthier s=%d): mean rel. error %.4f%% vs exact, %.2f s\n\n",
-                    refSteiner, 100 * meanRelError(ref.distance, exact), secondsSince(t0));
+        const Vec3 u = normalized(Vec3{1, 0.3, 0}), w{-u[1], u[0], 0};
+        for (double gamma : {1.0, 20.0}) {
+            const TensorNorm norm = directionFieldNorm(mesh, projectedConstantField(mesh, u), gamma);
+            std::vector<double> exact(mesh.vertexCount());
+            for (std::uint32_t v = 0; v < mesh.vertexCount(); ++v) {
+                const Vec3 d = mesh.position(v) - mesh.position(src);
+                exact[v] = std::hypot(dot(d, u), gamma * dot(d, w));
+            }
+            LanthierOptions lo;
+            lo.steiner = refSteiner;
+            const auto t0 = Clock::now();
+            const auto ref = lanthierDistance(norm, {src}, lo);
+            std::printf("reference check (plane, constant metric, gamma %g, Lanthier s=%d): mean rel. error "
+                        "%.4f%% vs exact, %.2f s\n", gamma, refSteiner, 100 * meanRelError(ref.distance, exact),
+                        secondsSince(t0));
+        }
+        std::printf("\n");
     }
 
     // === Error over runtime on the shared meshes

@@ -200,3 +200,73 @@ TEST(DistanceCli, CrustDomainOnPlaneIsEuclideanAndReportsUnreachedParts)
     for (int v = nv; v < 2 * nv; ++v) EXPECT_EQ(l[v], "inf");
     EXPECT_FALSE(readFile(png).empty());
 }
+
+// === --sweep (thesis 10.5.2)
+
+TEST(DistanceCli, SweepWritesTheDefaultOutputAndReportsItsLiveCells)
+{
+    const std::string dir = quadcrust::test::sharedDataDir();
+    if (dir.empty()) return;
+    const std::string in = dir + "/soups/teapot.obj";
+    const std::string plain = tempDir() + "/teapot_default.txt", swept = tempDir() + "/teapot_sweep.txt";
+    const std::vector<std::string> base = {"distance", in, "--source-vertex", "0", "--resolution", "256",
+                                           "--close-gaps", "0.5%", "--json", "--quiet"};
+    auto with = [&](std::vector<std::string> extra) {
+        std::vector<std::string> a = base;
+        a.insert(a.end(), extra.begin(), extra.end());
+        return a;
+    };
+    const auto r0 = runCli(with({"-o", plain}));
+    ASSERT_EQ(r0.exitCode, 0) << r0.err;
+    const auto r1 = runCli(with({"--sweep", "-o", swept}));
+    ASSERT_EQ(r1.exitCode, 0) << r1.err;
+    const json j0 = json::parse(r0.out), j1 = json::parse(r1.out);
+    EXPECT_TRUE(j1["sweep"].get<bool>());
+    EXPECT_FALSE(j0.contains("peak_live_cells"));
+    const auto live = j1["peak_live_cells"].get<std::uint64_t>();
+    EXPECT_GT(live, 0u);
+    EXPECT_LT(live, j0["solid_cells"].get<std::uint64_t>() + j0["bridge_cells"].get<std::uint64_t>());
+    EXPECT_EQ(j1["bridge_cells"], j0["bridge_cells"]);
+    EXPECT_EQ(j1["reached_nodes"], j0["reached_nodes"]);
+    EXPECT_EQ(j1["reached"], j0["reached"]);
+    const auto a = lines(readFile(plain)), b = lines(readFile(swept));
+    ASSERT_EQ(a.size(), b.size());
+    ASSERT_FALSE(a.empty());
+    double worst = 0;
+    for (std::size_t i = 0; i < a.size(); ++i) {
+        if (a[i] == "inf" || b[i] == "inf") {
+            EXPECT_EQ(a[i], b[i]) << i;
+            continue;
+        }
+        const double x = std::stod(a[i]), y = std::stod(b[i]);
+        worst = std::max(worst, std::abs(x - y) / std::max(std::abs(x), 1e-6));
+    }
+    EXPECT_LE(worst, 1e-5);
+}
+
+TEST(DistanceCli, MemoryBudgetSuggestsSweepAndTheSweepRefusesWhatItCannotFit)
+{
+    const std::string dir = quadcrust::test::sharedDataDir();
+    if (dir.empty()) return;
+    const std::string in = dir + "/soups/teapot.obj";
+    const std::string out = tempDir() + "/teapot_budget.txt";
+    // At 512³ the in-memory solver is estimated at about 320M; the sweep at about 75M fits.
+    const std::vector<std::string> args = {"distance", in, "--source-vertex", "0", "--resolution", "512",
+                                           "--close-gaps", "0", "--memory-budget", "100M", "-o", out};
+    expectUsageError(args, "--sweep");
+    EXPECT_TRUE(readFile(out).empty());
+    std::vector<std::string> sweep = args;
+    sweep.push_back("--sweep");
+    sweep.push_back("--quiet");
+    const auto ok = runCli(sweep);
+    ASSERT_EQ(ok.exitCode, 0) << ok.err;
+    EXPECT_FALSE(readFile(out).empty());
+    // A budget below the process itself: even the sweep refuses, in one line, before working.
+    std::vector<std::string> tiny = sweep;
+    tiny[9] = "1M";
+    expectUsageError(tiny, "even for --sweep");
+    expectUsageError({"distance", in, "--source-vertex", "0", "--sweep", "--method", "stvd", "-o", out}, "--sweep");
+    expectUsageError({"distance", in, "--source-vertex", "0", "--sweep", "--domain", "mesh", "-o", out}, "--sweep");
+    expectUsageError({"distance", in, "--source-vertex", "0", "--memory-budget", "lots", "-o", out},
+                     "--memory-budget");
+}

@@ -3,7 +3,10 @@
 /// @brief Center-point parameterisation (thesis 10.4) and its distortion measures: the 2×2
 /// singular values, an isometry on a plane (and its orientation options), distortion growing
 /// with the decal size on a sphere as the exponential map predicts, continuity across a bridged
-/// gap, point-set distortion from neighbourhoods, and the error contracts.
+/// gap, point-set distortion from neighbourhoods, and the error contracts; the boundary-curve
+/// and corner-point parameterisations: the affine map of a planar rectangle (inside and, unfolded,
+/// outside it), corners to the unit-square corners on a plane and a sphere, continuity across a
+/// bridged slot, and the quadrilaterals they refuse.
 #include "geodesy/parameterization.h"
 
 #include "geodesy/crust_distance.h"
@@ -11,6 +14,7 @@
 #include "io/synthetic.h"
 #include "tests/geodesy/crust_fixture.h"
 #include "tests/geodesy/test_meshes.h"
+#include "tests/support/test_data.h"
 #include "voxel/node_complex.h"
 #include "voxel/normals.h"
 #include "voxel/voxelize.h"
@@ -28,6 +32,7 @@ namespace quadcrust::test {
 namespace {
 
 using geodesy::CenterParamOptions;
+using geodesy::QuadParamOptions;
 using geodesy::CrustDistanceSolver;
 using geodesy::Vec3;
 
@@ -337,6 +342,249 @@ TEST(CenterPointParam, RejectsBadOrientationAndFarCentres)
     EXPECT_THROW(geodesy::centerPointParam(*s.solver, {0.5, 0.5, 0}, po), std::invalid_argument);
     po.size = 0.3;
     EXPECT_THROW(geodesy::centerPointParam(*s.solver, {0.5, 0.5, 3.0}, po), InputError);
+}
+
+// === Boundary curves and corner points
+
+/// Straight polyline from @p a to @p b with @p n segments.
+std::vector<Vec3> segmentLine(const Vec3& a, const Vec3& b, int n = 8)
+{
+    std::vector<Vec3> out;
+    for (int i = 0; i <= n; ++i) out.push_back(geodesy::operator+(a, geodesy::operator*(double(i) / n, geodesy::operator-(b, a))));
+    return out;
+}
+
+/// The rectangle [x0, x1] × [y0, y1] as curves u0, v0, u1, v1 (u0 and v1 given backwards, to
+/// check that the curves are oriented by their shared ends).
+std::array<std::vector<Vec3>, 4> rectangleCurves(double x0, double y0, double x1, double y1)
+{
+    return {segmentLine({x0, y0, 0}, {x0, y1, 0}), segmentLine({x0, y0, 0}, {x1, y0, 0}),
+            segmentLine({x1, y0, 0}, {x1, y1, 0}), segmentLine({x0, y1, 0}, {x1, y1, 0})};
+}
+
+TEST(BoundaryCurveParam, PlanarRectangleIsTheAffineMapAndUnfoldsOutside)
+{
+    const io::RawGeometry g = makePlaneGrid(40, 1.0, 0.25);
+    CrustSolver s(g, 128);
+    const double lambda = s.voxelSize();
+    const double x0 = 0.2, y0 = 0.3, x1 = 0.8, y1 = 0.7, W = x1 - x0, H = y1 - y0;
+    const auto q = geodesy::boundaryCurveParam(*s.solver, rectangleCurves(x0, y0, x1, y1), g);
+    EXPECT_NEAR(q.curveLength[0], H, 1e-9);
+    EXPECT_NEAR(q.curveLength[1], W, 1e-9);
+    const Vec3 expectCorners[4] = {{x0, y0, 0}, {x1, y0, 0}, {x1, y1, 0}, {x0, y1, 0}};
+    for (int k = 0; k < 4; ++k) EXPECT_LT(geodesy::norm(geodesy::operator-(q.corners[k], expectCorners[k])), 1e-9) << k;
+    EXPECT_NEAR(q.param.normal[2], 1.0, 1e-9);
+    // Inside: u = (x − x0)/W, v = (y − y0)/H up to a voxel. Outside, beyond the 2-voxel kink
+    // zone: outside [0,1]² and continued affinely (the fold undone) up to a few voxels.
+    double worstIn = 0, worstOut = 0;
+    std::size_t inside = 0, coveredOutside = 0, outsideChecked = 0;
+    for (std::size_t i = 0; i < g.vertexCount(); ++i) {
+        const auto& x = g.positions[i];
+        const double eu = (x[0] - x0) / W, ev = (x[1] - y0) / H;
+        const auto& t = q.param.uv[i];
+        ASSERT_TRUE(std::isfinite(t[0])) << i;
+        const double err = std::max(std::abs(t[0] - eu) * W, std::abs(t[1] - ev) * H);
+        const bool in = eu >= 0 && eu <= 1 && ev >= 0 && ev <= 1;
+        if (in) {
+            ++inside;
+            worstIn = std::max(worstIn, err);
+            continue;
+        }
+        // Distance outside the rectangle (model units).
+        const double out = std::hypot(std::max({x0 - x[0], x[0] - x1, 0.0}), std::max({y0 - x[1], x[1] - y1, 0.0}));
+        if (out < 3 * lambda) continue;
+        ++outsideChecked;
+        if (t[0] >= 0 && t[0] <= 1 && t[1] >= 0 && t[1] <= 1) ++coveredOutside;
+        // The unfolded continuation is affine only along a side, away from the corners (near
+        // them the nearest point of the other pair's curves is their end); it is first order,
+        // off by 2a²/(W + 2a) at distance a, so only the first 6 voxels are checked.
+        const double mu = 6 * lambda / W, mv = 6 * lambda / H;
+        const bool alongSide = (eu >= mu && eu <= 1 - mu) || (ev >= mv && ev <= 1 - mv);
+        if (alongSide && out < 6 * lambda) worstOut = std::max(worstOut, err);
+    }
+    std::printf("rectangle: %zu vertices inside, %llu covered; worst error inside %.4f, outside along the sides "
+                "%.4f (voxel %.4f); %zu of %zu outside vertices covered\n",
+                inside, static_cast<unsigned long long>(q.param.coveredVertices), worstIn, worstOut, lambda,
+                coveredOutside, outsideChecked);
+    EXPECT_LT(worstIn, lambda);
+    EXPECT_LT(worstOut, 3 * lambda);
+    EXPECT_EQ(coveredOutside, 0u);
+    EXPECT_GT(outsideChecked, 500u);
+    EXPECT_NEAR(double(q.param.coveredVertices), double(inside), 0.06 * double(inside));
+
+    const auto d = geodesy::parameterizationDistortion(g, q.param.uv);
+    std::printf("rectangle: %llu faces, angle distortion mean %.4f median %.4f max %.4f, area mean %.4f\n",
+                static_cast<unsigned long long>(d.elements), d.angle.mean, d.angle.median, d.angle.max, d.area.mean);
+    ASSERT_TRUE(d.available);
+    // The affine map of a 0.6 × 0.4 rectangle onto the unit square has σ1/σ2 = 1.5 exactly.
+    EXPECT_NEAR(d.angle.median, 1.5, 0.03);
+    EXPECT_NEAR(d.angle.mean, 1.5, 0.05);
+    EXPECT_LT(d.area.mean, 1.03);
+}
+
+TEST(BoundaryCurveParam, SquareHasNearlyNoDistortion)
+{
+    const io::RawGeometry g = makePlaneGrid(40, 1.0, 0.25);
+    CrustSolver s(g, 128);
+    const auto q = geodesy::boundaryCurveParam(*s.solver, rectangleCurves(0.25, 0.25, 0.75, 0.75), g);
+    const auto d = geodesy::parameterizationDistortion(g, q.param.uv);
+    std::printf("square: %llu faces, angle distortion mean %.4f max %.4f, area mean %.4f\n",
+                static_cast<unsigned long long>(d.elements), d.angle.mean, d.angle.max, d.area.mean);
+    ASSERT_TRUE(d.available);
+    EXPECT_LT(d.angle.mean, 1.03);
+    EXPECT_LT(d.area.mean, 1.03);
+}
+
+/// |uv(vertex nearest to p) − expected| in model units of a quadrilateral with sides ≈ @p side.
+double cornerError(const io::RawGeometry& g, const geodesy::VertexParam& p, const Vec3& at,
+                   const std::array<double, 2>& expected, double side)
+{
+    const auto v = nearestVertex(g, at[0], at[1], at[2]);
+    const double vertexOffset = geodesy::norm(geodesy::operator-(g.positions[v], at));
+    EXPECT_LT(vertexOffset, 1e-9) << "the test needs a vertex at each corner";
+    return std::hypot(p.uv[v][0] - expected[0], p.uv[v][1] - expected[1]) * side;
+}
+
+TEST(CornerPointParam, CornersMapToTheUnitSquareCornersOnAPlane)
+{
+    const io::RawGeometry g = makePlaneGrid(40, 1.0, 0.0); // vertices every 0.025
+    CrustSolver s(g, 128);
+    const double lambda = s.voxelSize();
+    // A general convex quadrilateral, counter-clockwise seen from +z.
+    const std::array<Vec3, 4> c{{{0.2, 0.2, 0}, {0.8, 0.25, 0}, {0.75, 0.8, 0}, {0.2, 0.7, 0}}};
+    const auto q = geodesy::cornerPointParam(*s.solver, c, g, s.vox.crust);
+    const std::array<std::array<double, 2>, 4> unit{{{0, 0}, {1, 0}, {1, 1}, {0, 1}}};
+    double worst = 0;
+    for (int k = 0; k < 4; ++k) worst = std::max(worst, cornerError(g, q.param, c[k], unit[k], 0.5));
+    std::printf("plane quad: corners within %.4f of the unit square corners (voxel %.4f); sides %.4f %.4f %.4f %.4f\n",
+                worst, lambda, q.curveLength[0], q.curveLength[1], q.curveLength[2], q.curveLength[3]);
+    EXPECT_LT(worst, 1.5 * lambda);
+    // Straight sides on a plane: the paths are the chords.
+    EXPECT_NEAR(q.curveLength[1], std::hypot(0.6, 0.05), 0.5 * lambda);
+    EXPECT_NEAR(q.curveLength[0], 0.5, 0.5 * lambda);
+    EXPECT_GT(q.param.normal[2], 0.99);
+    // The corners' order decides the orientation: the image is not mirrored (u × v = +z).
+    const auto uc = geodesy::cross(q.param.uAxis, q.param.vAxis);
+    EXPECT_GT(uc[2], 0.9);
+    // The mid-points of the sides map to the mid-points of the square's sides.
+    const Vec3 mid{0.5, 0.225, 0}; // on v0, halfway
+    const auto v = nearestVertex(g, mid[0], mid[1]);
+    EXPECT_NEAR(q.param.uv[v][1], 0.0, 2 * lambda / 0.5);
+    EXPECT_NEAR(q.param.uv[v][0], 0.5, 0.05);
+    const auto d = geodesy::parameterizationDistortion(g, q.param.uv);
+    ASSERT_TRUE(d.available);
+    std::printf("plane quad: angle distortion mean %.4f median %.4f max %.4f, area mean %.4f\n", d.angle.mean,
+                d.angle.median, d.angle.max, d.area.mean);
+    EXPECT_LT(d.angle.median, 1.3);
+}
+
+TEST(CornerPointParam, CornersMapToTheUnitSquareCornersOnASphere)
+{
+    const io::RawGeometry g = io::makeSphere(1.0, 96, 48);
+    CrustSolver s(g, 128);
+    const double lambda = s.voxelSize();
+    // Four existing vertices around the north pole, counter-clockwise seen from outside.
+    std::array<Vec3, 4> c;
+    const double target[4][3] = {{0.5, -0.5, 0.7}, {0.5, 0.5, 0.7}, {-0.5, 0.5, 0.7}, {-0.5, -0.5, 0.7}};
+    for (int k = 0; k < 4; ++k) {
+        c[k] = g.positions[nearestVertex(g, target[k][0], target[k][1], target[k][2])];
+    }
+    const auto q = geodesy::cornerPointParam(*s.solver, c, g, s.vox.crust);
+    const std::array<std::array<double, 2>, 4> unit{{{0, 0}, {1, 0}, {1, 1}, {0, 1}}};
+    double worst = 0;
+    const double side = q.curveLength[1];
+    for (int k = 0; k < 4; ++k) worst = std::max(worst, cornerError(g, q.param, c[k], unit[k], side));
+    const auto d = geodesy::parameterizationDistortion(g, q.param.uv);
+    std::printf("sphere quad: side %.4f, corners within %.4f (voxel %.4f), %llu vertices covered, angle distortion "
+                "mean %.4f max %.4f, area mean %.4f\n",
+                side, worst, lambda, static_cast<unsigned long long>(q.param.coveredVertices), d.angle.mean,
+                d.angle.max, d.area.mean);
+    EXPECT_LT(worst, 1.5 * lambda);
+    EXPECT_GT(q.param.coveredVertices, 200u);
+    // The covered region is the cap around the pole, not its far side.
+    for (std::size_t i = 0; i < g.vertexCount(); ++i)
+        if (g.positions[i][2] < 0.5) {
+            const auto& t = q.param.uv[i];
+            EXPECT_FALSE(t[0] >= 0 && t[0] <= 1 && t[1] >= 0 && t[1] <= 1) << i;
+        }
+    ASSERT_TRUE(d.available);
+    EXPECT_LT(d.angle.mean, 1.25);
+}
+
+TEST(CornerPointParam, ContinuousAcrossABridgedSlot)
+{
+    // As CenterPointParam.ContinuousAcrossABridgedSlot: a square decal straddling the slot,
+    // its sides crossing the bridge sheet.
+    const double gap = 0.02, S = 0.4;
+    io::RawGeometry g = splitPlane(40, gap);
+    for (double y0 : {0.0, 0.9}) {
+        const std::uint32_t b = std::uint32_t(g.vertexCount());
+        for (double y : {y0, y0 + 0.1})
+            for (double x : {0.49, 0.51}) g.positions.push_back({x, y, 0.0});
+        g.addTriangle(b, b + 1, b + 3);
+        g.addTriangle(b, b + 3, b + 2);
+    }
+    g.fileFaces = g.faceCount();
+    CrustSolver s(g, 128, 0.05);
+    const double lambda = s.voxelSize();
+    const std::array<Vec3, 4> c{{{0.3, 0.3, 0}, {0.7, 0.3, 0}, {0.7, 0.7, 0}, {0.3, 0.7, 0}}};
+    const auto q = geodesy::cornerPointParam(*s.solver, c, g, s.vox.crust);
+    EXPECT_TRUE(q.bridged);
+    const auto jumps = jumpsAcrossGap(g, q.param, gap, S);
+    const double worst = *std::max_element(jumps.begin(), jumps.end());
+    std::printf("slot quad: %zu pairs, worst jump beyond the gap width %.4f (voxel %.4f)\n", jumps.size(), worst,
+                lambda);
+    EXPECT_GT(jumps.size(), 10u);
+    EXPECT_LT(worst, 2 * lambda);
+    // Negative check: the halves without the patches that join their ends, and no gap
+    // closing: the far corners are on another crust component.
+    const io::RawGeometry apart = splitPlane(40, gap);
+    CrustSolver open(apart, 128, 0.0);
+    EXPECT_NE(inputErrorDetail([&] { geodesy::cornerPointParam(*open.solver, c, apart, open.vox.crust); })
+                  .find("not reached"),
+              std::string::npos);
+}
+
+TEST(CornerPointParam, RejectsCornersThatSpanNoQuadrilateral)
+{
+    const io::RawGeometry g = makePlaneGrid(24, 1.0, 0.25);
+    CrustSolver s(g, 64);
+    auto run = [&](const std::array<Vec3, 4>& c) { geodesy::cornerPointParam(*s.solver, c, g, s.vox.crust); };
+    auto detail = [&](const std::array<Vec3, 4>& c) { return inputErrorDetail([&] { run(c); }); };
+    // Coincident corners.
+    EXPECT_NE(detail({{{0.2, 0.2, 0}, {0.2, 0.2, 0}, {0.8, 0.8, 0}, {0.2, 0.8, 0}}}).find("coincide"),
+              std::string::npos);
+    // Three corners on one straight line (one geodesic).
+    EXPECT_NE(detail({{{0.2, 0.2, 0}, {0.5, 0.2, 0}, {0.8, 0.2, 0}, {0.5, 0.8, 0}}}).find("on the geodesic"),
+              std::string::npos);
+    // All four collinear.
+    EXPECT_FALSE(detail({{{0.1, 0.5, 0}, {0.3, 0.5, 0}, {0.6, 0.5, 0}, {0.9, 0.5, 0}}}).empty());
+    // A corner far from the input.
+    EXPECT_NE(detail({{{0.2, 0.2, 0}, {0.8, 0.2, 0}, {0.8, 0.8, 0}, {0.2, 0.8, 2.0}}}).find("corner 4"),
+              std::string::npos);
+    // A bow tie (corners out of order): the sides P0P1 and P2P3 cross.
+    EXPECT_NE(detail({{{0.2, 0.2, 0}, {0.8, 0.8, 0}, {0.8, 0.2, 0}, {0.2, 0.8, 0}}}).find("touch"), std::string::npos);
+    // A proper quadrilateral passes.
+    EXPECT_NO_THROW(run({{{0.2, 0.2, 0}, {0.8, 0.2, 0}, {0.8, 0.8, 0}, {0.2, 0.8, 0}}}));
+}
+
+TEST(BoundaryCurveParam, RejectsCurvesThatFormNoLoop)
+{
+    const io::RawGeometry g = makePlaneGrid(24, 1.0, 0.25);
+    CrustSolver s(g, 64);
+    auto detail = [&](const std::array<std::vector<Vec3>, 4>& c) {
+        return inputErrorDetail([&] { geodesy::boundaryCurveParam(*s.solver, c, g); });
+    };
+    auto c = rectangleCurves(0.2, 0.2, 0.8, 0.8);
+    auto broken = c;
+    broken[2] = segmentLine({0.8, 0.4, 0}, {0.8, 0.8, 0}); // u1 does not reach v0
+    EXPECT_NE(detail(broken).find("do not meet"), std::string::npos);
+    broken = c;
+    broken[1] = {{0.2, 0.2, 0}};
+    EXPECT_NE(detail(broken).find("at least 2"), std::string::npos);
+    // Curves in the wrong order (u0, u1, v0, v1): u0 and its "neighbour" u1 do not meet.
+    EXPECT_FALSE(detail({c[0], c[2], c[1], c[3]}).empty());
+    EXPECT_NO_THROW(geodesy::boundaryCurveParam(*s.solver, c, g));
 }
 
 } // namespace

@@ -2,7 +2,8 @@
 /// @file layout_stage2_test.cpp
 /// @brief Stage 2 end to end: greedy separation and primalisation on a cube (3 loops, 8 nodes
 /// of valence 3, 6 quads), a torus without singularities (post-validation alone cuts it into a
-/// disc), a shared real model, and negative tests that show the validity check has teeth
+/// disc), shared real models (the fast ones, joint.off through refinement, in CI; the whole
+/// table by hand), the removal of redundant loops, and negative tests that show the validity check has teeth
 /// (too few loops; loops that cross on M2 give a layout that is quad-only on M but violates
 /// (D1) and the region valence–index relation of Theorem 5.1.1), and loops that run along
 /// each other on shared mesh edges.
@@ -347,13 +348,13 @@ void printRun(const char* file, int thesisPatches, std::size_t faces, const Mode
     std::printf("[ stage2 ] %-22s F %6zu | singularities %3zu | loops %3zu | nodes %4zu (irregular %3d, faceless %3d) | arcs %4zu | "
                 "patches %4zu (thesis %3d) | merged %2d | valence mismatches %2d | valid %d %s | separated %d | "
                 "candidates %3zu, propagations %5zu, rounds %d, SIs %zu pair + %zu post pair + %zu cycle, uncuttable %zu (%zu on one edge) | "
-                "seconds %.1f (coverings %.1f, loops %.1f, primalise %.2f)\n",
+                "refinements %d, removed loops %zu | seconds %.1f (coverings %.1f, loops %.1f, primalise %.2f)\n",
                 file, faces, r.singularities, L.loops.size(), g.nodes.size(), irregular, faceless, g.arcs.size(),
                 g.patches.size(), thesisPatches, g.mergedSingularities, g.validity.valenceMismatches,
                 int(g.validity.valid), g.validity.failure.c_str(), int(L.separated), L.stats.candidatesComputed,
                 L.stats.propagations, L.stats.postValidationRounds, L.stats.pairIndicators,
                 L.stats.addedPairIndicators, L.stats.cycleIndicators, L.stats.hopelessIndicators,
-                L.stats.adjacentPairIndicators, r.seconds, L.stats.secondsCoverings,
+                L.stats.adjacentPairIndicators, L.stats.refinements, L.stats.removedLoops, r.seconds, L.stats.secondsCoverings,
                 L.stats.secondsLoops, L.stats.secondsPrimalise);
     std::fflush(stdout);
 }
@@ -379,9 +380,79 @@ TEST(LayoutStage2, SharedModel)
     for (const LayoutNode& n : g.nodes) EXPECT_EQ(n.valence == 4, n.singularities.empty());
 }
 
+/// The shared clean models that run in seconds, among them joint.off, whose 446 faces are too
+/// coarse for the loops its 15 singularities need: valid only on the refined mesh. The others
+/// run by hand in the table below.
+TEST(LayoutStage2, FastSharedModelsGiveValidLayouts)
+{
+    const std::string dir = test::sharedDataDir();
+    if (dir.empty()) return;
+    struct Model {
+        const char* file;
+        long chi;
+        bool refined;
+    };
+    for (const Model& m : {Model{"clean/eight.off", -2, false}, Model{"clean/bob_small.ply", 0, false},
+                           Model{"clean/block.off", -4, false}, Model{"clean/joint.off", -2, true}}) {
+        SCOPED_TRACE(m.file);
+        const TriangleMeshDomain d(io::read(dir + "/" + m.file));
+        ASSERT_EQ(d.eulerCharacteristic(), m.chi);
+        const ModelRun r = runModel(d);
+        printRun(m.file, 0, d.sampleCount(), r);
+        const QuadLayoutGraph& g = r.layout.graph;
+        EXPECT_TRUE(g.validity.valid) << g.validity.failure;
+        EXPECT_EQ(g.validity.euler, m.chi);
+        EXPECT_EQ(g.validity.valenceMismatches, 0);
+        EXPECT_EQ(r.layout.stats.refinements > 0, m.refined);
+        if (g.validity.valid) expectConsistentLayout(r.layout.domain(d), r.layout);
+    }
+}
+
+/// Dropping loops the valid layout does not need: still valid, no singularity merged that was
+/// not before, fewer loops and patches.
+TEST(LayoutStage2, RedundantLoopsAreRemoved)
+{
+    const std::string dir = test::sharedDataDir();
+    if (dir.empty()) return;
+    const TriangleMeshDomain d(io::read(dir + "/clean/block.off"));
+    CrossField f = computeCrossField(d);
+    const SingularityReport rep = findSingularities(d, f);
+    DualLoopLayoutOptions keep;
+    keep.removeRedundantLoops = false;
+    const DualLoopLayout all = buildDualLoopLayout(d, f, rep.nodes, keep);
+    const DualLoopLayout fewer = buildDualLoopLayout(d, f, rep.nodes);
+    ASSERT_TRUE(all.graph.validity.valid) << all.graph.validity.failure;
+    ASSERT_TRUE(fewer.graph.validity.valid) << fewer.graph.validity.failure;
+    EXPECT_EQ(all.stats.removedLoops, 0u);
+    EXPECT_GT(fewer.stats.removedLoops, 0u);
+    EXPECT_EQ(fewer.loops.size() + fewer.stats.removedLoops, all.loops.size());
+    EXPECT_LT(fewer.graph.patches.size(), all.graph.patches.size());
+    EXPECT_LE(fewer.graph.mergedSingularities, all.graph.mergedSingularities);
+    EXPECT_EQ(fewer.graph.validity.valenceMismatches, 0);
+    // The loops kept are accepted ones, in their order.
+    std::size_t j = 0;
+    for (const DualLoop& l : fewer.loops) {
+        while (j < all.loops.size() && all.loops[j].vertices.size() != l.vertices.size()) ++j;
+        ASSERT_LT(j, all.loops.size());
+        EXPECT_EQ(all.loops[j].vertices[0].m4Vertex, l.vertices[0].m4Vertex);
+        ++j;
+    }
+    expectConsistentLayout(d, fewer);
+    // Each loop left is needed: without any one of them the layout is invalid or merges more.
+    for (std::size_t k = 0; k < fewer.loops.size(); ++k) {
+        std::vector<DualLoop> less = fewer.loops;
+        less.erase(less.begin() + long(k));
+        const QuadLayoutGraph g = primalize(d, less, rep.nodes);
+        EXPECT_TRUE(!g.validity.valid || g.mergedSingularities > fewer.graph.mergedSingularities ||
+                    g.validity.valenceMismatches > 0)
+            << "loop " << k << " is redundant too";
+    }
+}
+
 /// The benchmark table of the note (thesis Table 5.1 beside ours); slow, run by hand with
 /// --gtest_also_run_disabled_tests --gtest_filter=*Table*. QUADCRUST_STAGE2_MODELS picks
-/// models (e.g. "block,ferti"), QUADCRUST_STAGE2_MAXSTARTS sets maxStartsPerIndicator.
+/// models (e.g. "block,ferti"), QUADCRUST_STAGE2_MAXSTARTS sets maxStartsPerIndicator,
+/// QUADCRUST_STAGE2_REUSE=1 turns reuseCachedLoops on.
 TEST(LayoutStage2, DISABLED_SharedModelsTable)
 {
     const std::string dir = test::sharedDataDir();
@@ -400,6 +471,7 @@ TEST(LayoutStage2, DISABLED_SharedModelsTable)
         const TriangleMeshDomain d(io::read(dir + "/" + m.file));
         DualLoopLayoutOptions o;
         if (const char* starts = std::getenv("QUADCRUST_STAGE2_MAXSTARTS")) o.maxStartsPerIndicator = std::stoul(starts);
+        if (const char* reuse = std::getenv("QUADCRUST_STAGE2_REUSE")) o.reuseCachedLoops = std::string(reuse) == "1";
         const ModelRun r = runModel(d, o);
         printRun(m.file, m.thesisPatches, d.sampleCount(), r);
         EXPECT_TRUE(r.layout.graph.validity.valid) << r.layout.graph.validity.failure;
@@ -417,7 +489,7 @@ TEST(LayoutStage2, WithoutM2SimplicityTheSharedModelFailsValidation)
     DualLoopLayoutOptions o;
     o.loops.forbidCrossings = false;
     o.keepArrangementM2Simple = false;
-    o.maxStartsPerIndicator = 16; // fewer propagations per candidate: this test only needs the failure
+    o.maxRefinements = 0;         // the failure on the input mesh, not another try on a finer one
     const ModelRun r = runModel(d, o);
     printRun(file, 20, d.sampleCount(), r);
     EXPECT_FALSE(r.layout.graph.validity.valid);

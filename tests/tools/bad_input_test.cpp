@@ -10,6 +10,7 @@
 /// Never a signal, never exit 1 for bad input, never a hang (each run has a time limit), never a
 /// temporary file left in the output folder. A command added later is one row of kCommands.
 #include "io/errors.h"
+#include "io/image.h"
 #include "io/read.h"
 #include "tests/support/test_data.h"
 #include "tests/tools/cli_runner.h"
@@ -466,7 +467,7 @@ struct Command {
     double sourceTolerance = 0;
 };
 
-// Every command that exists; a new command (decal, layout) is one more row.
+// Every command that exists; a new command is one more row.
 const std::vector<Command> kCommands = {
     {"info", {"info", "{in}", "--json"}, "", Output::None, true},
     // The corpus's 6-point cloud is as sparse as it is wide: its automatic gap width needs more
@@ -479,7 +480,23 @@ const std::vector<Command> kCommands = {
     // "farther than 2 voxels from the crust" (exit 3).
     {"path", {"path", "{in}", "--resolution", "32", "--from", "1,0,0", "--to", "0,0,1", "-o", "{out}"}, "x.obj", Output::Ply, false},
     {"param", {"param", "{in}", "--resolution", "32", "--center", "1,0,0", "-o", "{out}"}, "x.ply", Output::Ply, false},
+    // "{png}": a small valid decal image (decalImage()), so only the geometry is damaged.
+    {"decal", {"decal", "{in}", "--image", "{png}", "--resolution", "32", "--center", "1,0,0", "-o", "{out}"}, "x.ply", Output::Ply, false},
+    // Stage 2 takes clean closed manifold meshes only; everything else is exit 3.
+    {"layout", {"layout", "{in}", "--stage", "connectivity", "-o", "{out}"}, "x.obj", Output::Ply, false},
 };
+
+/// A valid 4×4 RGBA PNG for the decal row, written once.
+const std::string& decalImage()
+{
+    static const std::string path = [] {
+        quadcrust::io::Image img(4, 4, 0xd04080ffu);
+        const std::string p = tempDir() + "/bad_input_decal.png";
+        quadcrust::io::writePng(p, img);
+        return p;
+    }();
+    return path;
+}
 
 /// Test names and failure messages show the command's name, not its bytes.
 void PrintTo(const Command& c, std::ostream* os) { *os << c.name; }
@@ -634,7 +651,7 @@ TEST_P(BadInput, EveryCaseKeepsTheErrorContract)
         const std::string& input = p.input;
         const std::string out = cmd.outputName.empty() ? "" : outDir + "/" + cmd.outputName;
         std::vector<std::string> args = {"--quiet", "--threads", "1"};
-        for (const auto& a : cmd.args) args.push_back(a == "{in}" ? input : a == "{out}" ? out : a);
+        for (const auto& a : cmd.args) args.push_back(a == "{in}" ? input : a == "{out}" ? out : a == "{png}" ? decalImage() : a);
 
         const auto r = runCliTimed(args, kTimeoutSeconds, capDir);
         const std::string what = cmd.name + " " + c.name + ": " + describe(r.status) + ", stderr: " + r.err;

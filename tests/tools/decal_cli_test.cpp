@@ -2,8 +2,8 @@
 /// @file decal_cli_test.cpp
 /// @brief `quadcrust param` and `quadcrust decal` end to end: outputs that reopen in our own
 /// readers with one (u, v) per vertex, colours baked from the right image texels (centre,
-/// orientation, outside the square), JSON distortion keys, and one-line errors with the exit
-/// codes of CLI.md.
+/// orientation, outside the square), JSON distortion keys, the corner-point and boundary-curve
+/// modes (--corners, --curves), and one-line errors with the exit codes of CLI.md.
 #include "io/image.h"
 #include "io/read.h"
 #include "io/read_png.h"
@@ -224,6 +224,154 @@ TEST(DecalCli, BadInputsGiveOneLineAndTheDocumentedExitCode)
     // Nothing half-written.
     EXPECT_TRUE(readFile(out).empty());
     EXPECT_TRUE(readFile(tempDir() + "/bad_decal.png").empty());
+}
+
+TEST(ParamCli, CornersMapToTheUnitSquareCorners)
+{
+    const std::string mesh = tempDir() + "/corner_plane.obj";
+    io::writeObj(mesh, makePlaneGrid(40, 1.0, 0.0)); // vertices every 0.025, on the corners
+    const std::string csv = tempDir() + "/corners_uv.csv";
+    const auto r = runCli({"param", mesh, "--corners", "0.2,0.2,0;0.8,0.25,0;0.75,0.8,0;0.2,0.7,0", "--resolution",
+                           "128", "-o", csv, "--json"});
+    ASSERT_EQ(r.exitCode, 0) << r.err;
+    const auto j = nlohmann::json::parse(r.out);
+    EXPECT_EQ(j.at("mode"), "corners");
+    EXPECT_EQ(j.at("corners").size(), 4u);
+    EXPECT_EQ(j.at("side_lengths").size(), 4u);
+    EXPECT_GT(j.at("covered_vertices").get<int>(), 300);
+    EXPECT_LT(j.at("angle_distortion").at("median").get<double>(), 1.3);
+    for (const char* k : {"mean", "median", "max"}) EXPECT_TRUE(j.at("area_distortion").contains(k)) << k;
+    const double lambda = j.at("voxel_size").get<double>();
+    // The CSV rows at the four corners.
+    std::istringstream text(readFile(csv));
+    std::string line;
+    std::getline(text, line);
+    const double corner[4][2] = {{0.2, 0.2}, {0.8, 0.25}, {0.75, 0.8}, {0.2, 0.7}};
+    const double unit[4][2] = {{0, 0}, {1, 0}, {1, 1}, {0, 1}};
+    int found = 0;
+    while (std::getline(text, line)) {
+        std::replace(line.begin(), line.end(), ',', ' ');
+        double x, y, z, u, v;
+        std::istringstream(line) >> x >> y >> z >> u >> v;
+        for (int k = 0; k < 4; ++k)
+            if (std::abs(x - corner[k][0]) < 1e-6 && std::abs(y - corner[k][1]) < 1e-6) {
+                ++found;
+                EXPECT_LT(std::hypot(u - unit[k][0], v - unit[k][1]) * 0.5, 1.5 * lambda) << k;
+            }
+    }
+    EXPECT_EQ(found, 4);
+}
+
+TEST(ParamCli, CurvesFileGivesTheAffineMapOfARectangle)
+{
+    const std::string mesh = planeMesh();
+    // u0, v0, u1, v1 of [0.2, 0.8] × [0.3, 0.7]; u0 and v1 written backwards, with a comment.
+    const std::string curves = writeTempFile("rect_curves.obj", "# u0 v0 u1 v1\n"
+                                                                "v 0.2 0.7 0\nv 0.2 0.3 0\nv 0.8 0.3 0\nv 0.8 0.7 0\n"
+                                                                "l 1 2\nl 2 3\nl 3 4\nl 1 4\n");
+    const std::string csv = tempDir() + "/curves_uv.csv";
+    const auto r = runCli({"param", mesh, "--curves", curves, "--resolution", "96", "-o", csv, "--json"});
+    ASSERT_EQ(r.exitCode, 0) << r.err;
+    const auto j = nlohmann::json::parse(r.out);
+    EXPECT_EQ(j.at("mode"), "curves");
+    // The affine map of a 0.6 × 0.4 rectangle: σ1/σ2 = 1.5, no area distortion.
+    EXPECT_NEAR(j.at("angle_distortion").at("median").get<double>(), 1.5, 0.05);
+    EXPECT_LT(j.at("area_distortion").at("mean").get<double>(), 1.05);
+    std::istringstream text(readFile(csv));
+    std::string line;
+    std::getline(text, line);
+    int checked = 0;
+    while (std::getline(text, line)) {
+        std::replace(line.begin(), line.end(), ',', ' ');
+        double x, y, z, u, v;
+        std::istringstream(line) >> x >> y >> z >> u >> v;
+        if (x < 0.2 || x > 0.8 || y < 0.3 || y > 0.7) {
+            EXPECT_FALSE(u >= 0 && u <= 1 && v >= 0 && v <= 1 && (x < 0.17 || x > 0.83 || y < 0.27 || y > 0.73))
+                << x << " " << y << ": outside the rectangle but covered";
+            continue;
+        }
+        EXPECT_NEAR(u, (x - 0.2) / 0.6, 0.03);
+        EXPECT_NEAR(v, (y - 0.3) / 0.4, 0.03);
+        ++checked;
+    }
+    EXPECT_GT(checked, 100);
+}
+
+TEST(DecalCli, CornersBakeTheImageQuadrants)
+{
+    const std::string pts = planePoints(), image = writeDecalImage();
+    const std::string out = tempDir() + "/decal_corners.ply";
+    const auto r = runCli({"decal", pts, "--image", image, "--corners", "0.3,0.3,0;0.7,0.3,0;0.7,0.7,0;0.3,0.7,0",
+                           "--resolution", "96", "-o", out, "--json"});
+    ASSERT_EQ(r.exitCode, 0) << r.err;
+    const auto j = nlohmann::json::parse(r.out);
+    EXPECT_EQ(j.at("distortion_from"), "points");
+    EXPECT_LT(j.at("angle_distortion").at("mean").get<double>(), 1.1);
+    const io::RawGeometry g = io::read(out);
+    ASSERT_TRUE(g.hasColors());
+    // Corners (0,0) (1,0) (1,1) (0,1) at the image's bottom left ... top left.
+    EXPECT_EQ(colorOf(g, pointAt(g, 0.5, 0.5)), kCentre);
+    EXPECT_EQ(colorOf(g, pointAt(g, 0.36, 0.64)), kTopLeft);
+    EXPECT_EQ(colorOf(g, pointAt(g, 0.64, 0.64)), kTopRight);
+    EXPECT_EQ(colorOf(g, pointAt(g, 0.36, 0.36)), kBottomLeft);
+    EXPECT_EQ(colorOf(g, pointAt(g, 0.64, 0.36)), kBottomRight);
+    EXPECT_EQ(colorOf(g, pointAt(g, 0.1, 0.1)), (Rgb{204, 204, 204}));
+    EXPECT_EQ(colorOf(g, pointAt(g, 0.9, 0.5)), (Rgb{204, 204, 204}));
+}
+
+TEST(DecalCli, BadCornersAndCurvesGiveOneLineAndTheDocumentedExitCode)
+{
+    const std::string mesh = planeMesh(), image = writeDecalImage();
+    const std::string out = tempDir() + "/bad_corners.ply";
+    const std::string square = "0.2,0.2,0;0.8,0.2,0;0.8,0.8,0;0.2,0.8,0";
+    const std::string threeCurves =
+        writeTempFile("three_curves.obj", "v 0 0 0\nv 1 0 0\nv 1 1 0\nl 1 2\nl 2 3\nl 3 1\n");
+    const std::string badIndex = writeTempFile("bad_index.obj", "v 0 0 0\nl 1 7\n");
+    struct Case {
+        std::vector<std::string> args;
+        int code;
+        std::string mentions;
+    };
+    const std::vector<Case> cases = {
+        {{"--corners", "0.2,0.2,0;0.8,0.2,0;0.8,0.8,0"}, 2, "--corners"},
+        {{"--corners", "0.2,0.2,0;0.8,0.2,0;0.8,0.8,0;0.2,x,0"}, 2, "--corners"},
+        {{"--corners", square, "--size", "0.3"}, 2, "--size"},
+        {{"--corners", square, "--center", "0.5,0.5,0"}, 2, "--c"},
+        {{}, 2, "--center"},
+        {{"--corners", "0.2,0.2,0;0.2,0.2,0;0.8,0.8,0;0.2,0.8,0"}, 3, "coincide"},
+        {{"--corners", "0.2,0.2,0;0.5,0.2,0;0.8,0.2,0;0.5,0.8,0"}, 3, "on the geodesic"},
+        {{"--corners", "0.2,0.2,0;0.8,0.2,0;0.8,0.8,0;0.2,0.8,3"}, 3, "corner 4"},
+        {{"--corners", "0.2,0.2,0;0.8,0.8,0;0.8,0.2,0;0.2,0.8,0"}, 3, "touch"},
+        {{"--curves", tempDir() + "/no_curves.obj"}, 3, "no_curves.obj"},
+        {{"--curves", threeCurves}, 3, "three_curves.obj"},
+        {{"--curves", badIndex}, 3, "bad_index.obj"},
+    };
+    for (const auto& c : cases) {
+        std::vector<std::string> args = {"decal", mesh, "--image", image, "--resolution", "48", "-o", out};
+        args.insert(args.end(), c.args.begin(), c.args.end());
+        const auto r = runCli(args);
+        const std::string what = c.args.empty() ? "(no mode)" : c.args.back();
+        EXPECT_EQ(r.exitCode, c.code) << what << ": " << r.err;
+        EXPECT_TRUE(oneLine(r.err)) << what << ": " << r.err;
+        EXPECT_NE(r.err.find(c.mentions), std::string::npos) << what << ": " << r.err;
+    }
+    EXPECT_TRUE(readFile(out).empty());
+}
+
+TEST(ParamCli, CornersAreIndependentOfTheThreadCount)
+{
+    const std::string mesh = planeMesh();
+    std::string first;
+    for (const char* threads : {"1", "2"}) {
+        const std::string out = tempDir() + "/corners_threads_" + threads + ".ply";
+        const auto r = runCli({"--threads", threads, "param", mesh, "--corners", "0.2,0.2,0;0.8,0.3,0;0.7,0.8,0;0.3,0.7,0",
+                               "--resolution", "96", "-o", out, "--quiet"});
+        ASSERT_EQ(r.exitCode, 0) << r.err;
+        const std::string bytes = readFile(out);
+        ASSERT_FALSE(bytes.empty());
+        if (first.empty()) first = bytes;
+        else EXPECT_TRUE(bytes == first) << "the output differs between 1 and 2 threads";
+    }
 }
 
 } // namespace

@@ -1,0 +1,244 @@
+// SPDX-License-Identifier: MPL-2.0
+/// @file layout_cli_test.cpp
+/// @brief `quadcrust layout --stage connectivity`: JSON summary against Euler's formula of the
+/// input, the OBJ read back by our reader, input the command must refuse (exit 3, one line, no
+/// output), the missing stage 3 (exit 2), and byte-identical output for any thread count.
+#include "io/read.h"
+#include "io/write.h"
+#include "tests/layout/shapes.h"
+#include "tests/tools/cli_runner.h"
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <set>
+#include <sstream>
+#include <utility>
+
+using namespace quadcrust;
+
+namespace {
+
+/// χ = V − E + F of a mesh's used vertices, counted here from the face list (not by the CLI).
+long eulerOf(const io::RawGeometry& g)
+{
+    std::set<std::pair<std::uint32_t, std::uint32_t>> edges;
+    std::set<std::uint32_t> used;
+    for (std::size_t f = 0; f < g.faceCount(); ++f) {
+        const std::uint32_t* c = g.faceBegin(f);
+        const std::uint32_t n = g.faceDegree(f);
+        for (std::uint32_t k = 0; k < n; ++k) {
+            used.insert(c[k]);
+            edges.insert(std::minmax(c[k], c[(k + 1) % n]));
+        }
+    }
+    return long(used.size()) - long(edges.size()) + long(g.faceCount());
+}
+
+/// A torus of revolution (R = 1, r = 0.35), nu × nv quads split in two, written as OFF.
+std::string writeTorusOff(const std::string& path, std::uint32_t nu, std::uint32_t nv)
+{
+    std::ostringstream o;
+    o << "OFF\n" << nu * nv << " " << 2 * nu * nv << " 0\n";
+    o.precision(17);
+    for (std::uint32_t i = 0; i < nu; ++i)
+        for (std::uint32_t j = 0; j < nv; ++j) {
+            const double u = 2 * M_PI * i / nu, v = 2 * M_PI * j / nv;
+            o << (1 + 0.35 * std::cos(v)) * std::cos(u) << " " << (1 + 0.35 * std::cos(v)) * std::sin(u) << " "
+              << 0.35 * std::sin(v) << "\n";
+        }
+    for (std::uint32_t i = 0; i < nu; ++i)
+        for (std::uint32_t j = 0; j < nv; ++j) {
+            const std::uint32_t a = i * nv + j, b = ((i + 1) % nu) * nv + j, c = ((i + 1) % nu) * nv + (j + 1) % nv,
+                                d = i * nv + (j + 1) % nv;
+            o << "3 " << a << " " << b << " " << c << "\n3 " << a << " " << c << " " << d << "\n";
+        }
+    const std::string text = o.str();
+    std::FILE* f = std::fopen(path.c_str(), "wb");
+    std::fwrite(text.data(), 1, text.size(), f);
+    std::fclose(f);
+    return path;
+}
+
+/// Counts lines of the OBJ that start with @p prefix.
+std::size_t countLines(const std::string& text, const std::string& prefix)
+{
+    std::istringstream in(text);
+    std::string line;
+    std::size_t n = 0;
+    while (std::getline(in, line)) n += line.rfind(prefix, 0) == 0;
+    return n;
+}
+
+/// The checks every successful run must pass: a valid layout whose counts satisfy Euler's
+/// formula for the input's χ, and an OBJ that reopens with one point per node and one
+/// polyline per arc and per loop.
+nlohmann::json expectValidLayout(const std::string& input, const std::string& obj, const test::TimedResult& r)
+{
+    EXPECT_TRUE(r.status.exited && r.status.exitCode == 0) << test::describe(r.status) << ": " << r.err;
+    const nlohmann::json j = nlohmann::json::parse(r.out);
+    EXPECT_EQ(j["valid"], true) << j.value("invalid_reason", "");
+    EXPECT_FALSE(j.contains("invalid_reason"));
+    const long nodes = j["nodes"], arcs = j["arcs"], patches = j["patches"];
+    const io::RawGeometry in = io::read(input);
+    EXPECT_EQ(nodes - arcs + patches, eulerOf(in));
+    EXPECT_GT(patches, 0);
+    // Every patch is a quad with four arc sides, each arc bounds two patch sides: 4P = 2A.
+    EXPECT_EQ(4 * patches, 2 * arcs);
+    for (const char* k : {"coverings", "indicators", "loops", "primalise"}) EXPECT_TRUE(j["seconds"].contains(k)) << k;
+    EXPECT_TRUE(j["irregular_nodes"].contains("3"));
+    EXPECT_TRUE(j["irregular_nodes"].contains("5"));
+    EXPECT_TRUE(j.contains("merged_singularities"));
+    EXPECT_TRUE(j.contains("peak_rss_mb"));
+
+    const io::RawGeometry g = io::read(obj);
+    EXPECT_EQ(g.faceCount(), 0u);
+    EXPECT_EQ(g.report.pointElements, std::uint64_t(nodes));
+    EXPECT_EQ(g.report.lineElements, std::uint64_t(arcs) + j["loops"].get<std::uint64_t>());
+    const std::string text = test::readFile(obj);
+    EXPECT_EQ(countLines(text, "g arc_"), std::size_t(arcs));
+    EXPECT_EQ(countLines(text, "g loop_"), j["loops"].get<std::size_t>());
+    EXPECT_EQ(countLines(text, "o "), 3u);
+    return j;
+}
+
+} // namespace
+
+TEST(LayoutCli, CubeGivesSixPatchesAndEightValence3Nodes)
+{
+    const std::string dir = test::tempDir();
+    const std::string cube = dir + "/cube.obj", obj = dir + "/cube_layout.obj", png = dir + "/cube_layout.png";
+    io::writeObj(cube, test::makeCube(8));
+    const auto r = test::runCliTimed({"layout", cube, "--stage", "connectivity", "--align-features", "45", "-o", obj,
+                                      "--json", "--quiet", "--preview", png},
+                                     120, dir);
+    const nlohmann::json j = expectValidLayout(cube, obj, r);
+    EXPECT_EQ(j["loops"], 3);
+    EXPECT_EQ(j["nodes"], 8);
+    EXPECT_EQ(j["arcs"], 12);
+    EXPECT_EQ(j["patches"], 6);
+    EXPECT_EQ(j["irregular_nodes"]["3"], 8);
+    EXPECT_EQ(j["irregular_nodes"]["5"], 0);
+    EXPECT_EQ(j["merged_singularities"], 0);
+    EXPECT_EQ(j["refinements"], 0);
+    const std::string image = test::readFile(png);
+    ASSERT_GT(image.size(), 8u);
+    EXPECT_EQ(image.substr(1, 3), "PNG");
+    // Node points sit on the cube's corners (the singularities), within one grid step.
+    const io::RawGeometry g = io::read(obj);
+    const std::string text = test::readFile(obj);
+    std::istringstream in(text);
+    std::string line;
+    std::size_t corners = 0;
+    while (std::getline(in, line)) {
+        if (line.rfind("p ", 0) != 0) continue;
+        const auto& p = g.positions[std::stoul(line.substr(2)) - 1];
+        corners += std::abs(std::abs(p[0]) - 1) < 0.25 && std::abs(std::abs(p[1]) - 1) < 0.25 &&
+                   std::abs(std::abs(p[2]) - 1) < 0.25;
+    }
+    EXPECT_EQ(corners, 8u);
+}
+
+TEST(LayoutCli, TorusWithoutSingularitiesGivesARegularLayout)
+{
+    const std::string dir = test::tempDir();
+    const std::string torus = writeTorusOff(dir + "/torus.off", 48, 24), obj = dir + "/torus_layout.obj";
+    const auto r = test::runCliTimed(
+        {"layout", torus, "--stage", "connectivity", "--anisotropy", "0.1", "-o", obj, "--json", "--quiet"}, 120, dir);
+    const nlohmann::json j = expectValidLayout(torus, obj, r);
+    EXPECT_EQ(j["singularities"], 0);
+    EXPECT_GE(j["loops"], 2); // a meridian and a longitude at least
+    EXPECT_EQ(j["irregular_nodes"]["3"], 0);
+    EXPECT_EQ(j["irregular_nodes"]["5"], 0);
+}
+
+TEST(LayoutCli, CoarseJointIsRefinedIntoAValidLayout)
+{
+    const std::string data = test::sharedDataDir();
+    if (data.empty()) return;
+    const std::string dir = test::tempDir(), input = data + "/clean/joint.off", obj = dir + "/joint_layout.obj";
+    const auto r = test::runCliTimed({"layout", input, "--stage", "connectivity", "-o", obj, "--json", "--quiet"}, 300, dir);
+    const nlohmann::json j = expectValidLayout(input, obj, r);
+    EXPECT_GE(j["refinements"], 1);
+    EXPECT_EQ(j["euler_characteristic"], -2);
+    // Without refinement the same run gives no layout, and says why.
+    const auto r0 = test::runCliTimed(
+        {"layout", input, "--stage", "connectivity", "--max-refinements", "0", "-o", obj, "--json", "--quiet"}, 300, dir);
+    ASSERT_EQ(r0.status.exitCode, 0) << r0.err;
+    const nlohmann::json j0 = nlohmann::json::parse(r0.out);
+    EXPECT_EQ(j0["valid"], false);
+    EXPECT_FALSE(j0.value("invalid_reason", "").empty());
+}
+
+TEST(LayoutCli, WithoutStageExitsTwoWithOneLine)
+{
+    const std::string dir = test::tempDir();
+    const std::string cube = dir + "/small_cube.obj", obj = dir + "/no_stage.obj";
+    io::writeObj(cube, test::makeCube(2));
+    const auto r = test::runCliTimed({"layout", cube, "-o", obj}, 60, dir);
+    EXPECT_TRUE(r.status.exited && r.status.exitCode == 2) << test::describe(r.status);
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+    EXPECT_NE(r.err.find("--stage connectivity"), std::string::npos) << r.err;
+    EXPECT_TRUE(test::readFile(obj).empty());
+}
+
+TEST(LayoutCli, PointsSoupsAndOpenMeshesExitThreeWithOneLineAndNoOutput)
+{
+    const std::string dir = test::tempDir();
+    struct Case {
+        std::string name, content, mentions;
+    };
+    const std::vector<Case> cases = {
+        {"cloud.xyz", "0 0 0\n1 0 0\n0 1 0\n0 0 1\n1 1 1\n", "point set"},
+        // Two triangles that do not share their common corners' vertices.
+        {"soup.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\nf 1 2 3\nf 4 6 5\n", "soup"},
+        // Three triangles on one edge.
+        {"fin.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 -1 0\nv 0 0 1\nf 1 2 3\nf 2 1 4\nf 1 2 5\n", "soup"},
+        // One triangle: a manifold mesh, but open.
+        {"open.off", "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n", "open"},
+    };
+    for (const Case& c : cases) {
+        SCOPED_TRACE(c.name);
+        const std::string in = test::writeTempFile(c.name, c.content);
+        const std::string out = dir + "/" + c.name + ".layout.obj";
+        const auto before = test::listDir(dir);
+        const auto r = test::runCliTimed({"layout", in, "--stage", "connectivity", "-o", out, "--preview", out + ".png"},
+                                         60, dir);
+        EXPECT_TRUE(r.status.exited && r.status.exitCode == 3) << test::describe(r.status) << ": " << r.err;
+        EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+        EXPECT_NE(r.err.find(in), std::string::npos) << r.err;
+        EXPECT_NE(r.err.find(c.mentions), std::string::npos) << r.err;
+        EXPECT_EQ(test::listDir(dir), before); // neither the OBJ nor the PNG nor a temporary file
+    }
+}
+
+TEST(LayoutCli, OneAndTwoThreadsGiveByteIdenticalObj)
+{
+    const std::string dir = test::tempDir();
+    const std::string cube = dir + "/cube.obj";
+    io::writeObj(cube, test::makeCube(8));
+    const std::string torus = writeTorusOff(dir + "/torus.off", 48, 24);
+    std::vector<std::vector<std::string>> inputs = {{cube, "--align-features", "45"}, {torus, "--anisotropy", "0.1"}};
+    const std::string data = test::sharedDataDir();
+    if (!data.empty()) inputs.push_back({data + "/clean/joint.off"}); // refined, many parallel propagations
+    for (const auto& input : inputs) {
+        SCOPED_TRACE(input[0]);
+        std::string first;
+        for (const char* threads : {"1", "2"}) {
+            const std::string obj = dir + "/threads" + threads + ".obj";
+            std::vector<std::string> args = {"--threads", threads, "layout"};
+            args.insert(args.end(), input.begin(), input.end());
+            for (const char* a : {"--stage", "connectivity", "--quiet", "-o"}) args.push_back(a);
+            args.push_back(obj);
+            const auto r = test::runCliTimed(args, 300, dir);
+            ASSERT_TRUE(r.status.exited && r.status.exitCode == 0) << test::describe(r.status) << ": " << r.err;
+            const std::string bytes = test::readFile(obj);
+            ASSERT_FALSE(bytes.empty());
+            if (first.empty()) first = bytes;
+            else EXPECT_TRUE(bytes == first) << "--threads " << threads << " changed the layout";
+        }
+    }
+}
