@@ -10,6 +10,7 @@ add_executable(quadcrust
   cmd_demo.cpp
   cmd_voxelize.cpp
   cmd_field.cpp
+  field_options.cpp
   cmd_distance.cpp
   cmd_path.cpp
   cmd_param.cpp

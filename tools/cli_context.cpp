@@ -3,6 +3,8 @@
 /// @brief Global options, phase timing, JSON summary.
 #include "tools/cli_context.h"
 
+#include "io/read.h"
+
 #include "tools/progress_bar.h"
 
 #include <CLI/CLI.hpp>
@@ -79,6 +81,14 @@ void addGlobalOptions(CLI::App& app, Context& ctx)
     app.add_flag("--quiet,-q", ctx.global.quiet, "No progress or messages on stderr");
     app.add_flag("--json", ctx.global.json,
                  "Print one JSON object with the results, seconds per phase and peak_rss_mb");
+}
+
+io::RawGeometry Context::readGeometry(const std::string& path)
+{
+    auto t = phase("read");
+    io::ReadOptions ro;
+    ro.progress = progress();
+    return io::read(path, ro);
 }
 
 } // namespace quadcrust::tools

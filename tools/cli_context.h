@@ -70,6 +70,9 @@ public:
     /// @brief Adds @p seconds to `seconds.<name>` (phases timed inside a library call).
     void addSeconds(const std::string& name, double seconds);
 
+    /// @brief Reads @p path with io::read, timed as the phase "read", with progress.
+    io::RawGeometry readGeometry(const std::string& path);
+
     /// @brief Prints the JSON summary when --json was given.
     void finish();
 

@@ -154,14 +154,11 @@ void addDecalCommand(CLI::App& app, Context& ctx)
         ctx.run = [&ctx, a, ext] {
             // === Inputs (the image first: a bad image fails before the crust is built)
             io::Image decal;
-            io::RawGeometry geom;
             {
-                auto t = ctx.phase("read");
+                auto t = ctx.phase("read_image");
                 decal = io::readPng(a->image);
-                io::ReadOptions ro;
-                ro.progress = ctx.progress();
-                geom = io::read(a->input, ro);
             }
+            io::RawGeometry geom = ctx.readGeometry(a->input);
             const LocalParamResult r = runLocalParam(ctx, geom, a->local);
             {
                 auto t = ctx.phase("write");

@@ -591,13 +591,7 @@ void addDistanceCommand(CLI::App& app, Context& ctx)
             throw CLI::ValidationError("--preview", "expected a .png file, got '" + a->preview + "'");
 
         ctx.run = [&ctx, a, opts, metric, mesh]() mutable {
-            io::RawGeometry geom;
-            {
-                auto t = ctx.phase("read");
-                io::ReadOptions ro;
-                ro.progress = ctx.progress();
-                geom = io::read(a->input, ro);
-            }
+            io::RawGeometry geom = ctx.readGeometry(a->input);
             if (mesh) runMesh(ctx, *a, opts, metric, geom);
             else runCrust(ctx, *a, geom);
         };

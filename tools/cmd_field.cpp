@@ -10,6 +10,7 @@
 #include "layout/singularities.h"
 #include "layout/triangle_mesh_domain.h"
 #include "tools/cli_context.h"
+#include "tools/field_options.h"
 #include "tools/render.h"
 
 #include <CLI/CLI.hpp>
@@ -155,70 +156,24 @@ void addFieldCommand(CLI::App& app, Context& ctx)
                  "Example:\n  quadcrust field fandisk.off --align-features 40 -o field.obj --preview field.png");
     struct Args {
         std::string input, output, preview;
-        double featureDeg = 0;
-        double radius = 0;
-        double weight = 100;
-        double anisotropy = layout::CurvatureOptions{}.anisotropyThreshold;
-        int solves = layout::CrossFieldOptions{}.maxRoundingSolves;
+        FieldArgs field;
     };
     auto a = std::make_shared<Args>();
     cmd->add_option("INPUT", a->input, "Closed or open manifold mesh (OBJ, OFF, PLY, STL)")->required();
     cmd->add_option("-o,--output", a->output, "Field file: .obj (crosses as segments) or .ply (vertex properties)")
         ->required();
-    cmd->add_option("--align-features", a->featureDeg,
-                    "Hard-align the field to sharp edges whose dihedral angle is at least DEG degrees")
-        ->check(CLI::Range(0.0, 180.0));
-    cmd->add_option("--integration-radius", a->radius,
-                    "Curvature neighbourhood radius in model units (0 = two rings of faces)")
-        ->check(CLI::NonNegativeNumber);
-    cmd->add_option("--alignment-weight", a->weight,
-                    "Weight of the soft principal-direction alignment (0 = smoothest field only)")
-        ->capture_default_str()
-        ->check(CLI::NonNegativeNumber);
-    cmd->add_option("--anisotropy", a->anisotropy,
-                    "Principal directions count as reliable where |k1 - k2| x radius reaches this")
-        ->capture_default_str()
-        ->check(CLI::NonNegativeNumber);
-    cmd->add_option("--rounding-solves", a->solves,
-                    "Upper bound on re-solves of the greedy mixed-integer rounding (more = slower, "
-                    "closer to one-at-a-time rounding)")
-        ->capture_default_str()
-        ->check(CLI::Range(1, 100000));
+    addFieldOptions(cmd, a->field);
     cmd->add_option("--preview", a->preview, "Also write a PNG: crosses, singularities coloured by valence");
     cmd->callback([&ctx, a] {
         const std::string ext = lowerExtension(a->output);
         if (ext != ".obj" && ext != ".ply")
             throw CLI::ValidationError("--output", "must end in .obj or .ply, got '" + a->output + "'");
         ctx.run = [&ctx, a, ext] {
-            io::RawGeometry geom;
-            {
-                auto t = ctx.phase("read");
-                io::ReadOptions ro;
-                ro.progress = ctx.progress();
-                geom = io::read(a->input, ro);
-            }
-            std::unique_ptr<layout::TriangleMeshDomain> domain;
-            {
-                auto t = ctx.phase("domain");
-                domain = std::make_unique<layout::TriangleMeshDomain>(geom);
-            }
-            layout::CrossFieldOptions fo;
-            fo.featureAngleDeg = a->featureDeg;
-            fo.alignmentWeight = a->weight;
-            fo.curvature.integrationRadius = a->radius;
-            fo.curvature.anisotropyThreshold = a->anisotropy;
-            fo.maxRoundingSolves = a->solves;
-            fo.curvature.progress = fo.progress = ctx.progress();
-            layout::CrossField field;
-            {
-                auto t = ctx.phase("cross_field");
-                field = layout::computeCrossField(*domain, fo);
-            }
-            layout::SingularityReport sing;
-            {
-                auto t = ctx.phase("singularities");
-                sing = layout::findSingularities(*domain, field, fo);
-            }
+            io::RawGeometry geom = ctx.readGeometry(a->input);
+            Stage1 stage1 = runStage1(ctx, geom, a->field);
+            const layout::TriangleMeshDomain* domain = stage1.domain.get();
+            const layout::CrossField& field = stage1.field;
+            const layout::SingularityReport& sing = stage1.singularities;
             {
                 auto t = ctx.phase("write");
                 if (ext == ".obj") writeFieldObj(a->output, *domain, field, sing);

@@ -77,13 +77,7 @@ void addInfoCommand(CLI::App& app, Context& ctx)
                     "Also write a PNG picture (boundary edges red, non-manifold edges blue)");
     cmd->callback([&ctx, input, preview] {
         ctx.run = [&ctx, input, preview] {
-            io::RawGeometry geom;
-            {
-                auto t = ctx.phase("read");
-                io::ReadOptions ro;
-                ro.progress = ctx.progress();
-                geom = io::read(*input, ro);
-            }
+            io::RawGeometry geom = ctx.readGeometry(*input);
             io::MeshStats s;
             {
                 auto t = ctx.phase("statistics");

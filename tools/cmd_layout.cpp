@@ -14,6 +14,7 @@
 #include "layout/singularities.h"
 #include "layout/triangle_mesh_domain.h"
 #include "tools/cli_context.h"
+#include "tools/field_options.h"
 #include "tools/render.h"
 
 #include <CLI/CLI.hpp>
@@ -184,11 +185,7 @@ void addLayoutCommand(CLI::App& app, Context& ctx)
                   "Example:\n  quadcrust layout fertility.off --stage connectivity -o layout.obj --json");
     struct Args {
         std::string input, output, preview, stage;
-        double featureDeg = 0;
-        double radius = 0;
-        double weight = layout::CrossFieldOptions{}.alignmentWeight;
-        double anisotropy = layout::CurvatureOptions{}.anisotropyThreshold;
-        int solves = layout::CrossFieldOptions{}.maxRoundingSolves;
+        FieldArgs field;
         double alpha = layout::DualLoopOptions{}.alpha;
         int refinements = layout::DualLoopLayoutOptions{}.maxRefinements;
     };
@@ -196,23 +193,7 @@ void addLayoutCommand(CLI::App& app, Context& ctx)
     cmd->add_option("INPUT", a->input, "Closed manifold triangle mesh (OBJ, OFF, PLY, STL)")->required();
     cmd->add_option("-o,--output", a->output, "Layout file (.obj): nodes, arcs and loops")->required();
     cmd->add_option("--stage", a->stage, "Last stage to run; only 'connectivity' (stage 2) exists so far");
-    cmd->add_option("--align-features", a->featureDeg,
-                    "Hard-align the field to sharp edges whose dihedral angle is at least DEG degrees")
-        ->check(CLI::Range(0.0, 180.0));
-    cmd->add_option("--integration-radius", a->radius,
-                    "Curvature neighbourhood radius in model units (0 = two rings of faces)")
-        ->check(CLI::NonNegativeNumber);
-    cmd->add_option("--alignment-weight", a->weight,
-                    "Weight of the soft principal-direction alignment (0 = smoothest field only)")
-        ->capture_default_str()
-        ->check(CLI::NonNegativeNumber);
-    cmd->add_option("--anisotropy", a->anisotropy,
-                    "Principal directions count as reliable where |k1 - k2| x radius reaches this")
-        ->capture_default_str()
-        ->check(CLI::NonNegativeNumber);
-    cmd->add_option("--rounding-solves", a->solves, "Upper bound on re-solves of the greedy mixed-integer rounding")
-        ->capture_default_str()
-        ->check(CLI::Range(1, 100000));
+    addFieldOptions(cmd, a->field);
     cmd->add_option("--alpha", a->alpha,
                     "Anisotropy of the loop measure (1 = geodesics, large = pure field tracing)")
         ->capture_default_str()
@@ -232,37 +213,12 @@ void addLayoutCommand(CLI::App& app, Context& ctx)
             throw CLI::ValidationError("--output", "must end in .obj, got '" + a->output + "'");
         ctx.run = [&ctx, a] {
             // === Stage 1, as `quadcrust field` runs it.
-            io::RawGeometry geom;
-            {
-                auto t = ctx.phase("read");
-                io::ReadOptions ro;
-                ro.progress = ctx.progress();
-                geom = io::read(a->input, ro);
-            }
+            io::RawGeometry geom = ctx.readGeometry(a->input);
             if (geom.sourcePath.empty()) geom.sourcePath = a->input;
-            std::unique_ptr<layout::TriangleMeshDomain> domain;
-            {
-                auto t = ctx.phase("domain");
-                requireCleanClosedMesh(geom);
-                domain = std::make_unique<layout::TriangleMeshDomain>(geom);
-            }
-            layout::CrossFieldOptions fo;
-            fo.featureAngleDeg = a->featureDeg;
-            fo.alignmentWeight = a->weight;
-            fo.curvature.integrationRadius = a->radius;
-            fo.curvature.anisotropyThreshold = a->anisotropy;
-            fo.maxRoundingSolves = a->solves;
-            fo.curvature.progress = fo.progress = ctx.progress();
-            layout::CrossField field;
-            {
-                auto t = ctx.phase("cross_field");
-                field = layout::computeCrossField(*domain, fo);
-            }
-            layout::SingularityReport sing;
-            {
-                auto t = ctx.phase("singularities");
-                sing = layout::findSingularities(*domain, field, fo);
-            }
+            Stage1 stage1 = runStage1(ctx, geom, a->field, [&geom] { requireCleanClosedMesh(geom); });
+            const layout::TriangleMeshDomain* domain = stage1.domain.get();
+            const layout::CrossField& field = stage1.field;
+            const layout::SingularityReport& sing = stage1.singularities;
             ctx.note(a->input + ": " + std::to_string(domain->sampleCount()) + " faces, " +
                      std::to_string(sing.nodes.size()) + " singularities; building dual loops");
 

@@ -381,13 +381,7 @@ void addParamCommand(CLI::App& app, Context& ctx)
             throw CLI::ValidationError("--preview", "expected a .png file, got '" + a->preview + "'");
 
         ctx.run = [&ctx, a] {
-            io::RawGeometry geom;
-            {
-                auto t = ctx.phase("read");
-                io::ReadOptions ro;
-                ro.progress = ctx.progress();
-                geom = io::read(a->input, ro);
-            }
+            io::RawGeometry geom = ctx.readGeometry(a->input);
             const LocalParamResult r = runLocalParam(ctx, geom, a->local);
             {
                 auto t = ctx.phase("write");

@@ -91,13 +91,7 @@ void writePreview(const std::string& png, const io::RawGeometry& geom, const std
 void runPath(Context& ctx, const PathArgs& a)
 {
     const Vec3 from = parsePoint(a.from, "--from"), to = parsePoint(a.to, "--to");
-    io::RawGeometry geom;
-    {
-        auto t = ctx.phase("read");
-        io::ReadOptions ro;
-        ro.progress = ctx.progress();
-        geom = io::read(a.input, ro);
-    }
+    io::RawGeometry geom = ctx.readGeometry(a.input);
     PreparedCrust pc = prepareCrust(ctx, geom, a.crust);
     geodesy::CrustDistanceOptions o;
     o.progress = ctx.progress();

@@ -83,13 +83,7 @@ void addVoxelizeCommand(CLI::App& app, Context& ctx)
                     throw CLI::ValidationError("--memory-budget", e.what());
                 }
             }
-            io::RawGeometry geom;
-            {
-                auto t = ctx.phase("read");
-                io::ReadOptions ro;
-                ro.progress = ctx.progress();
-                geom = io::read(a->input, ro);
-            }
+            io::RawGeometry geom = ctx.readGeometry(a->input);
             voxel::VoxelizeOptions vo;
             vo.memoryBudget = budget;
             vo.memoryInUse = std::uint64_t(peakRssMb() * 1048576.0);
