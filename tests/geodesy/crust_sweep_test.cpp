@@ -263,15 +263,8 @@ TEST(CrustSweep, AComparisonWithAnotherPlacementFailsTheTolerance)
 TEST(CrustSweep, UnreachedComponentsAreInfInBothSolvers)
 {
     // Two planes 0.5 apart: separate crusts; the far one is never reached (nor rasterised).
-    io::RawGeometry g = makePlaneGrid(16, 1.0, 0.0);
-    const std::size_t n = g.vertexCount();
-    for (std::size_t v = 0; v < n; ++v) g.positions.push_back({g.positions[v][0], g.positions[v][1], 0.5});
-    const std::size_t f0 = g.faceCount();
-    for (std::size_t f = 0; f < f0; ++f) {
-        const std::uint32_t* t = g.faceBegin(f);
-        g.addTriangle(t[0] + n, t[1] + n, t[2] + n);
-    }
-    g.fileFaces = g.faceCount();
+    const io::RawGeometry g = makeTwoParallelPlanes(0.5);
+    const std::size_t n = g.vertexCount() / 2;
     CrustSources src;
     src.vertices = {0};
     const Reference ref = inMemory(g, 64, 0, src);

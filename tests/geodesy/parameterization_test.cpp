@@ -233,12 +233,10 @@ std::vector<double> jumpsAcrossGap(const io::RawGeometry& g, const geodesy::Vert
     return out;
 }
 
-TEST(CenterPointParam, ContinuousAcrossABridgedSlot)
+/// The split plane with its halves joined only at their ends (y < 0.1 and y > 0.9, by two
+/// small patches across the gap): between them runs a slot of width @p gap.
+io::RawGeometry slottedPlane(double gap)
 {
-    // The two halves joined only at their ends (y < 0.1, y > 0.9, by separate patches): the
-    // gap between them is a hole, which the crust closes with a sheet (thesis 10.2), and the
-    // decal runs straight across it.
-    const double gap = 0.02, S = 0.5;
     io::RawGeometry g = splitPlane(40, gap);
     for (double y0 : {0.0, 0.9}) {
         const std::uint32_t b = std::uint32_t(g.vertexCount());
@@ -248,6 +246,16 @@ TEST(CenterPointParam, ContinuousAcrossABridgedSlot)
         g.addTriangle(b, b + 3, b + 2);
     }
     g.fileFaces = g.faceCount();
+    return g;
+}
+
+TEST(CenterPointParam, ContinuousAcrossABridgedSlot)
+{
+    // The two halves joined only at their ends (y < 0.1, y > 0.9, by separate patches): the
+    // gap between them is a hole, which the crust closes with a sheet (thesis 10.2), and the
+    // decal runs straight across it.
+    const double gap = 0.02, S = 0.5;
+    const io::RawGeometry g = slottedPlane(gap);
     CenterParamOptions po;
     po.tangent = {1, 0, 0};
     po.normal = {0, 0, 1};
@@ -516,15 +524,7 @@ TEST(CornerPointParam, ContinuousAcrossABridgedSlot)
     // As CenterPointParam.ContinuousAcrossABridgedSlot: a square decal straddling the slot,
     // its sides crossing the bridge sheet.
     const double gap = 0.02, S = 0.4;
-    io::RawGeometry g = splitPlane(40, gap);
-    for (double y0 : {0.0, 0.9}) {
-        const std::uint32_t b = std::uint32_t(g.vertexCount());
-        for (double y : {y0, y0 + 0.1})
-            for (double x : {0.49, 0.51}) g.positions.push_back({x, y, 0.0});
-        g.addTriangle(b, b + 1, b + 3);
-        g.addTriangle(b, b + 3, b + 2);
-    }
-    g.fileFaces = g.faceCount();
+    const io::RawGeometry g = slottedPlane(gap);
     CrustSolver s(g, 128, 0.05);
     const double lambda = s.voxelSize();
     const std::array<Vec3, 4> c{{{0.3, 0.3, 0}, {0.7, 0.3, 0}, {0.7, 0.7, 0}, {0.3, 0.7, 0}}};

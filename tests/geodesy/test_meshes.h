@@ -48,6 +48,22 @@ inline io::RawGeometry makePlaneGrid(std::uint32_t n, double size = 1.0, double 
     return g;
 }
 
+/// @brief Two copies of the unjittered 16×16 unit plane grid, at z = 0 and z = @p gap: vertices
+/// [0, n) are the lower plane, [n, 2n) the upper one (n = vertices of one grid).
+inline io::RawGeometry makeTwoParallelPlanes(double gap)
+{
+    io::RawGeometry g = makePlaneGrid(16, 1.0, 0.0);
+    const std::size_t n = g.vertexCount();
+    for (std::size_t v = 0; v < n; ++v) g.positions.push_back({g.positions[v][0], g.positions[v][1], gap});
+    const std::size_t f0 = g.faceCount();
+    for (std::size_t f = 0; f < f0; ++f) {
+        const std::uint32_t* t = g.faceBegin(f);
+        g.addTriangle(t[0] + std::uint32_t(n), t[1] + std::uint32_t(n), t[2] + std::uint32_t(n));
+    }
+    g.fileFaces = g.faceCount();
+    return g;
+}
+
 /// @brief Index of the vertex closest to (x, y, z).
 inline std::uint32_t nearestVertex(const io::RawGeometry& g, double x, double y, double z = 0)
 {
