@@ -8,7 +8,7 @@
 /// Writes OUT/table.csv, OUT/refinement.csv and OUT/error_vs_runtime.png and prints markdown
 /// tables. Not a test: build the target `quadcrust_geodesy_bench` and run it.
 ///   quadcrust_geodesy_bench [--out DIR] [--models a.off,b.obj,torus] [--metrics field,rot,curvature]
-///                           [--ref-steiner S] [--no-ipopt] [--quick]
+///                           [--ref-steiner S] [--no-ipopt] [--quick] [--replot DIR]
 /// Metrics: `field` a smooth line field (a constant direction projected into each face, then
 /// smoothed by 100 rounds of neighbour averaging; singular only where the topology forces it),
 /// `projected` the same field unsmoothed (it turns erratically where the normal is nearly parallel
@@ -28,10 +28,12 @@
 #include "io/write.h"
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <functional>
 #include <map>
@@ -181,10 +183,41 @@ struct Row {
 };
 
 /// Log-log scatter plot, one panel per γ (no text: the markdown legend names the colours).
+/// 5×7 glyphs for the plot's labels (rows top to bottom, bit 4 = left column). libpng draws no
+/// text and the bench links nothing else, so the few characters needed are spelled out here.
+const std::map<char, std::array<std::uint8_t, 7>>& glyphs()
+{
+    static const std::map<char, std::array<std::uint8_t, 7>> g = {
+        {'0', {14, 17, 19, 21, 25, 17, 14}}, {'1', {4, 12, 4, 4, 4, 4, 14}},
+        {'2', {14, 17, 1, 2, 4, 8, 31}},     {'3', {31, 2, 4, 2, 1, 17, 14}},
+        {'4', {2, 6, 10, 18, 31, 2, 2}},     {'5', {31, 16, 30, 1, 1, 17, 14}},
+        {'6', {6, 8, 16, 30, 17, 17, 14}},   {'7', {31, 1, 2, 4, 8, 8, 8}},
+        {'8', {14, 17, 17, 14, 17, 17, 14}}, {'9', {14, 17, 17, 15, 1, 2, 12}},
+        {'-', {0, 0, 0, 31, 0, 0, 0}},       {'.', {0, 0, 0, 0, 0, 12, 12}},
+        {'%', {24, 25, 2, 4, 8, 19, 3}},     {'=', {0, 0, 31, 0, 31, 0, 0}},
+        {'+', {0, 4, 4, 31, 4, 4, 0}},       {'(', {2, 4, 8, 8, 8, 4, 2}},
+        {')', {8, 4, 2, 2, 2, 4, 8}},        {' ', {0, 0, 0, 0, 0, 0, 0}},
+        {'A', {14, 17, 17, 31, 17, 17, 17}}, {'C', {14, 17, 16, 16, 16, 17, 14}},
+        {'D', {30, 17, 17, 17, 17, 17, 30}}, {'E', {31, 16, 16, 30, 16, 16, 31}},
+        {'F', {31, 16, 16, 30, 16, 16, 16}}, {'G', {14, 17, 16, 23, 17, 17, 15}},
+        {'H', {17, 17, 17, 31, 17, 17, 17}}, {'I', {14, 4, 4, 4, 4, 4, 14}},
+        {'J', {7, 2, 2, 2, 2, 18, 12}},      {'K', {17, 18, 20, 24, 20, 18, 17}},
+        {'L', {16, 16, 16, 16, 16, 16, 31}}, {'M', {17, 27, 21, 21, 17, 17, 17}},
+        {'N', {17, 17, 25, 21, 19, 17, 17}}, {'O', {14, 17, 17, 17, 17, 17, 14}},
+        {'P', {30, 17, 17, 30, 16, 16, 16}}, {'R', {30, 17, 17, 30, 20, 18, 17}},
+        {'S', {15, 16, 16, 14, 1, 1, 30}},   {'T', {31, 4, 4, 4, 4, 4, 4}},
+        {'U', {17, 17, 17, 17, 17, 17, 14}}, {'V', {17, 17, 17, 17, 17, 10, 4}},
+        {'W', {17, 17, 17, 21, 21, 21, 10}}, {'Z', {31, 1, 2, 4, 8, 16, 31}},
+        {',', {0, 0, 0, 0, 12, 4, 8}},
+    };
+    return g;
+}
+
 void plot(const std::string& path, const std::vector<Row>& rows, const std::vector<double>& gammas)
 {
-    const int panel = 360, margin = 20, h = panel + 2 * margin;
-    io::Image img(static_cast<int>(gammas.size()) * (panel + margin) + margin, h, 0xffffffffu);
+    const int panel = 360, left = 52, gap = 60, top = 34, bottom = 64;
+    const int width = left + static_cast<int>(gammas.size()) * (panel + gap) - gap + 16;
+    io::Image img(width, top + panel + bottom, 0xffffffffu);
     auto put = [&](int x, int y, std::uint32_t rgb) {
         if (x < 0 || y < 0 || x >= img.width || y >= img.height) return;
         std::uint8_t* p = img.pixel(x, y);
@@ -193,14 +226,43 @@ void plot(const std::string& path, const std::vector<Row>& rows, const std::vect
         p[2] = rgb & 255;
         p[3] = 255;
     };
+    // Text of 6-pixel advance (×scale); align 0 left, 1 centred, 2 right of x.
+    auto text = [&](int x, int y, const std::string& str, int align, int scale = 1, std::uint32_t rgb = 0x000000) {
+        const int w = static_cast<int>(str.size()) * 6 * scale;
+        x -= align == 1 ? w / 2 : align == 2 ? w : 0;
+        for (char ch : str) {
+            const auto it = glyphs().find(ch);
+            if (it != glyphs().end())
+                for (int r = 0; r < 7; ++r)
+                    for (int c = 0; c < 5; ++c)
+                        if (it->second[r] >> (4 - c) & 1)
+                            for (int sy = 0; sy < scale; ++sy)
+                                for (int sx = 0; sx < scale; ++sx) put(x + c * scale + sx, y + r * scale + sy, rgb);
+            x += 6 * scale;
+        }
+    };
+    auto square = [&](int cx, int cy, int rad, std::uint32_t rgb) {
+        for (int dy = -rad; dy <= rad; ++dy)
+            for (int dx = -rad; dx <= rad; ++dx) put(cx + dx, cy + dy, rgb);
+    };
     const double lx0 = -4, lx1 = 2, ly0 = -4, ly1 = 0.5; // 0.1 ms..100 s, 0.01%..316%
+    const char* timeTicks[] = {"1E-4", "1E-3", "0.01", "0.1", "1", "10", "100"};
+    const char* errorTicks[] = {"0.01%", "0.1%", "1%", "10%", "100%"};
     for (std::size_t gi = 0; gi < gammas.size(); ++gi) {
-        const int ox = margin + static_cast<int>(gi) * (panel + margin), oy = margin;
-        for (int d = 0; d <= 6; ++d) // vertical decade lines (time)
+        const int ox = left + static_cast<int>(gi) * (panel + gap), oy = top;
+        char title[32];
+        std::snprintf(title, sizeof title, "GAMMA = %g", gammas[gi]);
+        text(ox + panel / 2, 8, title, 1, 2);
+        for (int d = 0; d <= 6; ++d) { // vertical decade lines (time)
             for (int y = 0; y < panel; ++y) put(ox + d * panel / 6, oy + y, d == 0 ? 0x000000 : 0xdddddd);
-        for (int d = 0; d <= 4; ++d) // horizontal decade lines (error)
-            for (int x = 0; x < panel; ++x)
-                put(ox + x, oy + panel - static_cast<int>(d / (ly1 - ly0) * panel), d == 0 ? 0x000000 : 0xdddddd);
+            text(ox + d * panel / 6, oy + panel + 5, timeTicks[d], 1);
+        }
+        for (int d = 0; d <= 4; ++d) { // horizontal decade lines (error)
+            const int y = oy + panel - static_cast<int>(d / (ly1 - ly0) * panel);
+            for (int x = 0; x < panel; ++x) put(ox + x, y, d == 0 ? 0x000000 : 0xdddddd);
+            text(ox - 4, y - 3, errorTicks[d], 2);
+        }
+        text(ox + panel / 2, oy + panel + 17, "SECONDS", 1);
         for (const Row& r : rows) {
             if (r.gamma != gammas[gi] || !(r.error > 0) || !(r.seconds > 0)) continue;
             const double t = std::log10(r.seconds + r.preprocess), e = std::log10(r.error);
@@ -210,12 +272,44 @@ void plot(const std::string& path, const std::vector<Row>& rows, const std::vect
             if (r.method == "stvd") c = r.param == 1 ? 0x000000 : 0x1f4fd0; // Dijkstra = k 1: black
             else if (r.method == "fmm") c = r.param == 0 ? 0xf08000 : 0xd01010;
             else if (r.method == "lanthier") c = 0x10a030;
-            const int rad = r.method == "stvd" ? 2 + r.param / 4 : 3;
-            for (int dy = -rad; dy <= rad; ++dy)
-                for (int dx = -rad; dx <= rad; ++dx) put(px + dx, py + dy, c);
+            square(px, py, r.method == "stvd" ? 2 + r.param / 4 : 3, c);
         }
     }
+    // === Legend and the error axis' name.
+    text(4, top + panel + 36, "MEAN REL. ERROR (VERTICAL, LOG) OVER SECONDS PER MODEL (LOG):", 0);
+    const std::pair<const char*, std::uint32_t> legend[] = {{"STVD (SIZE GROWS WITH K)", 0x1f4fd0},
+                                                            {"DIJKSTRA", 0x000000},
+                                                            {"LANTHIER", 0x10a030},
+                                                            {"FMM", 0xf08000},
+                                                            {"FMM + REPAIR", 0xd01010}};
+    int lx = 4;
+    for (const auto& [name, rgb] : legend) {
+        square(lx + 4, top + panel + 53, 3, rgb);
+        text(lx + 12, top + panel + 50, name, 0);
+        lx += 12 + 6 * static_cast<int>(std::strlen(name)) + 24;
+    }
     io::writePng(path, img);
+}
+
+/// Rows of a table.csv this bench wrote (for --replot).
+std::vector<Row> readTable(const std::string& file)
+{
+    std::vector<Row> rows;
+    std::FILE* f = std::fopen(file.c_str(), "r");
+    if (!f) {
+        std::fprintf(stderr, "cannot read %s\n", file.c_str());
+        std::exit(1);
+    }
+    char line[1024];
+    for (bool header = true; std::fgets(line, sizeof line, f); header = false) {
+        if (header) continue;
+        std::vector<std::string> c = splitList(std::string(line, std::strcspn(line, "\r\n")));
+        if (c.size() != 8) continue;
+        rows.push_back({c[0], c[1], c[3], std::atof(c[2].c_str()), std::atoi(c[4].c_str()), std::atof(c[5].c_str()),
+                        std::atof(c[6].c_str()), std::atof(c[7].c_str())});
+    }
+    std::fclose(f);
+    return rows;
 }
 
 } // namespace
@@ -242,11 +336,16 @@ int main(int argc, char** argv)
         else if (a == "--ref-steiner") refSteiner = std::atoi(next().c_str());
         else if (a == "--quick") quick = true;
         else if (a == "--no-ipopt") ipopt = false;
+        else if (a == "--replot") { // redraw DIR/error_vs_runtime.png from DIR/table.csv
+            const std::string dir = next();
+            plot(dir + "/error_vs_runtime.png", readTable(dir + "/table.csv"), {1, 10, 20, 50});
+            return 0;
+        }
         else if (a == "--models") models = splitList(next());
         else if (a == "--metrics") metrics = splitList(next());
         else {
             std::fprintf(stderr, "usage: %s [--out DIR] [--data DIR] [--models a,b] [--metrics m,n] "
-                                 "[--ref-steiner S] [--no-ipopt] [--quick]\n", argv[0]);
+                                 "[--ref-steiner S] [--no-ipopt] [--quick] [--replot DIR]\n", argv[0]);
             return 2;
         }
     }
