@@ -19,8 +19,8 @@
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
+#include <cassert>
 #include <cmath>
-#include <queue>
 #include <sstream>
 #include <string>
 #include <utility>
@@ -35,77 +35,112 @@ using NodeId = voxel::NodeComplex::NodeId;
 Vec3 toVec(const std::array<float, 3>& v) { return {double(v[0]), double(v[1]), double(v[2])}; }
 using detail::pointText;
 
+/// @brief The Fast Marching front: tentative nodes keyed by (distance, node id), smallest first,
+/// with decrease-key.
+///
+/// Hand-written because std::priority_queue has no decrease-key: its lazy deletion keeps every
+/// superseded entry, so the heap grows by about one entry per improvement and each pop walks
+/// it. Here each node has at most one entry, and four children per node (one 64-byte cache
+/// line of entries) halve the levels a pop descends. The order is the lexicographic one of
+/// the std::pair entries it replaces, so nodes are finalised in the same sequence and every
+/// value is bit-identical.
+class FrontQueue {
+public:
+    struct Entry {
+        double dist;
+        NodeId node;
+    };
+
+    explicit FrontQueue(std::size_t nodeCount) : mSlot(nodeCount, kAbsent) {}
+
+    bool empty() const { return mHeap.empty(); }
+
+    /// Inserts @p n, or lowers its key if queued (@p dist must not exceed the queued one).
+    void push(NodeId n, double dist)
+    {
+        std::uint32_t i = mSlot[n];
+        if (i == kAbsent) {
+            i = std::uint32_t(mHeap.size());
+            mHeap.push_back({dist, n});
+        } else {
+            assert(!(dist > mHeap[i].dist));
+            mHeap[i].dist = dist;
+        }
+        siftUp(i);
+    }
+
+    Entry pop()
+    {
+        const Entry top = mHeap.front();
+        mSlot[top.node] = kAbsent;
+        const Entry last = mHeap.back();
+        mHeap.pop_back();
+        if (!mHeap.empty()) siftDown(last);
+        return top;
+    }
+
+private:
+    static constexpr std::uint32_t kAbsent = 0xFFFFFFFFu;
+
+    static bool before(const Entry& a, const Entry& b)
+    {
+        return a.dist < b.dist || (!(b.dist < a.dist) && a.node < b.node);
+    }
+    void place(std::size_t i, const Entry& e)
+    {
+        mHeap[i] = e;
+        mSlot[e.node] = std::uint32_t(i);
+    }
+    void siftUp(std::size_t i)
+    {
+        const Entry e = mHeap[i];
+        while (i > 0) {
+            const std::size_t parent = (i - 1) / 4;
+            if (!before(e, mHeap[parent])) break;
+            place(i, mHeap[parent]);
+            i = parent;
+        }
+        place(i, e);
+    }
+    /// Moves @p e down from the (vacated) root to its place.
+    void siftDown(const Entry& e)
+    {
+        const std::size_t n = mHeap.size();
+        std::size_t i = 0;
+        for (;;) {
+            const std::size_t first = 4 * i + 1;
+            if (first >= n) break;
+            const std::size_t end = std::min(first + 4, n);
+            std::size_t c = first;
+            for (std::size_t k = first + 1; k < end; ++k)
+                if (before(mHeap[k], mHeap[c])) c = k;
+            if (!before(mHeap[c], e)) break;
+            place(i, mHeap[c]);
+            i = c;
+        }
+        place(i, e);
+    }
+
+    std::vector<Entry> mHeap;
+    std::vector<std::uint32_t> mSlot; ///< per node: its index in mHeap, or kAbsent
+};
+
 } // namespace
 
 // === Update rules
 
 namespace detail {
 
+// Out of line for callers outside geodesy/; the kernel inlines the same functions.
 double circularUpdate2(const Vec3& a, double da, const Vec3& b, double db, const Vec3& n)
 {
-    // Local frame in the plane of a, b, n: x along ab, y towards n.
-    const Vec3 ab = b - a;
-    const double len = norm(ab);
-    if (!(len > 0)) return kInf;
-    const Vec3 ex = (1.0 / len) * ab;
-    const Vec3 an = n - a;
-    const double xn = dot(an, ex);
-    const Vec3 perp = an - xn * ex;
-    const double yn = norm(perp);
-    if (!(yn > 1e-12 * len)) return kInf; // n on the line ab: no plane
-    // Virtual source: |s - a| = da, |s - b| = db, on the side away from n (y < 0).
-    const double xs = (da * da - db * db + len * len) / (2 * len);
-    const double ys2 = da * da - xs * xs;
-    if (ys2 < 0) return kInf; // |da - db| > |ab|: the two circles do not meet
-    const double ys = -std::sqrt(ys2);
-    // Upwind: the segment from s to n crosses ab between a and b.
-    const double t = -ys / (yn - ys);
-    const double xc = xs + t * (xn - xs);
-    if (xc < 0 || xc > len) return kInf;
-    const double dx = xn - xs, dy = yn - ys;
-    const double d = std::sqrt(dx * dx + dy * dy);
-    // Causality: a value below those it was computed from is not upwind (nearly coincident
-    // projected neighbours make the lateration ill-conditioned and can produce such pits).
-    return d >= std::max(da, db) ? d : kInf;
+    return lateration2(a, da, b, db, n);
 }
 
 double circularUpdate3(const Vec3& a, double da, const Vec3& b, double db, const Vec3& c,
                        double dc, const Vec3& n)
 {
-    // Frame: ex along ab, ey in the plane abc, ez its normal.
-    const Vec3 ab = b - a, ac = c - a;
-    const double d = norm(ab);
-    if (!(d > 0)) return kInf;
-    const Vec3 ex = (1.0 / d) * ab;
-    const double i = dot(ex, ac);
-    const Vec3 eyRaw = ac - i * ex;
-    const double j = norm(eyRaw);
-    if (!(j > 1e-9 * d)) return kInf; // collinear neighbours
-    const Vec3 ey = (1.0 / j) * eyRaw;
-    const Vec3 ez = cross(ex, ey);
-    const double x = (da * da - db * db + d * d) / (2 * d);
-    const double y = (da * da - dc * dc + i * i + j * j - 2 * i * x) / (2 * j);
-    const double z2 = da * da - x * x - y * y;
-    if (z2 < 0) return kInf; // the three spheres do not meet
-    const double z = std::sqrt(z2);
-    const Vec3 base = a + x * ex + y * ey;
-    const Vec3 s1 = base + z * ez, s2 = base - z * ez;
-    const double d1 = norm(n - s1), d2 = norm(n - s2);
-    const Vec3& s = d1 >= d2 ? s1 : s2;
-    const double dist = std::max(d1, d2);
-    // Upwind: segment s→n meets the plane abc inside triangle abc.
-    const double hs = dot(s - a, ez), hn = dot(n - a, ez);
-    if (!((hs < 0 && hn > 0) || (hs > 0 && hn < 0))) return kInf;
-    const double t = hs / (hs - hn);
-    const Vec3 q = s + t * (n - s);
-    // Barycentric coordinates of q in abc (in the plane frame).
-    const double qx = dot(q - a, ex), qy = dot(q - a, ey);
-    const double l2 = qy / j;
-    const double l1 = (qx - i * l2) / d;
-    const double l0 = 1 - l1 - l2;
-    const double eps = -1e-12;
-    if (l0 < eps || l1 < eps || l2 < eps) return kInf;
-    return dist >= std::max({da, db, dc}) ? dist : kInf; // causality, as for two neighbours
+    return trilateration3(a, da, b, db, c, dc, n);
 }
 
 } // namespace detail
@@ -247,10 +282,9 @@ void CrustDistanceSolver::Impl::propagate(std::vector<double>& dist, CrustDistan
     const std::size_t N = nodes.size();
     const double h = nodes.grid().voxelSize;
     std::vector<std::uint8_t> final(N, 0);
-    using Entry = std::pair<double, NodeId>;
-    std::priority_queue<Entry, std::vector<Entry>, std::greater<Entry>> heap;
+    FrontQueue heap(N);
     for (std::size_t n = 0; n < N; ++n)
-        if (dist[n] < kInf) heap.push({dist[n], NodeId(n)});
+        if (dist[n] < kInf) heap.push(NodeId(n), dist[n]);
     const bool stvd = opts.update == CrustUpdate::Stvd;
     // STVD: the predecessor tree; a node's value is measured over the chain of its last k
     // edges (9.6: the sum vector of an unfolded chain; on projected nodes the chord).
@@ -259,9 +293,7 @@ void CrustDistanceSolver::Impl::propagate(std::vector<double>& dist, CrustDistan
     quadcrust::detail::ProgressPhase phase(opts.progress, "fast marching", N);
 
     while (!heap.empty()) {
-        const auto [d, p] = heap.top();
-        heap.pop();
-        if (final[p] || d > dist[p]) continue;
+        const auto [d, p] = heap.pop();
         final[p] = 1;
         if ((++finalised & 0xFFFF) == 0) phase.update(finalised);
         const Vec3& pp = position[p];
@@ -289,7 +321,7 @@ void CrustDistanceSolver::Impl::propagate(std::vector<double>& dist, CrustDistan
             }
             if (best < dist[m]) {
                 dist[m] = best;
-                heap.push({best, m});
+                heap.push(m, best);
                 if (polar) updatePolar(*polar, dist, final, m);
             }
         }

@@ -70,6 +70,76 @@ inline bool projectOntoFaces(const io::RawGeometry& geom, const std::vector<std:
     return true;
 }
 
+/// @brief detail::circularUpdate2(), inline here: the update loop below calls it for every
+/// pair of finalised neighbours, and a call per pair costs as much as the arithmetic.
+inline double lateration2(const Vec3& a, double da, const Vec3& b, double db, const Vec3& n)
+{
+    // Local frame in the plane of a, b, n: x along ab, y towards n.
+    const Vec3 ab = b - a;
+    const double len = norm(ab);
+    if (!(len > 0)) return kCrustInf;
+    const Vec3 ex = (1.0 / len) * ab;
+    const Vec3 an = n - a;
+    const double xn = dot(an, ex);
+    const Vec3 perp = an - xn * ex;
+    const double yn = norm(perp);
+    if (!(yn > 1e-12 * len)) return kCrustInf; // n on the line ab: no plane
+    // Virtual source: |s - a| = da, |s - b| = db, on the side away from n (y < 0).
+    const double xs = (da * da - db * db + len * len) / (2 * len);
+    const double ys2 = da * da - xs * xs;
+    if (ys2 < 0) return kCrustInf; // |da - db| > |ab|: the two circles do not meet
+    const double ys = -std::sqrt(ys2);
+    // Upwind: the segment from s to n crosses ab between a and b.
+    const double t = -ys / (yn - ys);
+    const double xc = xs + t * (xn - xs);
+    if (xc < 0 || xc > len) return kCrustInf;
+    const double dx = xn - xs, dy = yn - ys;
+    const double d = std::sqrt(dx * dx + dy * dy);
+    // Causality: a value below those it was computed from is not upwind (nearly coincident
+    // projected neighbours make the lateration ill-conditioned and can produce such pits).
+    return d >= std::max(da, db) ? d : kCrustInf;
+}
+
+/// @brief detail::circularUpdate3(), inline for the same reason.
+inline double trilateration3(const Vec3& a, double da, const Vec3& b, double db, const Vec3& c,
+                             double dc, const Vec3& n)
+{
+    // Frame: ex along ab, ey in the plane abc, ez its normal.
+    const Vec3 ab = b - a, ac = c - a;
+    const double d = norm(ab);
+    if (!(d > 0)) return kCrustInf;
+    const Vec3 ex = (1.0 / d) * ab;
+    const double i = dot(ex, ac);
+    const Vec3 eyRaw = ac - i * ex;
+    const double j = norm(eyRaw);
+    if (!(j > 1e-9 * d)) return kCrustInf; // collinear neighbours
+    const Vec3 ey = (1.0 / j) * eyRaw;
+    const Vec3 ez = cross(ex, ey);
+    const double x = (da * da - db * db + d * d) / (2 * d);
+    const double y = (da * da - dc * dc + i * i + j * j - 2 * i * x) / (2 * j);
+    const double z2 = da * da - x * x - y * y;
+    if (z2 < 0) return kCrustInf; // the three spheres do not meet
+    const double z = std::sqrt(z2);
+    const Vec3 base = a + x * ex + y * ey;
+    const Vec3 s1 = base + z * ez, s2 = base - z * ez;
+    const double d1 = norm(n - s1), d2 = norm(n - s2);
+    const Vec3& s = d1 >= d2 ? s1 : s2;
+    const double dist = std::max(d1, d2);
+    // Upwind: segment s→n meets the plane abc inside triangle abc.
+    const double hs = dot(s - a, ez), hn = dot(n - a, ez);
+    if (!((hs < 0 && hn > 0) || (hs > 0 && hn < 0))) return kCrustInf;
+    const double t = hs / (hs - hn);
+    const Vec3 q = s + t * (n - s);
+    // Barycentric coordinates of q in abc (in the plane frame).
+    const double qx = dot(q - a, ex), qy = dot(q - a, ey);
+    const double l2 = qy / j;
+    const double l1 = (qx - i * l2) / d;
+    const double l0 = 1 - l1 - l2;
+    const double eps = -1e-12;
+    if (l0 < eps || l1 < eps || l2 < eps) return kCrustInf;
+    return dist >= std::max({da, db, dc}) ? dist : kCrustInf; // causality, as for two neighbours
+}
+
 /// @brief The new tentative value of node m (at @p pm, value @p current) after its neighbour p
 /// (at @p pp, final value @p d, in direction @p back from m) has been finalised, for
 /// CrustUpdate::Circular, Dijkstra and FirstOrder (see crust_distance.h; Stvd keeps a
@@ -121,9 +191,9 @@ double relaxNode(CrustUpdate rule, const Vec3& pp, double d, int back, const Vec
     for (int e = 0; e < 6; ++e)
         if (e != back && finalNeighbour(e, fp[nf], fd[nf])) ++nf;
     for (int i = 0; i < nf; ++i) {
-        best = std::min(best, circularUpdate2(pp, d, *fp[i], fd[i], pm));
+        best = std::min(best, lateration2(pp, d, *fp[i], fd[i], pm));
         for (int j = i + 1; j < nf; ++j)
-            best = std::min(best, circularUpdate3(pp, d, *fp[i], fd[i], *fp[j], fd[j], pm));
+            best = std::min(best, trilateration3(pp, d, *fp[i], fd[i], *fp[j], fd[j], pm));
     }
     return best;
 }

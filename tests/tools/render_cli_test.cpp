@@ -101,7 +101,7 @@ TEST(RenderCli, FieldRampIsAMonotoneHueWithIsolines)
     po.properties.push_back(ramp);
     io::writePly(field, g, po);
     // From above with x to the right, the middle row runs along the ramp.
-    for (const std::string spec : {field + ":ramp", field}) {
+    for (const std::string& spec : {field + ":ramp", field}) {
         io::Image img = render({mesh, "--field", spec, "--isolines", "0", "--view", "-90,90", "--size", "200,200"});
         std::vector<double> hues;
         for (int x = 0; x < img.width; ++x) {
