@@ -9,7 +9,9 @@
 /// the signal when the temporary file appears (and a few milliseconds later), besides sending it
 /// after fixed delays.
 #include "io/errors.h"
+#include "io/image.h"
 #include "io/read.h"
+#include "io/read_png.h"
 #include "io/synthetic.h"
 #include "io/write.h"
 #include "tests/support/test_data.h"
@@ -24,6 +26,7 @@
 #include <fstream>
 #include <functional>
 #include <ostream>
+#include <stdexcept>
 #include <string>
 #include <thread>
 #include <vector>
@@ -53,6 +56,28 @@ const std::string& bigInput()
     return path;
 }
 
+/// A small torus (24×12 quads) for `layout`, whose stage 1 and 2 grow fast with the face count.
+const std::string& smallInput()
+{
+    static const std::string path = [] {
+        const std::string p = tempDir() + "/atomic_small_torus.ply";
+        quadcrust::io::writePly(p, quadcrust::io::makeTorus(1.0, 0.4, 24, 12));
+        return p;
+    }();
+    return path;
+}
+
+/// A 4×4 decal image for `decal`.
+const std::string& decalImage()
+{
+    static const std::string path = [] {
+        const std::string p = tempDir() + "/atomic_decal.png";
+        quadcrust::io::writePng(p, quadcrust::io::Image(4, 4, 0xd04080ffu));
+        return p;
+    }();
+    return path;
+}
+
 /// When the signal is sent.
 struct Trigger {
     std::string name;
@@ -65,6 +90,41 @@ const std::vector<Trigger> kTriggers = {
     {"after_1s", 1.0, false},          {"on_temp_file", 0.0, true},     {"temp_file_plus_2ms", 0.002, true},
     {"temp_file_plus_10ms", 0.010, true},
 };
+
+/// One run: when the signal is sent, which one, and whether an old output is there first.
+struct RunSpec {
+    const Trigger* trigger;
+    int sig; ///< 0: none (kill(pid, 0) sends nothing), the run must finish
+    bool hadPrevious;
+};
+
+const Trigger& triggerNamed(const std::string& name)
+{
+    for (const Trigger& t : kTriggers)
+        if (t.name == name) return t;
+    throw std::logic_error("no trigger " + name);
+}
+
+/// Every trigger × both signals × with and without an old file.
+std::vector<RunSpec> allRuns()
+{
+    std::vector<RunSpec> runs;
+    for (const bool hadPrevious : {true, false})
+        for (const Trigger& trig : kTriggers)
+            for (const int sig : {SIGINT, SIGTERM}) runs.push_back({&trig, sig, hadPrevious});
+    return runs;
+}
+
+/// For commands whose every run costs about a second: three interrupted runs that still cover
+/// both signals in the write window, an interrupt while computing and both starting states, and
+/// one uninterrupted run, which checks that the row's completeness check accepts a finished output.
+std::vector<RunSpec> fewRuns()
+{
+    return {{&triggerNamed("at_start"), 0, false},
+            {&triggerNamed("after_50ms"), SIGTERM, true},
+            {&triggerNamed("on_temp_file"), SIGINT, true},
+            {&triggerNamed("temp_file_plus_2ms"), SIGTERM, false}};
+}
 
 /// One interrupted run's outcome.
 struct Interrupted {
@@ -122,12 +182,15 @@ Interrupted runAndInterrupt(const std::vector<std::string>& args, const std::str
 /// A command that writes a large output and a check that its output is complete.
 struct BigCommand {
     std::string name;
-    std::vector<std::string> args; ///< "{in}", "{out}" substituted
+    std::vector<std::string> args; ///< "{in}", "{small}", "{png}", "{out}" substituted
     std::string outName;
     std::function<bool(const std::string& path)> complete;
+    bool fewRuns = false;         ///< fewRuns() instead of allRuns()
+    bool expectMidWrite = true;   ///< the output is big enough that a signal lands while it is written
 };
 
-bool completeDistancePly(const std::string& path)
+/// A PLY with the vertices and faces of bigInput() (and per-vertex values or colours).
+bool completeVertexPly(const std::string& path)
 {
     try {
         const auto g = quadcrust::io::read(path);
@@ -136,6 +199,34 @@ bool completeDistancePly(const std::string& path)
     } catch (const std::exception&) {
         return false;
     }
+}
+
+/// The 1000×1000 picture of the `render` row.
+bool completePng(const std::string& path)
+{
+    try {
+        const auto img = quadcrust::io::readPng(path);
+        return img.width == 1000 && img.height == 1000;
+    } catch (const std::exception&) {
+        return false;
+    }
+}
+
+/// `layout` OBJ: the header line first, the `loops` object (the last one) present, a whole
+/// last line.
+bool completeLayoutObj(const std::string& path)
+{
+    const std::string t = readFile(path);
+    return t.rfind("# quadcrust layout", 0) == 0 && t.find("\no loops\n") != std::string::npos && t.back() == '\n';
+}
+
+/// `path` OBJ: vertex lines, then the one `l` element that ends the file.
+bool completePathObj(const std::string& path)
+{
+    const std::string t = readFile(path);
+    const auto l = t.rfind("\nl ");
+    return t.find("\nv ") != std::string::npos && l != std::string::npos && t.back() == '\n' &&
+           t.find("\nv ", l) == std::string::npos;
 }
 
 bool completeCrust(const std::string& path)
@@ -150,8 +241,24 @@ bool completeCrust(const std::string& path)
 const std::vector<BigCommand> kBigCommands = {
     {"distance_ply",
      {"distance", "{in}", "--domain", "mesh", "--method", "dijkstra", "--source-vertex", "0", "-o", "{out}"},
-     "dist.ply", completeDistancePly},
+     "dist.ply", completeVertexPly},
     {"voxelize_vdb", {"voxelize", "{in}", "--resolution", "384", "-o", "{out}"}, "crust.vdb", completeCrust},
+    // Each run of the rows below costs about a second, so they take fewRuns(). Points on the
+    // torus: (1.3, 0, 0) and (-1.3, 0, 0) lie on its outer equator.
+    {"distance_sweep_ply",
+     {"distance", "{in}", "--sweep", "--resolution", "64", "--source-vertex", "0", "-o", "{out}"},
+     "sweep.ply", completeVertexPly, true},
+    {"param_ply", {"param", "{in}", "--resolution", "64", "--center", "1.3,0,0", "-o", "{out}"}, "uv.ply",
+     completeVertexPly, true},
+    {"decal_ply",
+     {"decal", "{in}", "--image", "{png}", "--resolution", "64", "--center", "1.3,0,0", "-o", "{out}"},
+     "decal.ply", completeVertexPly, true},
+    {"render_png", {"render", "{in}", "--size", "1000,1000", "-o", "{out}"}, "pic.png", completePng, true},
+    // Small outputs (a few kB, written in one go): the write window is too short to require a hit.
+    {"path_obj", {"path", "{in}", "--resolution", "64", "--from", "1.3,0,0", "--to", "-1.3,0,0", "-o", "{out}"},
+     "path.obj", completePathObj, true, false},
+    {"layout_obj", {"layout", "{small}", "--stage", "connectivity", "-o", "{out}"}, "layout.obj",
+     completeLayoutObj, true, false},
 };
 
 /// Test names and failure messages show the command's name, not its bytes.
@@ -168,47 +275,57 @@ TEST_P(AtomicOutput, InterruptedRunsLeaveTheOldFileOrNothing)
     fs::create_directories(capDir);
     const std::string out = outDir + "/" + cmd.outName;
     std::vector<std::string> args = {"--quiet", "--threads", "1"};
-    for (const auto& a : cmd.args) args.push_back(a == "{in}" ? bigInput() : a == "{out}" ? out : a);
+    for (const auto& a : cmd.args)
+        args.push_back(a == "{in}"      ? bigInput()
+                       : a == "{small}" ? smallInput()
+                       : a == "{png}"   ? decalImage()
+                       : a == "{out}"   ? out
+                                        : a);
     const std::string previous = "the previous output, which an interrupted run must leave alone\n";
 
     int killedMidWrite = 0, killed = 0;
-    for (const bool hadPrevious : {true, false}) {
-        for (const Trigger& trig : kTriggers) {
-            for (const int sig : {SIGINT, SIGTERM}) {
-                SCOPED_TRACE(cmd.name + " " + trig.name + " " + (sig == SIGINT ? "SIGINT" : "SIGTERM") +
-                             (hadPrevious ? " over an old file" : " with no old file"));
-                for (const auto& n : listDir(outDir)) fs::remove_all(outDir + "/" + n);
-                if (hadPrevious) {
-                    std::ofstream(out, std::ios::binary) << previous;
-                }
-                const auto r = runAndInterrupt(args, outDir, cmd.outName, trig, sig, capDir);
-                ASSERT_FALSE(r.status.timedOut);
-                const bool finished = r.status.exited && r.status.exitCode == 0;
-                EXPECT_TRUE(finished || (!r.status.exited && r.status.signal == sig))
-                    << describe(r.status) << ": a signal must end the run by that signal";
-                const std::string now = readFile(out);
-                const bool isPrevious = hadPrevious && now == previous;
-                const bool isNew = fs::exists(out) && !isPrevious && cmd.complete(out);
-                if (finished) {
-                    EXPECT_TRUE(isNew) << "a finished run must leave its complete output";
-                } else {
-                    ++killed;
-                    if (r.tempExistedAtSignal) ++killedMidWrite;
-                    // The signal may land after the rename, so a complete new file is fine too.
-                    if (hadPrevious) EXPECT_TRUE(isPrevious || isNew) << "partial or missing output (" << now.size() << " bytes)";
-                    else EXPECT_TRUE(!fs::exists(out) || isNew) << "partial output (" << now.size() << " bytes)";
-                }
-                const auto left = listDir(outDir);
-                const bool expectFile = hadPrevious || isNew;
-                EXPECT_EQ(left.size(), expectFile ? 1u : 0u)
-                    << "temporary file left behind: " << (left.empty() ? "" : left.back());
-            }
+    const std::vector<RunSpec> runs = cmd.fewRuns ? fewRuns() : allRuns();
+    for (const RunSpec& run : runs) {
+        const Trigger& trig = *run.trigger;
+        const int sig = run.sig;
+        const std::string sigName = sig == SIGINT ? "SIGINT" : sig == SIGTERM ? "SIGTERM" : "no signal";
+        SCOPED_TRACE(cmd.name + " " + trig.name + " " + sigName +
+                     (run.hadPrevious ? " over an old file" : " with no old file"));
+        for (const auto& n : listDir(outDir)) fs::remove_all(outDir + "/" + n);
+        if (run.hadPrevious) {
+            std::ofstream(out, std::ios::binary) << previous;
         }
+        const auto r = runAndInterrupt(args, outDir, cmd.outName, trig, sig, capDir);
+        ASSERT_FALSE(r.status.timedOut);
+        const bool finished = r.status.exited && r.status.exitCode == 0;
+        EXPECT_TRUE(finished || (!r.status.exited && r.status.signal == sig))
+            << describe(r.status) << ": a signal must end the run by that signal";
+        if (sig == 0) {
+            EXPECT_TRUE(finished) << describe(r.status) << ": no signal was sent";
+        }
+        const std::string now = readFile(out);
+        const bool isPrevious = run.hadPrevious && now == previous;
+        const bool isNew = fs::exists(out) && !isPrevious && cmd.complete(out);
+        if (finished) {
+            EXPECT_TRUE(isNew) << "a finished run must leave its complete output";
+        } else {
+            ++killed;
+            if (r.tempExistedAtSignal) ++killedMidWrite;
+            // The signal may land after the rename, so a complete new file is fine too.
+            if (run.hadPrevious) EXPECT_TRUE(isPrevious || isNew) << "partial or missing output (" << now.size() << " bytes)";
+            else EXPECT_TRUE(!fs::exists(out) || isNew) << "partial output (" << now.size() << " bytes)";
+        }
+        const auto left = listDir(outDir);
+        const bool expectFile = run.hadPrevious || isNew;
+        EXPECT_EQ(left.size(), expectFile ? 1u : 0u)
+            << "temporary file left behind: " << (left.empty() ? "" : left.back());
     }
     // The test exercised what it claims: runs were interrupted, some while the temporary file
     // existed (the write window).
-    EXPECT_GT(killed, 8);
-    EXPECT_GT(killedMidWrite, 0);
+    EXPECT_GT(killed, cmd.fewRuns ? 0 : 8);
+    if (cmd.expectMidWrite) {
+        EXPECT_GT(killedMidWrite, 0);
+    }
     std::printf("[ atomic ] %s: %d runs interrupted, %d of them while writing\n", cmd.name.c_str(), killed,
                 killedMidWrite);
 }
