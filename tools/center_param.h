@@ -75,7 +75,4 @@ LocalParamResult runLocalParam(Context& ctx, const io::RawGeometry& geom, const 
 /// @brief Preview view (azimuth, elevation in degrees) looking at @p r's centre along its normal.
 std::array<double, 2> viewFacing(const LocalParamResult& r);
 
-/// @brief Lower-case extension of @p path without the dot ("" if none).
-std::string lowerExtensionOf(const std::string& path);
-
 } // namespace quadcrust::tools

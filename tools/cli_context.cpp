@@ -3,6 +3,7 @@
 /// @brief Global options, phase timing, JSON summary.
 #include "tools/cli_context.h"
 
+#include "io/detail/text_scanner.h"
 #include "io/read.h"
 
 #include "tools/progress_bar.h"
@@ -89,6 +90,14 @@ io::RawGeometry Context::readGeometry(const std::string& path)
     io::ReadOptions ro;
     ro.progress = progress();
     return io::read(path, ro);
+}
+
+std::string lowerExtensionOf(const std::string& path)
+{
+    const auto dot = path.find_last_of('.');
+    const auto slash = path.find_last_of('/');
+    if (dot == std::string::npos || (slash != std::string::npos && dot < slash)) return "";
+    return io::detail::toLower(path.substr(dot + 1));
 }
 
 } // namespace quadcrust::tools

@@ -87,6 +87,10 @@ double peakRssMb();
 /// @brief The `info` JSON object (stable keys, see CLI.md) for a geometry and its statistics.
 nlohmann::json statsToJson(const io::RawGeometry& geom, const io::MeshStats& s);
 
+/// @brief Lower-case extension of @p path without the dot ("" if none; a dot before the last
+/// '/' belongs to a folder).
+std::string lowerExtensionOf(const std::string& path);
+
 /// @brief Registers the global options on the top-level app.
 void addGlobalOptions(CLI::App& app, Context& ctx);
 

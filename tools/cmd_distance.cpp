@@ -132,14 +132,6 @@ std::unique_ptr<geodesy::SurfaceNorm> makeNorm(const MetricSpec& spec, const io:
     return std::make_unique<TensorNorm>(directionFieldNorm(mesh, faceField, spec.gamma));
 }
 
-std::string extensionOf(const std::string& path)
-{
-    const auto dot = path.find_last_of('.');
-    const auto slash = path.find_last_of('/');
-    if (dot == std::string::npos || (slash != std::string::npos && dot < slash)) return "";
-    return io::detail::toLower(path.substr(dot + 1));
-}
-
 /// @brief Options of `distance`; shared_ptr so the callbacks can own them.
 struct DistanceArgs {
     std::string input;
@@ -188,7 +180,7 @@ geodesy::Vec3 parsePoint(const std::string& text, const std::string& option)
 void writeVertexValues(const std::string& output, const io::RawGeometry& geom,
                        const std::string& name, const std::vector<double>& values)
 {
-    const std::string ext = extensionOf(output);
+    const std::string ext = lowerExtensionOf(output);
     if (ext == "txt") {
         io::writeTxt(output, values);
     } else if (ext == "csv") {
@@ -583,11 +575,11 @@ void addDistanceCommand(CLI::App& app, Context& ctx)
         opts.k = a->k;
         opts.steiner = a->steiner;
         const MetricSpec metric = parseMetric(a->metric);
-        const std::string ext = extensionOf(a->output);
+        const std::string ext = lowerExtensionOf(a->output);
         if (ext != "txt" && ext != "csv" && ext != "ply")
             throw CLI::ValidationError("--output", "expected a .txt, .csv or .ply file, got '" +
                                                    a->output + "'");
-        if (!a->preview.empty() && extensionOf(a->preview) != "png")
+        if (!a->preview.empty() && lowerExtensionOf(a->preview) != "png")
             throw CLI::ValidationError("--preview", "expected a .png file, got '" + a->preview + "'");
 
         ctx.run = [&ctx, a, opts, metric, mesh]() mutable {

@@ -26,16 +26,6 @@ namespace quadcrust::tools {
 
 namespace {
 
-std::string lowerExtension(const std::string& path)
-{
-    const std::size_t dot = path.find_last_of('.');
-    const std::size_t slash = path.find_last_of('/');
-    if (dot == std::string::npos || (slash != std::string::npos && dot < slash)) return {};
-    std::string e = path.substr(dot);
-    for (auto& c : e) c = char(std::tolower(static_cast<unsigned char>(c)));
-    return e;
-}
-
 /// Half length of a drawn cross arm: a third of the mean link length keeps neighbouring
 /// crosses apart.
 double armLength(const layout::SurfaceDomain& d)
@@ -165,8 +155,8 @@ void addFieldCommand(CLI::App& app, Context& ctx)
     addFieldOptions(cmd, a->field);
     cmd->add_option("--preview", a->preview, "Also write a PNG: crosses, singularities coloured by valence");
     cmd->callback([&ctx, a] {
-        const std::string ext = lowerExtension(a->output);
-        if (ext != ".obj" && ext != ".ply")
+        const std::string ext = lowerExtensionOf(a->output);
+        if (ext != "obj" && ext != "ply")
             throw CLI::ValidationError("--output", "must end in .obj or .ply, got '" + a->output + "'");
         ctx.run = [&ctx, a, ext] {
             io::RawGeometry geom = ctx.readGeometry(a->input);
@@ -176,7 +166,7 @@ void addFieldCommand(CLI::App& app, Context& ctx)
             const layout::SingularityReport& sing = stage1.singularities;
             {
                 auto t = ctx.phase("write");
-                if (ext == ".obj") writeFieldObj(a->output, *domain, field, sing);
+                if (ext == "obj") writeFieldObj(a->output, *domain, field, sing);
                 else writeFieldPly(a->output, *domain, field, sing);
             }
 

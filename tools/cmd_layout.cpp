@@ -31,14 +31,6 @@ namespace quadcrust::tools {
 
 namespace {
 
-bool endsWithObj(const std::string& path)
-{
-    if (path.size() < 4) return false;
-    std::string e = path.substr(path.size() - 4);
-    for (auto& c : e) c = char(std::tolower(static_cast<unsigned char>(c)));
-    return e == ".obj";
-}
-
 /// Only clean closed manifold triangle meshes have a stage 2 so far: everything else is
 /// rejected here with one line naming the problem (the point domain comes later).
 void requireCleanClosedMesh(const io::RawGeometry& geom)
@@ -209,7 +201,7 @@ void addLayoutCommand(CLI::App& app, Context& ctx)
         if (a->stage != "connectivity")
             throw CLI::ValidationError("--stage", "unknown stage '" + a->stage +
                                                       "'; only '--stage connectivity' is available");
-        if (!endsWithObj(a->output))
+        if (lowerExtensionOf(a->output) != "obj")
             throw CLI::ValidationError("--output", "must end in .obj, got '" + a->output + "'");
         ctx.run = [&ctx, a] {
             // === Stage 1, as `quadcrust field` runs it.

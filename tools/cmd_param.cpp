@@ -112,16 +112,6 @@ void writeParam(const std::string& output, const io::RawGeometry& geom, const st
 
 } // namespace
 
-std::string lowerExtensionOf(const std::string& path)
-{
-    const auto dot = path.find_last_of('.');
-    const auto slash = path.find_last_of('/');
-    if (dot == std::string::npos || (slash != std::string::npos && dot < slash)) return "";
-    std::string e = path.substr(dot + 1);
-    for (char& c : e) c = char(std::tolower(static_cast<unsigned char>(c)));
-    return e;
-}
-
 std::array<double, 2> viewFacing(const LocalParamResult& r)
 {
     const Vec3 n = geodesy::normalized(r.param.normal);

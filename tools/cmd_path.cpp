@@ -40,16 +40,6 @@ struct PathArgs {
     CrustArgs crust;
 };
 
-std::string lowerExtension(const std::string& path)
-{
-    const auto dot = path.find_last_of('.');
-    const auto slash = path.find_last_of('/');
-    if (dot == std::string::npos || (slash != std::string::npos && dot < slash)) return "";
-    std::string e = path.substr(dot + 1);
-    for (char& c : e) c = char(std::tolower(static_cast<unsigned char>(c)));
-    return e;
-}
-
 void appendNumber(std::string& out, double v)
 {
     char tmp[32];
@@ -112,7 +102,7 @@ void runPath(Context& ctx, const PathArgs& a)
     if (!path.reached) throw RuntimeError(a.input, "path: " + path.message);
     {
         auto t = ctx.phase("write");
-        if (lowerExtension(a.output) == "csv") writePathCsv(a.output, path);
+        if (lowerExtensionOf(a.output) == "csv") writePathCsv(a.output, path);
         else writePathObj(a.output, path);
     }
     if (!a.preview.empty()) {
@@ -159,10 +149,10 @@ void addPathCommand(CLI::App& app, Context& ctx)
         // === Usage checks at parse time (exit code 2)
         parsePoint(a->from, "--from");
         parsePoint(a->to, "--to");
-        const std::string ext = lowerExtension(a->output);
+        const std::string ext = lowerExtensionOf(a->output);
         if (ext != "obj" && ext != "csv")
             throw CLI::ValidationError("--output", "expected a .obj or .csv file, got '" + a->output + "'");
-        if (!a->preview.empty() && lowerExtension(a->preview) != "png")
+        if (!a->preview.empty() && lowerExtensionOf(a->preview) != "png")
             throw CLI::ValidationError("--preview", "expected a .png file, got '" + a->preview + "'");
         ctx.run = [&ctx, a] { runPath(ctx, *a); };
     });

@@ -121,6 +121,29 @@ void drawSegments(Canvas& canvas, const std::vector<RenderOptions::Segment>& seg
     }
 }
 
+/// @brief Draws every point of @p g as a depth-tested disc of radius 1.5 · @p super pixels,
+/// shaded by |n·light| where the points have normals (0.85 otherwise); @p color(i) gives the
+/// unshaded colour of point i.
+template <typename Color>
+void splatPoints(Canvas& canvas, const io::RawGeometry& g, const std::vector<Vec3>& screen, const Vec3& light,
+                 int super, const Color& color)
+{
+    const int r = std::max(1, int(std::lround(super * 1.5)));
+    for (std::size_t i = 0; i < g.positions.size(); ++i) {
+        double shade = 0.85;
+        if (g.hasNormals()) {
+            const auto& nn = g.normals[i];
+            shade = 0.3 + 0.7 * std::abs(dot(normalized(Vec3{nn[0], nn[1], nn[2]}), light));
+        }
+        std::array<double, 3> col = color(i);
+        for (auto& q : col) q *= shade;
+        const Vec3& s = screen[i];
+        for (int dy = -r; dy <= r; ++dy)
+            for (int dx = -r; dx <= r; ++dx)
+                if (dx * dx + dy * dy <= r * r) canvas.plot(int(s[0]) + dx, int(s[1]) + dy, float(s[2]), col);
+    }
+}
+
 /// @brief Fan-triangulates @p g's faces and fills them into @p canvas with two-sided Lambert
 /// shading against @p light. @p screen holds the projected vertices; @p color(t, w0, w1, w2)
 /// gives the unshaded colour at barycentric weights (w0, w1, w2) of triangle t[3].
@@ -300,25 +323,12 @@ void renderToPng(const std::string& path, const io::RawGeometry& g, const Render
     });
 
     // === Points without faces: small depth-tested splats.
-    if (g.faceCount() == 0) {
-        const int r = std::max(1, int(std::lround(kSuper * 1.5)));
-        for (std::size_t i = 0; i < g.positions.size(); ++i) {
-            double shade = 0.85;
-            if (g.hasNormals()) {
-                const auto& nn = g.normals[i];
-                shade = 0.3 + 0.7 * std::abs(dot(normalized(Vec3{nn[0], nn[1], nn[2]}), light));
-            }
-            auto col = vertexColor(std::uint32_t(i));
+    if (g.faceCount() == 0)
+        splatPoints(canvas, g, screen, light, kSuper, [&](std::size_t i) -> std::array<double, 3> {
             if (!useScalar && g.hasColors())
-                col = {g.colors[i][0] / 255.0, g.colors[i][1] / 255.0, g.colors[i][2] / 255.0};
-            for (auto& q : col) q *= shade;
-            const Vec3& s = screen[i];
-            for (int dy = -r; dy <= r; ++dy)
-                for (int dx = -r; dx <= r; ++dx)
-                    if (dx * dx + dy * dy <= r * r)
-                        canvas.plot(int(s[0]) + dx, int(s[1]) + dy, float(s[2]), col);
-        }
-    }
+                return {g.colors[i][0] / 255.0, g.colors[i][1] / 255.0, g.colors[i][2] / 255.0};
+            return vertexColor(std::uint32_t(i));
+        });
 
     // === Defect edges drawn on top (slightly biased towards the viewer).
     if (opts.markDefects && g.fileFaces > 0) {
@@ -592,22 +602,8 @@ void renderDecalToPng(const std::string& path, const io::RawGeometry& g, const s
     });
 
     // === Points without faces: splats coloured at their own (u, v).
-    if (g.faceCount() == 0) {
-        const int r = std::max(1, int(std::lround(kSuper * 1.5)));
-        for (std::size_t i = 0; i < g.positions.size(); ++i) {
-            double shade = 0.85;
-            if (g.hasNormals()) {
-                const auto& nn = g.normals[i];
-                shade = 0.3 + 0.7 * std::abs(dot(normalized(Vec3{nn[0], nn[1], nn[2]}), light));
-            }
-            auto col = decalColor(uv[i][0], uv[i][1]);
-            for (auto& q : col) q *= shade;
-            const Vec3& s = screen[i];
-            for (int dy = -r; dy <= r; ++dy)
-                for (int dx = -r; dx <= r; ++dx)
-                    if (dx * dx + dy * dy <= r * r) canvas.plot(int(s[0]) + dx, int(s[1]) + dy, float(s[2]), col);
-        }
-    }
+    if (g.faceCount() == 0)
+        splatPoints(canvas, g, screen, light, kSuper, [&](std::size_t i) { return decalColor(uv[i][0], uv[i][1]); });
 
     // === Segments and dots (e.g. the decal centre), slightly biased towards the viewer.
     const float bias = float(0.02 * radius);
