@@ -22,6 +22,9 @@ add_library(quadcrust_layout STATIC
   primalize.cpp
   dual_loop_layout.cpp
   refinement.cpp
+  # [L3] stage 3
+  aligned_param.cpp
+  layout_embedding.cpp
 )
 add_library(quadcrust::layout ALIAS quadcrust_layout)
 target_include_directories(quadcrust_layout PUBLIC ${PROJECT_SOURCE_DIR})

@@ -55,6 +55,8 @@ quadcrust_add_test(layout_dual_loops_test   SOURCES layout/dual_loops_test.cpp  
 quadcrust_add_test(layout_separation_test   SOURCES layout/separation_test.cpp   LIBS quadcrust::layout TBB::tbb)
 quadcrust_add_test(layout_stage2_test       SOURCES layout/layout_stage2_test.cpp LIBS quadcrust::layout TBB::tbb)
 quadcrust_add_test(layout_refinement_test   SOURCES layout/refinement_test.cpp   LIBS quadcrust::layout)
+quadcrust_add_test(layout_aligned_param_test SOURCES layout/aligned_param_test.cpp LIBS quadcrust::layout)
+quadcrust_add_test(layout_embedding_test    SOURCES layout/layout_embedding_test.cpp LIBS quadcrust::layout TBB::tbb)
 # --- geodesy
 quadcrust_add_test(geodesy_surface_mesh_test SOURCES geodesy/surface_mesh_test.cpp LIBS quadcrust::geodesy)
 quadcrust_add_test(geodesy_surface_norm_test SOURCES geodesy/surface_norm_test.cpp LIBS quadcrust::geodesy)

@@ -1,16 +1,18 @@
 // SPDX-License-Identifier: MPL-2.0
 /// @file cmd_layout.cpp
-/// @brief `quadcrust layout INPUT --stage connectivity -o LAYOUT.obj`: quad layout stages 1
-/// and 2 (Campen, "Quad Layouts", thesis ch. 4 and 5; Campen, Bommes, Kobbelt, "Dual Loops
-/// Meshing", SIGGRAPH 2012): cross field and singularities, a dual loop arrangement that
-/// separates them, and its primalisation into a layout graph. Stage 3 (embedding, quads)
-/// does not exist yet.
+/// @brief `quadcrust layout INPUT -o LAYOUT.obj`: the quad layout pipeline (Campen, "Quad
+/// Layouts", thesis ch. 4–6; Campen, Bommes, Kobbelt, "Dual Loops Meshing", SIGGRAPH 2012):
+/// cross field and singularities, a dual loop arrangement that separates them, its
+/// primalisation into a layout graph (`--stage connectivity` stops here), then the guiding
+/// field and the layout-constrained aligned parameterisation (`--stage embedding`, the
+/// default). Node optimisation, the traced embedding and quad meshes are not built yet.
 #include "io/detail/atomic_file.h"
 #include "io/errors.h"
 #include "io/mesh_stats.h"
 #include "io/read.h"
 #include "layout/cross_field.h"
 #include "layout/dual_loop_layout.h"
+#include "layout/layout_embedding.h"
 #include "layout/singularities.h"
 #include "layout/triangle_mesh_domain.h"
 #include "tools/cli_context.h"
@@ -22,6 +24,7 @@
 #include <algorithm>
 #include <array>
 #include <cctype>
+#include <cmath>
 #include <cstdio>
 #include <memory>
 #include <string>
@@ -51,14 +54,25 @@ void requireCleanClosedMesh(const io::RawGeometry& geom)
                                    std::to_string(s.boundaryEdges) + " boundary edges)" + later);
 }
 
+/// Where a node is: at the vertex stage 3 moved it to (@p moved, null before stage 3), else
+/// where stage 2 put it.
+layout::Vec3 nodePosition(const layout::TriangleMeshDomain& d, const layout::QuadLayoutGraph& g, std::uint32_t n,
+                          const layout::LayoutEmbedding* moved)
+{
+    if (moved && moved->nodeCell[n] != layout::kNoIndex) return d.cell(moved->nodeCell[n]).position;
+    return g.nodes[n].position;
+}
+
 /// The polyline of an arc: its first node, the centres of the faces of its chain, its second node.
 std::vector<layout::Vec3> arcPolyline(const layout::TriangleMeshDomain& d, const layout::QuadLayoutGraph& g,
-                                      const layout::LayoutArc& a)
+                                      std::size_t arc, const layout::LayoutEmbedding* moved)
 {
+    const layout::LayoutArc& a = g.arcs[arc];
     std::vector<layout::Vec3> pts;
-    pts.push_back(g.nodes[a.nodes[0]].position);
-    for (std::uint32_t s : a.faceChain) pts.push_back(d.frame(s).origin);
-    pts.push_back(g.nodes[a.nodes[1]].position);
+    pts.push_back(nodePosition(d, g, a.nodes[0], moved));
+    const std::vector<std::uint32_t>& chain = moved && !moved->arcChain[arc].empty() ? moved->arcChain[arc] : a.faceChain;
+    for (std::uint32_t s : chain) pts.push_back(d.frame(s).origin);
+    pts.push_back(nodePosition(d, g, a.nodes[1], moved));
     return pts;
 }
 
@@ -67,7 +81,7 @@ std::vector<layout::Vec3> arcPolyline(const layout::TriangleMeshDomain& d, const
 /// what each element is; every number is printed with a fixed format, so equal layouts give
 /// equal bytes.
 void writeLayoutObj(const std::string& path, const std::string& input, const layout::TriangleMeshDomain& d,
-                    const layout::DualLoopLayout& L)
+                    const layout::DualLoopLayout& L, const layout::LayoutEmbedding* moved)
 {
     const layout::QuadLayoutGraph& g = L.graph;
     io::detail::AtomicFile out(path);
@@ -107,7 +121,7 @@ void writeLayoutObj(const std::string& path, const std::string& input, const lay
         std::snprintf(line, sizeof line, "# node %u valence %d singularities %zu\n", i, n.valence,
                       n.singularities.size());
         buf += line;
-        vertex(n.position);
+        vertex(nodePosition(d, g, i, moved));
         std::snprintf(line, sizeof line, "p %zu\n", next++);
         buf += line;
         flush(false);
@@ -117,7 +131,7 @@ void writeLayoutObj(const std::string& path, const std::string& input, const lay
     buf += "o arcs\n";
     for (std::size_t i = 0; i < g.arcs.size(); ++i) {
         const layout::LayoutArc& a = g.arcs[i];
-        const std::vector<layout::Vec3> pts = arcPolyline(d, g, a);
+        const std::vector<layout::Vec3> pts = arcPolyline(d, g, i, moved);
         std::snprintf(line, sizeof line, "g arc_%zu\n# arc %zu nodes %u %u loop %u\n", i, i, a.nodes[0], a.nodes[1],
                       a.loop);
         buf += line;
@@ -164,6 +178,79 @@ std::array<double, 3> valenceColor(int valence)
     }
 }
 
+/// Iso-parameter lines u = k·h and v = k·h of a per-corner parameterisation, as segments
+/// (u lines blue, v lines red): the preview of an embedding.
+void addIsoSegments(const layout::TriangleMeshDomain& d, const layout::AlignedParam& p, double h,
+                    std::vector<RenderOptions::Segment>& out)
+{
+    for (std::uint32_t s = 0; s < d.sampleCount(); ++s) {
+        const auto cells = d.sampleCells(s);
+        for (int comp = 0; comp < 2; ++comp) {
+            double f[3];
+            for (int i = 0; i < 3; ++i) f[i] = p.cornerUV[s][std::size_t(i)][std::size_t(comp)] / h;
+            const double lo = std::min({f[0], f[1], f[2]}), hi = std::max({f[0], f[1], f[2]});
+            for (double k = std::ceil(lo); k <= hi && k - lo < 1e4; k += 1) {
+                std::array<double, 3> pts[2];
+                int n = 0;
+                for (int i = 0; i < 3 && n < 2; ++i) {
+                    const double a = f[i], b = f[(i + 1) % 3];
+                    if ((a - k) * (b - k) > 0 || a == b) continue;
+                    const double t = (k - a) / (b - a);
+                    const auto& pa = d.cell(cells[std::size_t(i)]).position;
+                    const auto& pb = d.cell(cells[std::size_t((i + 1) % 3)]).position;
+                    for (int q = 0; q < 3; ++q) pts[n][std::size_t(q)] = pa[std::size_t(q)] + t * (pb[std::size_t(q)] - pa[std::size_t(q)]);
+                    ++n;
+                }
+                if (n < 2) continue;
+                RenderOptions::Segment sg;
+                sg.a = pts[0];
+                sg.b = pts[1];
+                sg.rgb = comp == 0 ? std::array<double, 3>{0.15, 0.35, 0.95} : std::array<double, 3>{0.90, 0.20, 0.15};
+                sg.widthPx = 1;
+                out.push_back(sg);
+            }
+        }
+    }
+}
+
+/// The mesh the layout was built on with the parameterisation as texture coordinates: one
+/// `vt` per sample corner (charts differ across the cut), faces `f v/vt`.
+void writeParamObj(const std::string& path, const std::string& input, const layout::TriangleMeshDomain& d,
+                   const layout::AlignedParam& p)
+{
+    io::detail::AtomicFile out(path);
+    std::string buf = "# quadcrust layout: layout-constrained aligned parameterisation of " + input +
+                      "\n# one vt per face corner; parametric units = model units\n";
+    char line[160];
+    const auto flush = [&](bool force) {
+        if (force || buf.size() > (1u << 20)) {
+            out.write(buf);
+            buf.clear();
+        }
+    };
+    for (std::uint32_t c = 0; c < d.cellCount(); ++c) {
+        const auto& q = d.cell(c).position;
+        std::snprintf(line, sizeof line, "v %.9g %.9g %.9g\n", q[0], q[1], q[2]);
+        buf += line;
+        flush(false);
+    }
+    for (std::uint32_t s = 0; s < d.sampleCount(); ++s)
+        for (const auto& uv : p.cornerUV[s]) {
+            std::snprintf(line, sizeof line, "vt %.9g %.9g\n", uv[0], uv[1]);
+            buf += line;
+            flush(false);
+        }
+    for (std::uint32_t s = 0; s < d.sampleCount(); ++s) {
+        const auto c = d.sampleCells(s);
+        std::snprintf(line, sizeof line, "f %u/%u %u/%u %u/%u\n", c[0] + 1, 3 * s + 1, c[1] + 1, 3 * s + 2, c[2] + 1,
+                      3 * s + 3);
+        buf += line;
+        flush(false);
+    }
+    flush(true);
+    out.commit();
+}
+
 } // namespace
 
 void addLayoutCommand(CLI::App& app, Context& ctx)
@@ -171,20 +258,26 @@ void addLayoutCommand(CLI::App& app, Context& ctx)
     auto* cmd = app.add_subcommand(
         "layout", "Quad layout of a closed manifold triangle mesh. Stage 1: principal-direction cross\n"
                   "field and singularities (as `quadcrust field`); stage 2 (--stage connectivity): dual\n"
-                  "loops that separate the singularities, primalised into layout nodes, arcs and patches.\n\n"
+                  "loops that separate the singularities, primalised into layout nodes, arcs and patches;\n"
+                  "stage 3 (--stage embedding, the default): guiding field and the aligned parameterisation\n"
+                  "constrained by the layout (--param OUT.obj writes it as texture coordinates).\n\n"
                   "Output: OBJ with object `nodes` (points, groups valence_V), `arcs` (polylines along\n"
                   "their face chains, groups arc_I) and `loops` (closed polylines, groups loop_I).\n\n"
-                  "Example:\n  quadcrust layout fertility.off --stage connectivity -o layout.obj --json");
+                  "Example:\n  quadcrust layout fertility.off -o layout.obj --param param.obj --json");
     struct Args {
-        std::string input, output, preview, stage;
+        std::string input, output, preview, stage = "embedding", param;
         FieldArgs field;
         double alpha = layout::DualLoopOptions{}.alpha;
         int refinements = layout::DualLoopLayoutOptions{}.maxRefinements;
+        int nodeSteps = layout::LayoutEmbeddingOptions{}.maxNodeSteps;
     };
     auto a = std::make_shared<Args>();
     cmd->add_option("INPUT", a->input, "Closed manifold triangle mesh (OBJ, OFF, PLY, STL)")->required();
     cmd->add_option("-o,--output", a->output, "Layout file (.obj): nodes, arcs and loops")->required();
-    cmd->add_option("--stage", a->stage, "Last stage to run; only 'connectivity' (stage 2) exists so far");
+    cmd->add_option("--stage", a->stage, "Last stage to run: connectivity (stage 2) or embedding (stage 3)")
+        ->capture_default_str();
+    cmd->add_option("--param", a->param,
+                    "Stage 3: write the mesh with the parameterisation as per-corner texture coordinates (.obj)");
     addFieldOptions(cmd, a->field);
     cmd->add_option("--alpha", a->alpha,
                     "Anisotropy of the loop measure (1 = geodesics, large = pure field tracing)")
@@ -194,13 +287,19 @@ void addLayoutCommand(CLI::App& app, Context& ctx)
                     "1-to-4 refinements of a mesh too coarse for a valid layout (0 = none)")
         ->capture_default_str()
         ->check(CLI::Range(0, 4));
+    cmd->add_option("--node-steps", a->nodeSteps,
+                    "Stage 3: node optimisation steps at most (0 = nodes stay where stage 2 put them)")
+        ->capture_default_str()
+        ->check(CLI::Range(0, 1000));
     cmd->add_option("--preview", a->preview, "Also write a PNG: the mesh with the layout arcs and nodes");
     cmd->callback([&ctx, a] {
-        if (a->stage.empty())
-            throw CLI::ValidationError("--stage", "stage 3 does not exist yet; only '--stage connectivity' is available");
-        if (a->stage != "connectivity")
+        if (a->stage != "connectivity" && a->stage != "embedding")
             throw CLI::ValidationError("--stage", "unknown stage '" + a->stage +
-                                                      "'; only '--stage connectivity' is available");
+                                                      "'; use 'connectivity' (stage 2) or 'embedding' (stage 3)");
+        if (!a->param.empty() && a->stage != "embedding")
+            throw CLI::ValidationError("--param", "needs --stage embedding (the parameterisation is stage 3)");
+        if (!a->param.empty() && lowerExtensionOf(a->param) != "obj")
+            throw CLI::ValidationError("--param", "must end in .obj, got '" + a->param + "'");
         if (lowerExtensionOf(a->output) != "obj")
             throw CLI::ValidationError("--output", "must end in .obj, got '" + a->output + "'");
         ctx.run = [&ctx, a] {
@@ -227,9 +326,23 @@ void addLayoutCommand(CLI::App& app, Context& ctx)
             ctx.addSeconds("primalise", st.secondsPrimalise);
             const layout::TriangleMeshDomain& ld = L.domain(*domain);
             const layout::QuadLayoutGraph& g = L.graph;
+
+            // === Stage 3: guiding field and the constrained parameterisation.
+            const bool embed = a->stage == "embedding" && g.validity.valid;
+            layout::LayoutEmbedding emb;
+            if (embed) {
+                ctx.note("parameterising the layout");
+                layout::LayoutEmbeddingOptions eo;
+                eo.maxNodeSteps = a->nodeSteps;
+                emb = layout::embedLayout(*domain, field, sing.nodes, L, eo);
+                ctx.addSeconds("guiding_field", emb.secondsField);
+                ctx.addSeconds("embedding", emb.secondsParam);
+                ctx.addSeconds("node_optimisation", emb.secondsNodes);
+            }
             {
                 auto t = ctx.phase("write");
-                writeLayoutObj(a->output, a->input, ld, L);
+                writeLayoutObj(a->output, a->input, ld, L, embed ? &emb : nullptr);
+                if (embed && !a->param.empty()) writeParamObj(a->param, a->input, ld, emb.param);
             }
 
             // === Summary.
@@ -243,7 +356,7 @@ void addLayoutCommand(CLI::App& app, Context& ctx)
             for (int v = 0; v < 8; ++v) irregularCount += v == 4 ? 0 : g.valenceHistogram[std::size_t(v)];
             ctx.result["input"] = a->input;
             ctx.result["output"] = a->output;
-            ctx.result["stage"] = "connectivity";
+            ctx.result["stage"] = a->stage;
             ctx.result["domain"] = "mesh";
             ctx.result["faces"] = domain->sampleCount();
             ctx.result["singularities"] = sing.nodes.size();
@@ -260,12 +373,32 @@ void addLayoutCommand(CLI::App& app, Context& ctx)
             ctx.result["refinements"] = st.refinements;
             ctx.result["removed_loops"] = st.removedLoops;
             ctx.result["layout_faces"] = ld.sampleCount();
+            if (embed) {
+                // Energies per unit area (dimensionless) besides the raw (6.1) values.
+                const double A = emb.surfaceArea;
+                ctx.result["E_init"] = emb.initialEnergy;
+                ctx.result["E_final"] = emb.param.energy;
+                ctx.result["E_seamless"] = emb.unconstrainedEnergy;
+                ctx.result["E_final_per_area"] = A > 0 ? emb.param.energy / A : 0.0;
+                ctx.result["E_confor"] = emb.quality.conformal;
+                if (std::isfinite(emb.quality.angleDeg)) ctx.result["E_angle_deg"] = emb.quality.angleDeg;
+                if (std::isfinite(emb.quality.planar)) ctx.result["E_planar"] = emb.quality.planar;
+                ctx.result["folds"] = emb.quality.folds;
+                ctx.result["node_steps"] = emb.nodeSteps;
+                ctx.result["node_moves"] = emb.nodeMoves;
+                ctx.result["constrained_arcs"] = emb.constrainedArcs;
+                ctx.result["unconstrained_arcs"] = emb.unconstrainedArcs;
+                ctx.result["label_disagreements"] = emb.labelDisagreements;
+                ctx.result["guiding_field_mismatches"] = emb.topologyMismatches;
+                ctx.result["surface_area"] = A;
+                if (!a->param.empty()) ctx.result["param"] = a->param;
+            }
 
             if (!a->preview.empty()) {
                 auto t = ctx.phase("preview");
                 RenderOptions ro;
-                for (const layout::LayoutArc& arc : g.arcs) {
-                    const std::vector<layout::Vec3> pts = arcPolyline(ld, g, arc);
+                for (std::size_t arc = 0; arc < g.arcs.size(); ++arc) {
+                    const std::vector<layout::Vec3> pts = arcPolyline(ld, g, arc, embed ? &emb : nullptr);
                     for (std::size_t k = 0; k + 1 < pts.size(); ++k) {
                         RenderOptions::Segment sg;
                         for (int q = 0; q < 3; ++q) sg.a[q] = pts[k][q], sg.b[q] = pts[k + 1][q];
@@ -274,8 +407,21 @@ void addLayoutCommand(CLI::App& app, Context& ctx)
                         ro.segments.push_back(sg);
                     }
                 }
-                for (const layout::LayoutNode& n : g.nodes)
-                    ro.dots.push_back({n.position, valenceColor(n.valence), n.valence == 4 ? 3.0 : 5.0});
+                if (embed) {
+                    // About 40 iso-lines across the model's extent.
+                    double lo[3] = {1e300, 1e300, 1e300}, hi[3] = {-1e300, -1e300, -1e300};
+                    for (std::uint32_t c = 0; c < ld.cellCount(); ++c)
+                        for (int q = 0; q < 3; ++q) {
+                            lo[q] = std::min(lo[q], ld.cell(c).position[std::size_t(q)]);
+                            hi[q] = std::max(hi[q], ld.cell(c).position[std::size_t(q)]);
+                        }
+                    const double diag = std::sqrt((hi[0] - lo[0]) * (hi[0] - lo[0]) + (hi[1] - lo[1]) * (hi[1] - lo[1]) +
+                                                  (hi[2] - lo[2]) * (hi[2] - lo[2]));
+                    addIsoSegments(ld, emb.param, diag / 40, ro.segments);
+                }
+                for (std::uint32_t i = 0; i < g.nodes.size(); ++i)
+                    ro.dots.push_back({nodePosition(ld, g, i, embed ? &emb : nullptr), valenceColor(g.nodes[i].valence),
+                                       g.nodes[i].valence == 4 ? 3.0 : 5.0});
                 renderToPng(a->preview, geom, ro);
                 ctx.result["preview"] = a->preview;
             }
@@ -290,7 +436,18 @@ void addLayoutCommand(CLI::App& app, Context& ctx)
                                      : "  not a valid layout: " + g.validity.failure);
             if (st.refinements > 0)
                 ctx.say("  built on the mesh refined " + std::to_string(st.refinements) + "x (1-to-4 splits)");
+            if (embed) {
+                std::snprintf(line, sizeof line,
+                              "  parameterised: E %.4g -> %.4g per unit area in %d node steps (seamless %.4g), conformal %.3f, "
+                              "angle %.2f deg, %zu folds, %zu of %zu arcs constrained",
+                              emb.initialEnergy / emb.surfaceArea, emb.param.energy / emb.surfaceArea, emb.nodeSteps,
+                              emb.unconstrainedEnergy / emb.surfaceArea,
+                              emb.quality.conformal, emb.quality.angleDeg, emb.quality.folds, emb.constrainedArcs,
+                              g.arcs.size());
+                ctx.say(line);
+            }
             ctx.say("  layout written to " + a->output);
+            if (embed && !a->param.empty()) ctx.say("  parameterisation written to " + a->param);
         };
     });
 }

@@ -2,7 +2,8 @@
 /// @file layout_cli_test.cpp
 /// @brief `quadcrust layout --stage connectivity`: JSON summary against Euler's formula of the
 /// input, the OBJ read back by our reader, input the command must refuse (exit 3, one line, no
-/// output), the missing stage 3 (exit 2), and byte-identical output for any thread count.
+/// output), stage 3 by default with its parameterisation, usage errors (exit 2), and
+/// byte-identical output for any thread count.
 #include "io/read.h"
 #include "io/write.h"
 #include "tests/layout/shapes.h"
@@ -173,16 +174,46 @@ TEST(LayoutCli, CoarseJointIsRefinedIntoAValidLayout)
     EXPECT_FALSE(j0.value("invalid_reason", "").empty());
 }
 
-TEST(LayoutCli, WithoutStageExitsTwoWithOneLine)
+/// Without --stage the pipeline runs to stage 3: on the cube the constrained parameterisation
+/// is the unfolded cube (conformal, no folds), written as per-corner texture coordinates.
+TEST(LayoutCli, DefaultStageParameterisesTheLayout)
 {
     const std::string dir = test::tempDir();
-    const std::string cube = dir + "/small_cube.obj", obj = dir + "/no_stage.obj";
+    const std::string cube = dir + "/cube8.obj", obj = dir + "/cube8_layout.obj", param = dir + "/cube8_param.obj";
+    io::writeObj(cube, test::makeCube(8));
+    const auto r = test::runCliTimed(
+        {"layout", cube, "--align-features", "45", "-o", obj, "--param", param, "--json", "--quiet"}, 120, dir);
+    const nlohmann::json j = expectValidLayout(cube, obj, r);
+    EXPECT_EQ(j["stage"], "embedding");
+    EXPECT_EQ(j["patches"], 6);
+    EXPECT_EQ(j["folds"], 0);
+    EXPECT_EQ(j["constrained_arcs"], 12);
+    EXPECT_NEAR(j["E_confor"].get<double>(), 2.0, 1e-4);
+    EXPECT_LT(j["E_final_per_area"].get<double>(), 1e-6);
+    for (const char* k : {"E_init", "E_final", "E_seamless", "E_angle_deg", "E_planar", "surface_area"})
+        EXPECT_TRUE(j.contains(k)) << k;
+    for (const char* k : {"guiding_field", "embedding"}) EXPECT_TRUE(j["seconds"].contains(k)) << k;
+    const io::RawGeometry g = io::read(param);
+    EXPECT_EQ(g.faceCount(), 6u * 8 * 8 * 2);
+    EXPECT_EQ(countLines(test::readFile(param), "vt "), 3 * g.faceCount());
+}
+
+TEST(LayoutCli, UnknownStageAndParamWithoutEmbeddingExitTwo)
+{
+    const std::string dir = test::tempDir();
+    const std::string cube = dir + "/small_cube.obj", obj = dir + "/bad_stage.obj";
     io::writeObj(cube, test::makeCube(2));
-    const auto r = test::runCliTimed({"layout", cube, "-o", obj}, 60, dir);
-    EXPECT_TRUE(r.status.exited && r.status.exitCode == 2) << test::describe(r.status);
-    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
-    EXPECT_NE(r.err.find("--stage connectivity"), std::string::npos) << r.err;
-    EXPECT_TRUE(test::readFile(obj).empty());
+    for (const std::vector<std::string>& extra :
+         {std::vector<std::string>{"--stage", "quads"},
+          std::vector<std::string>{"--stage", "connectivity", "--param", dir + "/p.obj"},
+          std::vector<std::string>{"--param", dir + "/p.ply"}}) {
+        std::vector<std::string> args{"layout", cube, "-o", obj};
+        args.insert(args.end(), extra.begin(), extra.end());
+        const auto r = test::runCliTimed(args, 60, dir);
+        EXPECT_TRUE(r.status.exited && r.status.exitCode == 2) << test::describe(r.status) << " " << extra[0];
+        EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+        EXPECT_TRUE(test::readFile(obj).empty());
+    }
 }
 
 TEST(LayoutCli, PointsSoupsAndOpenMeshesExitThreeWithOneLineAndNoOutput)
@@ -215,7 +246,7 @@ TEST(LayoutCli, PointsSoupsAndOpenMeshesExitThreeWithOneLineAndNoOutput)
     }
 }
 
-TEST(LayoutCli, OneAndTwoThreadsGiveByteIdenticalObj)
+TEST(LayoutCli, OneAndTwoThreadsGiveByteIdenticalLayoutAndParameterisation)
 {
     const std::string dir = test::tempDir();
     const std::string cube = dir + "/cube.obj";
@@ -226,19 +257,23 @@ TEST(LayoutCli, OneAndTwoThreadsGiveByteIdenticalObj)
     if (!data.empty()) inputs.push_back({data + "/clean/joint.off"}); // refined, many parallel propagations
     for (const auto& input : inputs) {
         SCOPED_TRACE(input[0]);
-        std::string first;
+        std::string first, firstParam;
         for (const char* threads : {"1", "2"}) {
-            const std::string obj = dir + "/threads" + threads + ".obj";
+            const std::string obj = dir + "/threads" + threads + ".obj", param = dir + "/param" + threads + ".obj";
             std::vector<std::string> args = {"--threads", threads, "layout"};
             args.insert(args.end(), input.begin(), input.end());
-            for (const char* a : {"--stage", "connectivity", "--quiet", "-o"}) args.push_back(a);
+            for (const char* a : {"--param", param.c_str(), "--quiet", "-o"}) args.push_back(a);
             args.push_back(obj);
             const auto r = test::runCliTimed(args, 300, dir);
             ASSERT_TRUE(r.status.exited && r.status.exitCode == 0) << test::describe(r.status) << ": " << r.err;
-            const std::string bytes = test::readFile(obj);
+            const std::string bytes = test::readFile(obj), paramBytes = test::readFile(param);
             ASSERT_FALSE(bytes.empty());
-            if (first.empty()) first = bytes;
-            else EXPECT_TRUE(bytes == first) << "--threads " << threads << " changed the layout";
+            ASSERT_FALSE(paramBytes.empty());
+            if (first.empty()) first = bytes, firstParam = paramBytes;
+            else {
+                EXPECT_TRUE(bytes == first) << "--threads " << threads << " changed the layout";
+                EXPECT_TRUE(paramBytes == firstParam) << "--threads " << threads << " changed the parameterisation";
+            }
         }
     }
 }

@@ -1,0 +1,634 @@
+// SPDX-License-Identifier: MPL-2.0
+/// @file aligned_param.cpp
+/// @brief Field-aligned global parameterisation with layout constraints (thesis 6.4).
+#include "layout/aligned_param.h"
+
+#include "io/errors.h"
+#include "layout/cross_field.h"
+#include "layout/detail/greedy_mixed_integer.h"
+#include "layout/detail/vec.h"
+#include "layout/singularities.h"
+#include "layout/triangle_mesh_domain.h"
+
+#include <Eigen/Sparse>
+
+#include <algorithm>
+#include <cmath>
+#include <deque>
+#include <numeric>
+#include <string>
+#include <utility>
+
+namespace quadcrust::layout {
+
+namespace {
+
+constexpr double kQuarter = M_PI / 2;
+
+int mod4(int q) { return ((q % 4) + 4) % 4; }
+
+/// A homogeneous linear form Σ c_k x_k (terms unsorted until normalised).
+using Form = std::vector<std::pair<std::uint32_t, double>>;
+
+void normalise(Form& f)
+{
+    std::sort(f.begin(), f.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+    Form out;
+    for (const auto& t : f) {
+        if (!out.empty() && out.back().first == t.first) out.back().second += t.second;
+        else out.push_back(t);
+    }
+    out.erase(std::remove_if(out.begin(), out.end(), [](const auto& t) { return std::abs(t.second) < 1e-12; }),
+              out.end());
+    f = std::move(out);
+}
+
+void addScaled(Form& f, const Form& g, double s)
+{
+    for (const auto& t : g) f.emplace_back(t.first, s * t.second);
+}
+
+/// A pair of forms (u and v component), rotated by q quarter turns counter-clockwise.
+struct FormPair {
+    Form u, v;
+};
+
+FormPair rotated(const FormPair& p, int q)
+{
+    FormPair r;
+    switch (mod4(q)) {
+    case 0: r = p; break;
+    case 1: addScaled(r.u, p.v, -1); r.v = p.u; break;
+    case 2: addScaled(r.u, p.u, -1); addScaled(r.v, p.v, -1); break;
+    default: r.u = p.v; addScaled(r.v, p.u, -1); break;
+    }
+    return r;
+}
+
+/// Exact elimination of homogeneous linear constraints: every eliminated unknown is kept as
+/// a form over free unknowns only. Written by hand because the rows are tiny and mostly
+/// telescoping (seam chains), which a general sparse QR would not exploit.
+class Eliminator {
+public:
+    explicit Eliminator(std::size_t n) : mExpr(n), mEliminated(n, 0), mOccurs(n) {}
+
+    /// Substitutes eliminated unknowns: the result holds free unknowns only.
+    Form substitute(const Form& row) const
+    {
+        Form out;
+        for (const auto& t : row) {
+            if (mEliminated[t.first]) addScaled(out, mExpr[t.first], t.second);
+            else out.push_back(t);
+        }
+        normalise(out);
+        return out;
+    }
+
+    /// Adds a constraint row = 0; returns false if it is implied by the earlier ones.
+    bool add(const Form& row)
+    {
+        Form r = substitute(row);
+        double big = 0;
+        for (const auto& t : r) big = std::max(big, std::abs(t.second));
+        if (big < 1e-9) return false;
+        // Pivot: among the largest coefficients, the unknown that occurs in the fewest
+        // eliminated forms (least fill), then the highest index (translations last).
+        std::size_t best = r.size();
+        for (std::size_t i = 0; i < r.size(); ++i) {
+            if (std::abs(r[i].second) < 0.99 * big) continue;
+            if (best == r.size()) { best = i; continue; }
+            const std::size_t oi = mOccurs[r[i].first].size(), ob = mOccurs[r[best].first].size();
+            if (oi < ob || (oi == ob && r[i].first > r[best].first)) best = i;
+        }
+        const std::uint32_t p = r[best].first;
+        const double cp = r[best].second;
+        Form expr;
+        for (std::size_t i = 0; i < r.size(); ++i)
+            if (i != best) expr.emplace_back(r[i].first, -r[i].second / cp);
+        // Replace p in every form that uses it.
+        for (std::uint32_t e : mOccurs[p]) {
+            Form& f = mExpr[e];
+            auto it = std::find_if(f.begin(), f.end(), [p](const auto& t) { return t.first == p; });
+            if (it == f.end()) continue;
+            const double c = it->second;
+            f.erase(it);
+            addScaled(f, expr, c);
+            normalise(f);
+            for (const auto& t : expr) mOccurs[t.first].push_back(e);
+        }
+        mOccurs[p].clear();
+        for (const auto& t : expr) mOccurs[t.first].push_back(p);
+        mExpr[p] = std::move(expr);
+        mEliminated[p] = 1;
+        return true;
+    }
+
+    bool eliminated(std::uint32_t i) const { return mEliminated[i] != 0; }
+    const Form& expression(std::uint32_t i) const { return mExpr[i]; }
+
+private:
+    std::vector<Form> mExpr;
+    std::vector<char> mEliminated;
+    std::vector<std::vector<std::uint32_t>> mOccurs;
+};
+
+struct UnionFind {
+    std::vector<std::uint32_t> parent;
+    explicit UnionFind(std::size_t n) : parent(n) { std::iota(parent.begin(), parent.end(), 0u); }
+    std::uint32_t find(std::uint32_t x)
+    {
+        while (parent[x] != x) x = parent[x] = parent[parent[x]];
+        return x;
+    }
+    void unite(std::uint32_t a, std::uint32_t b)
+    {
+        a = find(a);
+        b = find(b);
+        if (a != b) parent[std::max(a, b)] = std::min(a, b);
+    }
+};
+
+/// 2D corner positions of a sample in its frame, and its (signed) area.
+struct FlatTriangle {
+    std::array<Vec2, 3> p{};
+    std::array<Vec2, 3> grad{}; ///< gradients of the three hat functions
+    double area = 0;
+};
+
+FlatTriangle flatten(const TriangleMeshDomain& d, std::uint32_t s)
+{
+    FlatTriangle t;
+    const TangentFrame& f = d.frame(s);
+    const auto cells = d.sampleCells(s);
+    for (int i = 0; i < 3; ++i) {
+        const detail::V3 q = detail::sub(d.cell(cells[i]).position, f.origin);
+        t.p[i] = {detail::dot(q, f.e1), detail::dot(q, f.e2)};
+    }
+    const Vec2 a{t.p[1][0] - t.p[0][0], t.p[1][1] - t.p[0][1]};
+    const Vec2 b{t.p[2][0] - t.p[0][0], t.p[2][1] - t.p[0][1]};
+    t.area = 0.5 * (a[0] * b[1] - a[1] * b[0]);
+    if (t.area <= 0) return t;
+    for (int i = 0; i < 3; ++i) {
+        const Vec2& p1 = t.p[(i + 1) % 3];
+        const Vec2& p2 = t.p[(i + 2) % 3];
+        t.grad[i] = {-(p2[1] - p1[1]) / (2 * t.area), (p2[0] - p1[0]) / (2 * t.area)};
+    }
+    return t;
+}
+
+int cornerOf(const std::array<std::uint32_t, 3>& cells, std::uint32_t c)
+{
+    for (int i = 0; i < 3; ++i)
+        if (cells[i] == c) return i;
+    return -1;
+}
+
+} // namespace
+
+AlignedParam computeAlignedParam(const TriangleMeshDomain& d, const CrossField& field,
+                                 const std::vector<IsoLineConstraint>& constraints,
+                                 const AlignedParamOptions& opts)
+{
+    if (!(opts.scale > 0) || !std::isfinite(opts.scale))
+        throw InputError("", "aligned parameterisation: scale must be positive, got " + std::to_string(opts.scale));
+    const std::size_t S = d.sampleCount(), L = d.linkCount(), C = d.cellCount();
+    if (field.theta.size() != S || field.periodJump.size() != L)
+        throw InputError("", "aligned parameterisation: the cross field does not belong to this mesh");
+    std::vector<std::array<std::uint32_t, 3>> corners(S);
+    for (std::uint32_t s = 0; s < S; ++s) corners[s] = d.sampleCells(s);
+
+    // The two cells of the mesh edge a link crosses.
+    std::vector<std::array<std::uint32_t, 2>> edgeCells(L);
+    for (std::uint32_t l = 0; l < L; ++l) {
+        const DomainLink& k = d.link(l);
+        int n = 0;
+        for (std::uint32_t c : corners[k.a])
+            if (cornerOf(corners[k.b], c) >= 0 && n < 2) edgeCells[l][n++] = c;
+    }
+
+    // === Cut graph: the complement of a dual spanning tree, pruned of dangling branches
+    std::vector<char> inTree(L, 0), seen(S, 0);
+    std::vector<std::uint32_t> componentRoot;
+    for (std::uint32_t root = 0; root < S; ++root) {
+        if (seen[root]) continue;
+        componentRoot.push_back(root);
+        std::deque<std::uint32_t> q{root};
+        seen[root] = 1;
+        while (!q.empty()) {
+            const std::uint32_t s = q.front();
+            q.pop_front();
+            for (std::uint32_t l : d.sampleLinks(s)) {
+                const DomainLink& k = d.link(l);
+                const std::uint32_t o = k.a == s ? k.b : k.a;
+                if (seen[o]) continue;
+                seen[o] = 1;
+                inTree[l] = 1;
+                q.push_back(o);
+            }
+        }
+    }
+    const std::vector<int> index = cellIndices(d, field);
+    std::vector<char> cut(L, 0);
+    std::vector<int> degree(C, 0);
+    std::vector<std::vector<std::uint32_t>> cellCutLinks(C);
+    for (std::uint32_t l = 0; l < L; ++l) {
+        if (inTree[l]) continue;
+        cut[l] = 1;
+        for (std::uint32_t c : edgeCells[l]) {
+            ++degree[c];
+            cellCutLinks[c].push_back(l);
+        }
+    }
+    {
+        std::vector<std::uint32_t> leaves;
+        const auto prunable = [&](std::uint32_t c) {
+            return degree[c] == 1 && index[c] == 0 && !d.cell(c).boundary;
+        };
+        for (std::uint32_t c = 0; c < C; ++c)
+            if (prunable(c)) leaves.push_back(c);
+        while (!leaves.empty()) {
+            const std::uint32_t c = leaves.back();
+            leaves.pop_back();
+            if (!prunable(c)) continue;
+            for (std::uint32_t l : cellCutLinks[c]) {
+                if (!cut[l]) continue;
+                cut[l] = 0;
+                for (std::uint32_t e : edgeCells[l]) {
+                    --degree[e];
+                    if (prunable(e)) leaves.push_back(e);
+                }
+            }
+        }
+    }
+
+    // === Comb the field on the disc: quarter turns per sample so uncut links carry no jump
+    AlignedParam out;
+    std::vector<int> turns(S, 0);
+    std::fill(seen.begin(), seen.end(), 0);
+    for (std::uint32_t root : componentRoot) {
+        std::deque<std::uint32_t> q{root};
+        seen[root] = 1;
+        while (!q.empty()) {
+            const std::uint32_t s = q.front();
+            q.pop_front();
+            for (std::uint32_t l : d.sampleLinks(s)) {
+                if (cut[l]) continue;
+                const DomainLink& k = d.link(l);
+                const std::uint32_t o = k.a == s ? k.b : k.a;
+                if (seen[o]) continue;
+                seen[o] = 1;
+                turns[o] = mod4(k.a == s ? turns[s] - field.periodJump[l] : turns[s] + field.periodJump[l]);
+                q.push_back(o);
+            }
+        }
+    }
+    out.cutLink = cut;
+    out.transitionTurns.assign(L, 0);
+    out.chartAngle.resize(S);
+    for (std::uint32_t s = 0; s < S; ++s) out.chartAngle[s] = field.theta[s] + turns[s] * kQuarter;
+    for (std::uint32_t l = 0; l < L; ++l) {
+        const DomainLink& k = d.link(l);
+        // Effective jump after combing; the direction u of a, carried to b, is b's direction
+        // −jump quarter turns away, so (u, v)_b = R(−jump·π/2)(u, v)_a + t.
+        const int jump = mod4(field.periodJump[l] - turns[k.a] + turns[k.b]);
+        if (!cut[l] && jump != 0)
+            throw RuntimeError("", "aligned parameterisation: the field could not be combed on the cut mesh (link " +
+                               std::to_string(l) + ")");
+        out.transitionTurns[l] = mod4(-jump);
+    }
+
+    // === Unknowns: corners joined across uncut links share (u, v); two per cut link for t
+    UnionFind uf(3 * S);
+    for (std::uint32_t l = 0; l < L; ++l) {
+        if (cut[l]) continue;
+        const DomainLink& k = d.link(l);
+        for (std::uint32_t c : edgeCells[l])
+            uf.unite(3 * k.a + std::uint32_t(cornerOf(corners[k.a], c)), 3 * k.b + std::uint32_t(cornerOf(corners[k.b], c)));
+    }
+    std::vector<std::uint32_t> copyOf(3 * S, kNoIndex), rootCopy(3 * S, kNoIndex);
+    std::uint32_t copies = 0;
+    for (std::uint32_t i = 0; i < 3 * S; ++i) {
+        const std::uint32_t r = uf.find(i);
+        if (rootCopy[r] == kNoIndex) rootCopy[r] = copies++;
+        copyOf[i] = rootCopy[r];
+    }
+    std::vector<std::uint32_t> cutSlot(L, kNoIndex);
+    std::uint32_t cutCount = 0;
+    for (std::uint32_t l = 0; l < L; ++l)
+        if (cut[l]) cutSlot[l] = cutCount++;
+    const std::size_t nVars = 2 * std::size_t(copies) + 2 * std::size_t(cutCount);
+    const auto uvForms = [&](std::uint32_t s, std::uint32_t c) {
+        const int i = cornerOf(corners[s], c);
+        const std::uint32_t k = copyOf[3 * s + std::uint32_t(i)];
+        return FormPair{Form{{2 * k, 1.0}}, Form{{2 * k + 1, 1.0}}};
+    };
+    // A corner's (u, v), or the centroid's for kNoIndex.
+    const auto pointForms = [&](std::uint32_t s, std::uint32_t c) {
+        if (c != kNoIndex) return uvForms(s, c);
+        FormPair p;
+        for (std::uint32_t k : corners[s]) {
+            const FormPair q = uvForms(s, k);
+            addScaled(p.u, q.u, 1.0 / 3);
+            addScaled(p.v, q.v, 1.0 / 3);
+        }
+        return p;
+    };
+    const auto tForms = [&](std::uint32_t l) {
+        const std::uint32_t j = 2 * copies + 2 * cutSlot[l];
+        return FormPair{Form{{j, 1.0}}, Form{{j + 1, 1.0}}};
+    };
+
+    // === Constraint rows: gauge, transitions, node connections
+    std::vector<Form> rows;
+    for (std::uint32_t root : componentRoot) {
+        const std::uint32_t k = copyOf[3 * root];
+        rows.push_back(Form{{2 * k, 1.0}});
+        rows.push_back(Form{{2 * k + 1, 1.0}});
+    }
+    for (std::uint32_t l = 0; l < L; ++l) {
+        if (!cut[l]) continue;
+        const DomainLink& k = d.link(l);
+        for (std::uint32_t c : edgeCells[l]) {
+            const FormPair xa = rotated(uvForms(k.a, c), out.transitionTurns[l]);
+            const FormPair xb = uvForms(k.b, c), t = tForms(l);
+            Form ru = xb.u, rv = xb.v;
+            addScaled(ru, xa.u, -1);
+            addScaled(ru, t.u, -1);
+            addScaled(rv, xa.v, -1);
+            addScaled(rv, t.v, -1);
+            rows.push_back(std::move(ru));
+            rows.push_back(std::move(rv));
+        }
+    }
+
+    // Composite transition along a face chain: x ↦ R(k·π/2) x + (tu, tv).
+    struct Affine {
+        int k = 0;
+        FormPair t;
+    };
+    const auto cross = [&](Affine& m, std::uint32_t l, std::uint32_t from) {
+        if (!cut[l]) return;
+        const int q = out.transitionTurns[l];
+        const FormPair t = tForms(l);
+        if (d.link(l).a == from) {
+            m.k += q;
+            m.t = rotated(m.t, q);
+            addScaled(m.t.u, t.u, 1);
+            addScaled(m.t.v, t.v, 1);
+        } else {
+            addScaled(m.t.u, t.u, -1);
+            addScaled(m.t.v, t.v, -1);
+            m.k -= q;
+            m.t = rotated(m.t, -q);
+        }
+    };
+    std::vector<Form> nodeRows, lengthRows;
+    const auto linkBetween = [&](std::uint32_t a, std::uint32_t b) {
+        for (std::uint32_t l : d.sampleLinks(a)) {
+            const DomainLink& k = d.link(l);
+            if ((k.a == a && k.b == b) || (k.a == b && k.b == a)) return l;
+        }
+        return kNoIndex;
+    };
+    for (std::size_t ci = 0; ci < constraints.size(); ++ci) {
+        const IsoLineConstraint& con = constraints[ci];
+        const std::string where = "aligned parameterisation: constraint " + std::to_string(ci) + ": ";
+        if (con.faceChain.empty() || con.label < 0 || con.label > 1 || con.labelAt >= con.faceChain.size())
+            throw InputError("", where + "empty face chain, label other than 0/1 or label sample outside the chain");
+        for (std::uint32_t s : con.faceChain)
+            if (s >= S) throw InputError("", where + "sample " + std::to_string(s) + " out of range");
+        const auto endOk = [&](std::uint32_t cell, std::uint32_t s) {
+            return cell == kNoIndex || (cell < C && cornerOf(corners[s], cell) >= 0);
+        };
+        if (!endOk(con.startCell, con.faceChain.front()) || !endOk(con.endCell, con.faceChain.back()))
+            throw InputError("", where + "the end cells are not corners of the end samples");
+        Affine m;
+        int turnsAtLabel = 0;
+        for (std::size_t i = 0; i + 1 < con.faceChain.size(); ++i) {
+            if (i == con.labelAt) turnsAtLabel = m.k;
+            const std::uint32_t f = con.faceChain[i], g = con.faceChain[i + 1];
+            if (f == g) continue;
+            const std::uint32_t l = linkBetween(f, g);
+            if (l != kNoIndex) {
+                cross(m, l, f);
+                continue;
+            }
+            // A vertex contact: turn round the shared vertex the shorter way.
+            std::uint32_t shared = kNoIndex;
+            for (std::uint32_t c : corners[f])
+                if (cornerOf(corners[g], c) >= 0) shared = c;
+            if (shared == kNoIndex)
+                throw InputError("", where + "samples " + std::to_string(f) + " and " + std::to_string(g) +
+                                         " are not adjacent");
+            const std::vector<CellStep>& cyc = d.cell(shared).cycle;
+            const auto from = [&](const CellStep& st) { return st.forward ? d.link(st.link).a : d.link(st.link).b; };
+            const auto to = [&](const CellStep& st) { return st.forward ? d.link(st.link).b : d.link(st.link).a; };
+            const std::size_t n = cyc.size();
+            std::size_t fi = n, gi = n;
+            for (std::size_t j = 0; j < n; ++j) {
+                if (from(cyc[j]) == f) fi = j;
+                if (from(cyc[j]) == g) gi = j;
+            }
+            if (fi == n || gi == n) {
+                // Open rings (boundary cells) list samples by the links' starts; the last one
+                // only appears as an end.
+                for (std::size_t j = 0; j < n; ++j) {
+                    if (to(cyc[j]) == f && fi == n) fi = j + 1;
+                    if (to(cyc[j]) == g && gi == n) gi = j + 1;
+                }
+            }
+            if (fi > n || gi > n) throw InputError("", where + "vertex contact outside the ring");
+            const bool closed = !d.cell(shared).boundary;
+            const std::size_t fwd = closed ? (gi + n - fi) % n : (gi >= fi ? gi - fi : n + 1);
+            const std::size_t bwd = closed ? (fi + n - gi) % n : (fi >= gi ? fi - gi : n + 1);
+            if (fwd <= bwd)
+                for (std::size_t j = 0; j < fwd; ++j) {
+                    const CellStep& st = cyc[(fi + j) % n];
+                    cross(m, st.link, from(st));
+                }
+            else
+                for (std::size_t j = 0; j < bwd; ++j) {
+                    const CellStep& st = cyc[(fi + n - 1 - j) % n];
+                    cross(m, st.link, to(st));
+                }
+        }
+        if (con.labelAt + 1 == con.faceChain.size()) turnsAtLabel = m.k;
+        // An odd number of quarter turns between the label's chart and the last one swaps u, v.
+        // The label names a direction of theta; the combed chart there is turns[] further.
+        const int label = (con.label + turns[con.faceChain[con.labelAt]] + (m.k - turnsAtLabel)) & 1;
+        const FormPair x0 = rotated(pointForms(con.faceChain.front(), con.startCell), m.k);
+        const FormPair x1 = pointForms(con.faceChain.back(), con.endCell);
+        for (int comp : {label, 1 - label}) {
+            Form row = comp == 0 ? x1.u : x1.v;
+            addScaled(row, comp == 0 ? x0.u : x0.v, -1);
+            addScaled(row, comp == 0 ? m.t.u : m.t.v, -1);
+            (comp == label ? nodeRows : lengthRows).push_back(std::move(row));
+        }
+    }
+    if (opts.enforceConstraints) rows.insert(rows.end(), nodeRows.begin(), nodeRows.end());
+
+    // === Eliminate
+    Eliminator elim(nVars);
+    for (const Form& r : rows)
+        if (!elim.add(r)) ++out.redundantConstraints;
+    out.unknowns = nVars;
+    out.constraints = rows.size();
+    std::vector<std::uint32_t> column(nVars, kNoIndex);
+    std::uint32_t F = 0;
+    for (std::uint32_t i = 0; i < nVars; ++i)
+        if (!elim.eliminated(i)) column[i] = F++;
+    out.freeUnknowns = F;
+
+    // === Energy (6.1) on the corner unknowns, reduced to the free ones
+    std::vector<Eigen::Triplet<double>> hT;
+    Eigen::VectorXd g = Eigen::VectorXd::Zero(Eigen::Index(2 * copies));
+    std::vector<FlatTriangle> flat(S);
+    for (std::uint32_t s = 0; s < S; ++s) {
+        flat[s] = flatten(d, s);
+        const FlatTriangle& t = flat[s];
+        if (t.area <= 0) continue;
+        const double phi = out.chartAngle[s];
+        const Vec2 U{opts.scale * std::cos(phi), opts.scale * std::sin(phi)};
+        const Vec2 V{-U[1], U[0]};
+        for (int i = 0; i < 3; ++i) {
+            const std::uint32_t ki = copyOf[3 * s + std::uint32_t(i)];
+            g(2 * ki) += t.area * (t.grad[i][0] * U[0] + t.grad[i][1] * U[1]);
+            g(2 * ki + 1) += t.area * (t.grad[i][0] * V[0] + t.grad[i][1] * V[1]);
+            for (int j = 0; j < 3; ++j) {
+                const std::uint32_t kj = copyOf[3 * s + std::uint32_t(j)];
+                const double h = t.area * (t.grad[i][0] * t.grad[j][0] + t.grad[i][1] * t.grad[j][1]);
+                hT.emplace_back(2 * ki, 2 * kj, h);
+                hT.emplace_back(2 * ki + 1, 2 * kj + 1, h);
+            }
+        }
+    }
+    Eigen::SparseMatrix<double> H(Eigen::Index(2 * copies), Eigen::Index(2 * copies));
+    H.setFromTriplets(hT.begin(), hT.end());
+    const auto expand = [&](std::uint32_t var, auto&& emit) {
+        if (!elim.eliminated(var)) emit(column[var], 1.0);
+        else
+            for (const auto& t : elim.expression(var)) emit(column[t.first], t.second);
+    };
+    std::vector<Eigen::Triplet<double>> mT;
+    for (std::uint32_t i = 0; i < 2 * copies; ++i)
+        expand(i, [&](std::uint32_t col, double c) { mT.emplace_back(i, col, c); });
+    Eigen::SparseMatrix<double> M(Eigen::Index(2 * copies), Eigen::Index(F));
+    M.setFromTriplets(mT.begin(), mT.end());
+    Eigen::SparseMatrix<double> Hr = M.transpose() * H * M;
+    const Eigen::VectorXd gr = M.transpose() * g;
+    std::vector<double> fixedValue(F, std::numeric_limits<double>::quiet_NaN());
+    {
+        // Free translations that no energy term sees (their rows were all redundant) are pinned.
+        Eigen::VectorXd diag = Hr.diagonal();
+        for (std::uint32_t i = 0; i < F; ++i)
+            if (!(diag(i) > 1e-14)) fixedValue[i] = 0;
+    }
+    detail::GreedyRoundingOptions ro;
+    const Eigen::VectorXd y =
+        F ? detail::solveGreedyMixedInteger(Hr, gr, std::vector<char>(F, 0), fixedValue, ro) : Eigen::VectorXd();
+
+    // === Read back
+    std::vector<double> x(nVars, 0);
+    for (std::uint32_t i = 0; i < nVars; ++i) {
+        double v = 0;
+        expand(i, [&](std::uint32_t col, double c) { v += c * y(col); });
+        x[i] = v;
+    }
+    for (std::size_t r = 0; r < rows.size(); ++r) {
+        double v = 0;
+        for (const auto& t : rows[r]) v += t.second * x[t.first];
+        out.maxConstraintResidual = std::max(out.maxConstraintResidual, std::abs(v));
+    }
+    const auto evaluate = [&](const Form& f) {
+        double v = 0;
+        for (const auto& t : f) v += t.second * x[t.first];
+        return v;
+    };
+    for (std::size_t r = 0; r < nodeRows.size(); ++r)
+        out.constraintDelta.push_back({evaluate(nodeRows[r]), evaluate(lengthRows[r])});
+    out.cornerUV.resize(S);
+    out.translation.assign(L, Vec2{0, 0});
+    for (std::uint32_t l = 0; l < L; ++l)
+        if (cut[l]) {
+            const std::uint32_t j = 2 * copies + 2 * cutSlot[l];
+            out.translation[l] = {x[j], x[j + 1]};
+        }
+    for (std::uint32_t s = 0; s < S; ++s) {
+        const FlatTriangle& t = flat[s];
+        Vec2 gu{0, 0}, gv{0, 0};
+        for (int i = 0; i < 3; ++i) {
+            const std::uint32_t k = copyOf[3 * s + std::uint32_t(i)];
+            out.cornerUV[s][i] = {x[2 * k], x[2 * k + 1]};
+            for (int a = 0; a < 2; ++a) {
+                gu[a] += x[2 * k] * t.grad[i][a];
+                gv[a] += x[2 * k + 1] * t.grad[i][a];
+            }
+        }
+        const auto& uv = out.cornerUV[s];
+        const double area = 0.5 * ((uv[1][0] - uv[0][0]) * (uv[2][1] - uv[0][1]) -
+                                   (uv[1][1] - uv[0][1]) * (uv[2][0] - uv[0][0]));
+        if (!(area > 0)) ++out.folds;
+        if (t.area <= 0) continue;
+        const double phi = out.chartAngle[s];
+        const Vec2 U{opts.scale * std::cos(phi), opts.scale * std::sin(phi)};
+        out.energy += t.area * ((gu[0] - U[0]) * (gu[0] - U[0]) + (gu[1] - U[1]) * (gu[1] - U[1]) +
+                                (gv[0] + U[1]) * (gv[0] + U[1]) + (gv[1] - U[0]) * (gv[1] - U[0]));
+    }
+    return out;
+}
+
+ParamQuality measureParamQuality(const TriangleMeshDomain& d, const AlignedParam& param,
+                                 const std::vector<double>& kMax, const std::vector<double>& kMin,
+                                 const std::vector<double>& maxAngle)
+{
+    ParamQuality q;
+    const std::size_t S = d.sampleCount();
+    const bool curv = kMax.size() == S && kMin.size() == S && maxAngle.size() == S;
+    double area = 0, confArea = 0, conf = 0, angle = 0, angleW = 0, planar = 0;
+    for (std::uint32_t s = 0; s < S; ++s) {
+        const FlatTriangle t = flatten(d, s);
+        const auto& uv = param.cornerUV[s];
+        const double pa = 0.5 * ((uv[1][0] - uv[0][0]) * (uv[2][1] - uv[0][1]) -
+                                 (uv[1][1] - uv[0][1]) * (uv[2][0] - uv[0][0]));
+        if (!(pa > 0)) ++q.folds;
+        if (t.area <= 0) continue;
+        Vec2 gu{0, 0}, gv{0, 0};
+        for (int i = 0; i < 3; ++i)
+            for (int a = 0; a < 2; ++a) {
+                gu[a] += uv[i][0] * t.grad[i][a];
+                gv[a] += uv[i][1] * t.grad[i][a];
+            }
+        area += t.area;
+        if (!(pa > 0)) continue; // folded faces are counted, not measured
+        confArea += t.area;
+        // Singular values of the 2×2 Jacobian [∇u; ∇v].
+        const double a = gu[0], b = gu[1], c = gv[0], e = gv[1];
+        const double fro = a * a + b * b + c * c + e * e, det = std::abs(a * e - b * c);
+        const double disc = std::sqrt(std::max(0.0, fro * fro - 4 * det * det));
+        const double s1 = std::sqrt(0.5 * (fro + disc)), s2 = std::sqrt(std::max(0.0, 0.5 * (fro - disc)));
+        conf += t.area * (s1 / s2 + s2 / s1);
+        if (!curv) continue;
+        const double m = maxAngle[s];
+        const auto deviation = [m](const Vec2& gr) {
+            const double ang = std::atan2(gr[1], gr[0]) - m;
+            return std::abs(ang - kQuarter * std::round(ang / kQuarter));
+        };
+        const double w = (kMax[s] - kMin[s]) * (kMax[s] - kMin[s]) * t.area;
+        angle += w * 0.5 * (deviation(gu) + deviation(gv));
+        angleW += w;
+        const double nu = std::hypot(gu[0], gu[1]), nv = std::hypot(gv[0], gv[1]);
+        if (nu > 0 && nv > 0) {
+            const Vec2 d1{std::cos(m), std::sin(m)}, d2{-d1[1], d1[0]};
+            const Vec2 x{gu[0] / nu, gu[1] / nu}, y{gv[0] / nv, gv[1] / nv};
+            const double ii = kMax[s] * (x[0] * d1[0] + x[1] * d1[1]) * (y[0] * d1[0] + y[1] * d1[1]) +
+                              kMin[s] * (x[0] * d2[0] + x[1] * d2[1]) * (y[0] * d2[0] + y[1] * d2[1]);
+            planar += t.area * std::abs(ii);
+        }
+    }
+    q.conformal = confArea > 0 ? conf / confArea : 0;
+    q.angleDeg = curv && angleW > 0 ? angle / angleW * 180 / M_PI : std::numeric_limits<double>::quiet_NaN();
+    q.planar = curv && area > 0 ? planar / std::sqrt(area) : std::numeric_limits<double>::quiet_NaN();
+    return q;
+}
+
+} // namespace quadcrust::layout

@@ -1,0 +1,107 @@
+// SPDX-License-Identifier: MPL-2.0
+/// @file aligned_param.h
+/// @brief Field-aligned global parameterisation with rigid transitions and node connection
+/// constraints (thesis 6.4, 6.4.1; energy (6.1) after Bommes, Zimmer and Kobbelt [BZK09],
+/// transitions from the period jumps [KNP07], iso-line constraints (6.3) after [MPKZ10]).
+///
+/// The parameterisation is piecewise linear with one (u, v) per triangle corner. The mesh is
+/// cut into a disc along the complement of a dual spanning tree, pruned of dangling branches
+/// that lead to no singular vertex; the cross field is combed on the disc (quarter turns per
+/// sample so that no uncut link carries a period jump), so corners around a vertex that are
+/// not separated by the cut share their unknowns. Across a cut link a→b the charts differ by
+/// a rigid transition (u, v)_b = R·(u, v)_a + t with R a rotation by a multiple of π/2 fixed by
+/// the period jump and t a free translation per cut link. All constraints (transitions, node
+/// connections, gauge) are linear and homogeneous and are eliminated exactly (sparse Gaussian
+/// elimination on the constraint rows) before one sparse Cholesky solve of the reduced energy.
+#pragma once
+
+#include "layout/surface_domain.h"
+
+#include <array>
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+namespace quadcrust::layout {
+
+struct CrossField;
+class TriangleMeshDomain;
+
+/// @brief A node connection constraint (6.3): the parameter λ of the start node, carried
+/// along the face chain through the transitions it crosses, equals that of the end node.
+struct IsoLineConstraint {
+    /// Consecutive samples share an edge, or a vertex (then the chain turns round it the
+    /// shorter way). The first sample has @c startCell as a corner, the last @c endCell; an
+    /// end given as kNoIndex is the centroid of its end sample (a node without a vertex).
+    std::vector<std::uint32_t> faceChain;
+    std::uint32_t startCell = kNoIndex;
+    std::uint32_t endCell = kNoIndex;
+    /// Which parameter is constant along the curve, named by the field at faceChain[labelAt]:
+    /// 0 the one whose gradient follows theta there (± a half turn), 1 the other one; carried
+    /// along the chain through the transitions to the other samples.
+    int label = 0;
+    std::size_t labelAt = 0;
+};
+
+/// @brief Options for computeAlignedParam().
+struct AlignedParamOptions {
+    /// Target gradient length of u and v (parametric units per model unit).
+    double scale = 1;
+    /// Impose the node connection constraints; false only measures them (constraintDelta) on
+    /// the seamless map, e.g. to check labels against the field.
+    bool enforceConstraints = true;
+};
+
+/// @brief The parameterisation and its bookkeeping.
+struct AlignedParam {
+    /// Per sample: (u, v) of its corners, in the order of TriangleMeshDomain::sampleCells.
+    std::vector<std::array<Vec2, 3>> cornerUV;
+    /// Per sample: the combed cross direction (radians, sample frame): ∇u should follow it,
+    /// ∇v the direction a quarter turn further.
+    std::vector<double> chartAngle;
+    std::vector<char> cutLink;           ///< per link: on the cut (charts differ across it)
+    /// Per link: quarter turns q of the transition (u, v)_b = R(q·π/2)(u, v)_a + t (0 off the cut).
+    std::vector<int> transitionTurns;
+    std::vector<Vec2> translation;       ///< per link: t (zero off the cut)
+    double energy = 0;                   ///< (6.1): Σ_t A_t (|∇u − s·U_t|² + |∇v − s·V_t|²)
+    std::size_t folds = 0;               ///< samples with non-positive parametric area
+    std::size_t unknowns = 0, freeUnknowns = 0;
+    std::size_t constraints = 0, redundantConstraints = 0;
+    /// Largest violation of a transition or node constraint after the solve (parametric units).
+    double maxConstraintResidual = 0;
+    /// Per node connection constraint: the end node minus the carried start node in the last
+    /// sample's chart, as (labelled component, other component): the first is 0 when the
+    /// constraint is imposed, the second is the arc's signed parametric length.
+    std::vector<Vec2> constraintDelta;
+};
+
+/// @brief Computes the aligned parameterisation of a closed or open manifold triangle mesh.
+/// @param field cross field with integer period jumps (its singular cells end up on the cut)
+/// @param constraints node connection constraints; none gives the plain seamless map (6.1–6.2)
+/// @throw InputError on an invalid constraint (chain of non-adjacent samples, cells that are
+///        not corners of the end samples, label other than 0/1) or non-positive scale;
+///        RuntimeError if the sparse solve fails
+AlignedParam computeAlignedParam(const TriangleMeshDomain& domain, const CrossField& field,
+                                 const std::vector<IsoLineConstraint>& constraints = {},
+                                 const AlignedParamOptions& opts = {});
+
+/// @brief Parameterisation quality over the surface (thesis Table 6.2), measured over the faces
+/// that are not folded (a fold's distortion is unbounded; folds are counted instead).
+struct ParamQuality {
+    /// (1/A) ∫ (σ1/σ2 + σ2/σ1), σ the singular values of the Jacobian; 2 for a conformal map.
+    double conformal = 0;
+    /// Mean angle (degrees) between ∇u, ∇v and the nearest principal direction, weighted by
+    /// (κ1 − κ2)² · area; NaN without curvature.
+    double angleDeg = 0;
+    /// (1/√A) ∫ |II(∇u/|∇u|, ∇v/|∇v|)|: how far the infinitesimal quads are from planar.
+    double planar = 0;
+    std::size_t folds = 0;
+};
+
+/// @brief Per-sample principal curvatures for ParamQuality (kMax along maxAngle in the sample
+/// frame); empty vectors skip the curvature measures.
+ParamQuality measureParamQuality(const TriangleMeshDomain& domain, const AlignedParam& param,
+                                 const std::vector<double>& kMax, const std::vector<double>& kMin,
+                                 const std::vector<double>& maxAngle);
+
+} // namespace quadcrust::layout

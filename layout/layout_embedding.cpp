@@ -1,0 +1,418 @@
+// SPDX-License-Identifier: MPL-2.0
+/// @file layout_embedding.cpp
+/// @brief Guiding field, arc constraints and the constrained parameterisation of a layout.
+#include "layout/layout_embedding.h"
+
+#include "io/errors.h"
+#include "layout/covering.h"
+#include "layout/detail/vec.h"
+#include "layout/dual_loop_layout.h"
+#include "layout/refinement.h"
+#include "layout/singularities.h"
+#include "layout/triangle_mesh_domain.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <set>
+#include <utility>
+
+namespace quadcrust::layout {
+
+namespace detail {
+
+std::uint32_t proposeNodeMove(const TriangleMeshDomain& d, const AlignedParam& param, std::uint32_t v, double damping,
+                              double scale, const std::vector<char>& occupied)
+{
+    using layout::detail::V3;
+    const DomainCell& cell = d.cell(v);
+    if (cell.boundary || cell.cycle.empty()) return kNoIndex;
+    // Tangent plane at the vertex: the common 2D chart of its 1-ring (the thesis uses the
+    // geodesic polar map; the orthogonal projection is a simpler chart with the same origin).
+    std::vector<std::uint32_t> ring;
+    V3 n{0, 0, 0};
+    for (const CellStep& st : cell.cycle) {
+        const std::uint32_t s = st.forward ? d.link(st.link).a : d.link(st.link).b;
+        ring.push_back(s);
+        n = layout::detail::add(n, layout::detail::scale(d.frame(s).normal, d.sampleArea(s)));
+    }
+    if (layout::detail::norm(n) <= 0) return kNoIndex;
+    n = layout::detail::normalized(n);
+    const V3 p0 = cell.position;
+    V3 t1 = layout::detail::sub(d.frame(ring[0]).e1, layout::detail::scale(n, layout::detail::dot(n, d.frame(ring[0]).e1)));
+    if (layout::detail::norm(t1) <= 1e-12) return kNoIndex;
+    t1 = layout::detail::normalized(t1);
+    const V3 t2 = layout::detail::cross(n, t1);
+    const auto flat = [&](const V3& q) {
+        const V3 r = layout::detail::sub(q, p0);
+        return Vec2{layout::detail::dot(r, t1), layout::detail::dot(r, t2)};
+    };
+    struct Tri {
+        Vec2 p[3];
+        int at = 0; // corner of the node's vertex
+        Vec2 uv[3];
+        Vec2 U;
+    };
+    std::vector<Tri> tris;
+    double meanEdge = 0;
+    for (std::uint32_t s : ring) {
+        Tri t;
+        const auto cells = d.sampleCells(s);
+        for (int i = 0; i < 3; ++i) {
+            t.p[i] = flat(d.cell(cells[i]).position);
+            t.uv[i] = param.cornerUV[s][std::size_t(i)];
+            if (cells[i] == v) t.at = i;
+            else meanEdge += std::hypot(t.p[i][0], t.p[i][1]);
+        }
+        const Vec3 u = directionInFrame(d.frame(s), param.chartAngle[s]);
+        Vec2 U = flat(layout::detail::add(p0, u));
+        const double len = std::hypot(U[0], U[1]);
+        if (len <= 1e-12) return kNoIndex;
+        t.U = {scale * U[0] / len, scale * U[1] / len};
+        tris.push_back(t);
+    }
+    meanEdge /= double(2 * tris.size());
+    // Local residual with u, v and the field held (6.6.1), the node's vertex at @p x.
+    const auto energy = [&](const Vec2& x) {
+        double e = 0;
+        for (const Tri& t : tris) {
+            Vec2 p[3] = {t.p[0], t.p[1], t.p[2]};
+            p[t.at] = x;
+            const double a2 = (p[1][0] - p[0][0]) * (p[2][1] - p[0][1]) - (p[1][1] - p[0][1]) * (p[2][0] - p[0][0]);
+            if (a2 <= 0) return std::numeric_limits<double>::infinity();
+            Vec2 gu{0, 0}, gv{0, 0};
+            for (int i = 0; i < 3; ++i) {
+                const Vec2& q1 = p[(i + 1) % 3];
+                const Vec2& q2 = p[(i + 2) % 3];
+                const Vec2 g{-(q2[1] - q1[1]) / a2, (q2[0] - q1[0]) / a2};
+                for (int k = 0; k < 2; ++k) {
+                    gu[k] += t.uv[i][0] * g[k];
+                    gv[k] += t.uv[i][1] * g[k];
+                }
+            }
+            const Vec2 V{-t.U[1], t.U[0]};
+            e += 0.5 * a2 *
+                 ((gu[0] - t.U[0]) * (gu[0] - t.U[0]) + (gu[1] - t.U[1]) * (gu[1] - t.U[1]) +
+                  (gv[0] - V[0]) * (gv[0] - V[0]) + (gv[1] - V[1]) * (gv[1] - V[1]));
+        }
+        return e;
+    };
+    const double eps = 1e-3 * meanEdge;
+    const Vec2 grad{(energy({eps, 0}) - energy({-eps, 0})) / (2 * eps), (energy({0, eps}) - energy({0, -eps})) / (2 * eps)};
+    const double g = std::hypot(grad[0], grad[1]);
+    if (!std::isfinite(g) || g <= 0) return kNoIndex;
+    // Step length α·(2/3)·|d̃| along −d̃ (6.6.2); the node goes to the ring vertex nearest to
+    // the target point, or stays.
+    const double l = damping * (2.0 / 3.0) * g;
+    const Vec2 q{-l * grad[0] / g, -l * grad[1] / g};
+    std::uint32_t best = kNoIndex;
+    double bestDist = std::hypot(q[0], q[1]);
+    for (std::uint32_t s : ring) {
+        const auto cells = d.sampleCells(s);
+        for (std::uint32_t c : cells) {
+            if (c == v || occupied[c] || d.cell(c).boundary) continue;
+            const Vec2 p = flat(d.cell(c).position);
+            const double dist = std::hypot(p[0] - q[0], p[1] - q[1]);
+            if (dist < bestDist - 1e-12 * meanEdge) bestDist = dist, best = c;
+        }
+    }
+    return best;
+}
+
+} // namespace detail
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
+
+bool hasCorner(const TriangleMeshDomain& d, std::uint32_t s, std::uint32_t c)
+{
+    const auto cells = d.sampleCells(s);
+    return std::find(cells.begin(), cells.end(), c) != cells.end();
+}
+
+/// The link between two samples sharing an edge; kNoIndex if they only share a vertex.
+std::uint32_t linkBetween(const TriangleMeshDomain& d, std::uint32_t a, std::uint32_t b)
+{
+    for (std::uint32_t l : d.sampleLinks(a)) {
+        const DomainLink& k = d.link(l);
+        if ((k.a == a && k.b == b) || (k.a == b && k.b == a)) return l;
+    }
+    return kNoIndex;
+}
+
+} // namespace
+
+LayoutEmbedding embedLayout(const TriangleMeshDomain& input, const CrossField& field,
+                            const std::vector<Singularity>& singularities, const DualLoopLayout& layout,
+                            const LayoutEmbeddingOptions& opts)
+{
+    const QuadLayoutGraph& graph = layout.graph;
+    if (!graph.validity.valid)
+        throw InputError("", "layout embedding: the layout is not valid (" + graph.validity.failure + ")");
+    LayoutEmbedding out;
+    const auto t0 = Clock::now();
+
+    // === The mesh and field the layout refers to (refinement repeated exactly)
+    std::vector<std::uint32_t> inputSample; // per sample of the domain: the input sample it lies in
+    CrossField guide;
+    if (layout.stats.refinements > 0) {
+        RefinedDomain current;
+        for (int level = 1; level <= layout.stats.refinements; ++level) {
+            current = level == 1 ? refineForLayout(input, field, singularities)
+                                 : refineForLayout(*current.domain, current.field, current.singularities);
+            if (level == 1) inputSample = current.parentSample;
+            else
+                for (std::uint32_t& p : current.parentSample) p = inputSample[p];
+            if (level > 1) inputSample = current.parentSample;
+        }
+        out.refined = current.domain;
+        guide = current.field;
+    } else {
+        guide = field;
+    }
+    const TriangleMeshDomain& d = out.domain(input);
+    if (graph.regions.sampleRegion.size() != d.sampleCount())
+        throw InputError("", "layout embedding: the layout does not belong to this mesh");
+
+    // The loops were lifted in this field: their M4 vertices name its sheets.
+    const BranchedCovering m4(d, guide, 4);
+    const CrossField loopField = guide;
+
+    // === Guiding field: every singularity onto its node's vertex
+    for (const LayoutNode& n : graph.nodes) {
+        if (n.cell == kNoIndex) continue;
+        for (std::uint32_t si : n.singularities) {
+            const std::uint32_t from = layout.singularities[si].cell;
+            if (from == n.cell) continue;
+            const std::vector<CellStep> path = d.cellPath(from, n.cell);
+            const int quarters = layout.singularities[si].indexQuarters;
+            for (int q = 0; q < std::abs(quarters); ++q) {
+                std::uint32_t at = from;
+                for (const CellStep& st : path) {
+                    // One quarter of index moves along the link's edge (see moveQuarter in
+                    // singularities.cpp); negative indices move the other way round.
+                    const bool fromFirst = d.link(st.link).cells[0] == at;
+                    guide.periodJump[st.link] += (fromFirst ? -1 : 1) * (quarters > 0 ? 1 : -1);
+                    const auto& cells = d.link(st.link).cells;
+                    at = st.forward ? cells[1] : cells[0];
+                }
+            }
+            ++out.movedSingularities;
+        }
+    }
+    if (out.movedSingularities) resolveAngles(d, guide, opts.field);
+    {
+        const std::vector<int> idx = cellIndices(d, guide);
+        std::vector<int> expected(d.cellCount(), 0);
+        for (const LayoutNode& n : graph.nodes)
+            if (n.cell != kNoIndex) expected[n.cell] = 4 - n.valence;
+        for (std::uint32_t c = 0; c < d.cellCount(); ++c) out.topologyMismatches += idx[c] != expected[c];
+    }
+    out.secondsField = since(t0);
+
+    // === Node connection constraints
+    const auto t1 = Clock::now();
+    std::vector<std::set<std::pair<std::uint32_t, std::uint32_t>>> loopEdges(layout.loops.size());
+    for (std::size_t i = 0; i < layout.loops.size(); ++i) {
+        const auto& v = layout.loops[i].vertices;
+        for (std::size_t j = 0; j < v.size(); ++j) {
+            const std::uint32_t a = v[j].cell, b = v[(j + 1) % v.size()].cell;
+            loopEdges[i].insert({std::min(a, b), std::max(a, b)});
+        }
+    }
+    std::vector<IsoLineConstraint> cons;
+    std::vector<std::uint32_t> consArc;
+    out.arcLabel.assign(graph.arcs.size(), -1);
+    for (std::size_t ai = 0; ai < graph.arcs.size(); ++ai) {
+        const LayoutArc& arc = graph.arcs[ai];
+        const std::vector<std::uint32_t>& chain = arc.faceChain;
+        const LayoutNode& n0 = graph.nodes[arc.nodes[0]];
+        const LayoutNode& n1 = graph.nodes[arc.nodes[1]];
+        if (chain.empty()) {
+            ++out.unconstrainedArcs;
+            continue;
+        }
+        // A node without a vertex (a region too narrow for one) sits at its face's centroid.
+        const std::uint32_t c0 = n0.cell != kNoIndex && hasCorner(d, chain.front(), n0.cell) ? n0.cell : kNoIndex;
+        const std::uint32_t c1 = n1.cell != kNoIndex && hasCorner(d, chain.back(), n1.cell) ? n1.cell : kNoIndex;
+        if (arc.loop >= layout.loops.size() || (c0 == kNoIndex && !n0.singularities.empty()) ||
+            (c1 == kNoIndex && !n1.singularities.empty())) {
+            ++out.unconstrainedArcs;
+            continue;
+        }
+        // Where the chain crosses its loop: the direction the loop follows there (its M4 sheet
+        // in the face before the crossing) decides the label.
+        int label = -1;
+        std::size_t at = 0;
+        const auto& lv = layout.loops[arc.loop].vertices;
+        std::vector<std::uint32_t> m4At(d.cellCount(), kNoIndex);
+        for (const LoopVertex& v : lv) m4At[v.cell] = v.m4Vertex;
+        for (std::size_t i = 0; i + 1 < chain.size() && label < 0; ++i) {
+            const std::uint32_t l = linkBetween(d, chain[i], chain[i + 1]);
+            if (l == kNoIndex) continue;
+            const DomainLink& k = d.link(l);
+            std::uint32_t e[2], n = 0;
+            for (std::uint32_t c : d.sampleCells(k.a))
+                if (hasCorner(d, k.b, c) && n < 2) e[n++] = c;
+            if (n != 2 || !loopEdges[arc.loop].count({std::min(e[0], e[1]), std::max(e[0], e[1])})) continue;
+            for (int sheet = 0; sheet < 4 && label < 0; ++sheet)
+                if (m4.liftedCell(e[0], m4.liftedSample(chain[i], sheet)) == m4At[e[0]]) {
+                    // The loop's direction there, against the guiding field's angle (re-solved
+                    // angles move continuously, so the nearest quarter turn is the sheet's).
+                    const double dirAngle = loopField.theta[chain[i]] + sheet * (M_PI / 2);
+                    label = int(std::lround((dirAngle - guide.theta[chain[i]]) / (M_PI / 2)) % 2 + 2) % 2;
+                }
+            at = i;
+            if (label < 0) break;
+        }
+        if (label < 0) {
+            ++out.unconstrainedArcs;
+            continue;
+        }
+        IsoLineConstraint c;
+        c.faceChain = chain;
+        c.startCell = c0;
+        c.endCell = c1;
+        c.label = label;
+        c.labelAt = at;
+        cons.push_back(std::move(c));
+        consArc.push_back(std::uint32_t(ai));
+        out.arcLabel[ai] = label;
+    }
+    out.constrainedArcs = cons.size();
+
+    // === Solve: the seamless map for reference, then with the layout's constraints
+    const AlignedParam free = computeAlignedParam(d, guide, {}, opts.param);
+    out.unconstrainedEnergy = free.energy;
+    {
+        AlignedParamOptions measure = opts.param;
+        measure.enforceConstraints = false;
+        const AlignedParam seamless = computeAlignedParam(d, guide, cons, measure);
+        for (const Vec2& delta : seamless.constraintDelta)
+            out.labelDisagreements += std::abs(delta[0]) > std::abs(delta[1]);
+    }
+    out.param = computeAlignedParam(d, guide, cons, opts.param);
+    out.initialEnergy = out.param.energy;
+    out.energyHistory.push_back(out.param.energy);
+    out.secondsParam = since(t1);
+
+    // === Node optimisation (6.5): estimated descent steps, accepted while the residual falls
+    const auto t2 = Clock::now();
+    out.nodeCell.resize(graph.nodes.size());
+    for (std::size_t i = 0; i < graph.nodes.size(); ++i) out.nodeCell[i] = graph.nodes[i].cell;
+    if (opts.maxNodeSteps > 0 && !cons.empty()) {
+        // Nodes move when every constrained arc at them starts or ends at their vertex.
+        std::vector<char> movable(graph.nodes.size(), 0);
+        for (std::size_t i = 0; i < graph.nodes.size(); ++i)
+            movable[i] = graph.nodes[i].cell != kNoIndex && !d.cell(graph.nodes[i].cell).boundary;
+        for (std::size_t k = 0; k < cons.size(); ++k) {
+            const LayoutArc& arc = graph.arcs[consArc[k]];
+            if (cons[k].startCell == kNoIndex) movable[arc.nodes[0]] = 0;
+            if (cons[k].endCell == kNoIndex) movable[arc.nodes[1]] = 0;
+        }
+        double stepScale = 1;
+        int halvings = 0;
+        for (int step = 0; step < opts.maxNodeSteps; ++step) {
+            std::vector<char> occupied(d.cellCount(), 0);
+            for (std::uint32_t c : out.nodeCell)
+                if (c != kNoIndex) occupied[c] = 1;
+            // Proposals from the current solution (all nodes at once, as in the thesis).
+            std::vector<std::uint32_t> target(graph.nodes.size(), kNoIndex);
+            std::size_t moves = 0;
+            for (std::size_t i = 0; i < graph.nodes.size(); ++i) {
+                if (!movable[i]) continue;
+                const std::uint32_t t = detail::proposeNodeMove(d, out.param, out.nodeCell[i], opts.stepDamping * stepScale,
+                                                                opts.param.scale, occupied);
+                if (t == kNoIndex) continue;
+                occupied[t] = 1; // one node per vertex, first come first served
+                target[i] = t;
+                ++moves;
+            }
+            if (moves == 0) {
+                if (++halvings > opts.maxHalvings) break;
+                stepScale *= 0.5;
+                continue;
+            }
+            CrossField trialField = guide;
+            std::vector<IsoLineConstraint> trialCons = cons;
+            bool fieldEdited = false;
+            for (std::size_t i = 0; i < graph.nodes.size(); ++i) {
+                if (target[i] == kNoIndex) continue;
+                const std::uint32_t from = out.nodeCell[i], to = target[i];
+                // The link across edge (from, to): its two cells are the edge's ends.
+                std::uint32_t edgeLink = kNoIndex;
+                for (const CellStep& st : d.cell(from).cycle) {
+                    const auto& cc = d.link(st.link).cells;
+                    if ((cc[0] == from && cc[1] == to) || (cc[0] == to && cc[1] == from)) edgeLink = st.link;
+                }
+                if (edgeLink == kNoIndex) continue;
+                const int quarters = 4 - graph.nodes[i].valence;
+                for (int q = 0; q < std::abs(quarters); ++q) {
+                    trialField.periodJump[edgeLink] += (d.link(edgeLink).cells[0] == from ? -1 : 1) * (quarters > 0 ? 1 : -1);
+                    fieldEdited = true;
+                }
+                // Arcs at the node now start in a face at the new vertex, next to the old one.
+                const std::uint32_t face = d.link(edgeLink).a;
+                for (std::size_t k = 0; k < cons.size(); ++k) {
+                    const LayoutArc& arc = graph.arcs[consArc[k]];
+                    IsoLineConstraint& c = trialCons[k];
+                    if (arc.nodes[0] == i && c.startCell == from) {
+                        if (c.faceChain.front() != face) {
+                            c.faceChain.insert(c.faceChain.begin(), face);
+                            ++c.labelAt;
+                        }
+                        c.startCell = to;
+                    }
+                    if (arc.nodes[1] == i && c.endCell == from) {
+                        if (c.faceChain.back() != face) c.faceChain.push_back(face);
+                        c.endCell = to;
+                    }
+                }
+            }
+            if (fieldEdited) resolveAngles(d, trialField, opts.field);
+            AlignedParam trial = computeAlignedParam(d, trialField, trialCons, opts.param);
+            ++out.nodeSolves;
+            if (trial.energy < out.param.energy) {
+                guide = std::move(trialField);
+                cons = std::move(trialCons);
+                out.param = std::move(trial);
+                for (std::size_t i = 0; i < graph.nodes.size(); ++i)
+                    if (target[i] != kNoIndex) out.nodeCell[i] = target[i], ++out.nodeMoves;
+                out.energyHistory.push_back(out.param.energy);
+                ++out.nodeSteps;
+            } else {
+                if (++halvings > opts.maxHalvings) break;
+                stepScale *= 0.5;
+            }
+        }
+    }
+    out.arcChain.assign(graph.arcs.size(), {});
+    for (std::size_t k = 0; k < cons.size(); ++k) out.arcChain[consArc[k]] = cons[k].faceChain;
+    out.secondsNodes = since(t2);
+
+    // === Quality against the input's principal directions
+    const std::vector<SampleCurvature>& curv = field.curvature.samples;
+    std::vector<double> kMax, kMin, maxAngle;
+    if (curv.size() == input.sampleCount()) {
+        kMax.resize(d.sampleCount());
+        kMin.resize(d.sampleCount());
+        maxAngle.resize(d.sampleCount());
+        for (std::uint32_t s = 0; s < d.sampleCount(); ++s) {
+            const std::uint32_t p = inputSample.empty() ? s : inputSample[s];
+            kMax[s] = curv[p].kMax;
+            kMin[s] = curv[p].kMin;
+            maxAngle[s] = inputSample.empty() ? curv[p].maxAngle
+                                              : angleInFrame(d.frame(s), directionInFrame(input.frame(p), curv[p].maxAngle));
+        }
+    }
+    out.quality = measureParamQuality(d, out.param, kMax, kMin, maxAngle);
+    for (std::uint32_t s = 0; s < d.sampleCount(); ++s) out.surfaceArea += d.sampleArea(s);
+    guide.curvature = {};
+    out.guidingField = std::move(guide);
+    return out;
+}
+
+} // namespace quadcrust::layout

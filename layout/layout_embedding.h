@@ -1,0 +1,103 @@
+// SPDX-License-Identifier: MPL-2.0
+/// @file layout_embedding.h
+/// @brief Stage 3 driver, first part (thesis 6.3, 6.4): the guiding field in the topology of
+/// the layout, node connection constraints with a consistent arc labelling, and the
+/// layout-constrained aligned parameterisation with its quality measures (Table 6.2).
+///
+/// Guiding field: the stage-1 field already has one singularity per irregular node where the
+/// layout separated them; singularities that share a node (merged) are moved onto the node's
+/// vertex by editing period jumps along a shortest vertex path, and the angles re-solved with
+/// the integers held (resolveAngles), so every irregular node carries exactly its index
+/// 4 − valence. The field's turning numbers along homology cycles are those of the field the
+/// loops were traced in, which the layout inherits (the loops follow it); the turning-number
+/// construction of 6.3.1 for layouts from other sources is not implemented.
+///
+/// Arc labels: an arc is dual to a loop segment and crosses it once; the loop runs along one
+/// of the field's two directions there, and the arc is iso-parametric in that direction's
+/// parameter (a loop along u crosses arcs of constant u). The label is read where the arc's
+/// face chain crosses its loop and carried along the chain through the transitions. This
+/// replaces the combinatorial propagation (6.4), (6.5) with the loops' own directions.
+///
+/// Nodes are embedded in their representative vertex; a regular node whose region is too narrow
+/// to hold a vertex sits at the centroid of its face. Arcs whose face chain is empty (thin
+/// regions between loops that run along each other have no faces) get no constraint:
+/// reported as unconstrainedArcs.
+/// Node optimisation (6.5) moves nodes between mesh vertices: every node's descent direction
+/// comes from the 1-ring estimator of 6.6.1 (the residual with u, v and the field held, here
+/// differentiated numerically in the vertex's tangent plane), the step length is α·(2/3)·|d̃|
+/// (6.6.2), and the node goes to the ring vertex nearest to the target point; singularities
+/// move with their nodes by period-jump edits, arcs gain the face at the new vertex, the field's
+/// angles and the map are re-solved, and the step is kept only if the residual fell (else the
+/// step length is halved). The thesis' continuous positioning (relocating a vertex under the
+/// node) is not implemented, nor the fold-free last iteration and the traced embedding (6.4.2).
+#pragma once
+
+#include "layout/aligned_param.h"
+#include "layout/cross_field.h"
+
+#include <cstddef>
+#include <memory>
+#include <vector>
+
+namespace quadcrust::layout {
+
+struct DualLoopLayout;
+class TriangleMeshDomain;
+
+/// @brief Options for embedLayout().
+struct LayoutEmbeddingOptions {
+    AlignedParamOptions param;
+    CrossFieldOptions field;   ///< for re-solving the guiding field's angles
+    /// Node optimisation (6.5): descent steps at most (0 = nodes stay at their stage-2
+    /// vertices), halvings of the step after a rejected one, and the damping α of the step
+    /// length α·(2/3)·|d̃| (6.6.2).
+    int maxNodeSteps = 25;
+    int maxHalvings = 5;
+    double stepDamping = 0.75;
+};
+
+/// @brief The constrained parameterisation of a layout.
+struct LayoutEmbedding {
+    /// The refined mesh the layout was built on (null: the input mesh).
+    std::shared_ptr<const TriangleMeshDomain> refined;
+    CrossField guidingField;          ///< on domain(input)
+    AlignedParam param;
+    ParamQuality quality;
+    /// (6.1) of the seamless map without node connection constraints, for comparison.
+    double unconstrainedEnergy = 0;
+    std::vector<int> arcLabel;        ///< per arc: 0 iso-u, 1 iso-v (chart of its crossing face), −1 none
+    std::size_t constrainedArcs = 0, unconstrainedArcs = 0;
+    /// Constrained arcs whose labelled parameter changes more along them than the other one in
+    /// the seamless map without node constraints (a sign of a wrong label; 0 expected).
+    std::size_t labelDisagreements = 0;
+    int movedSingularities = 0;       ///< merged singularities moved onto their node's vertex
+    /// Cells whose index in the guiding field is not 4 − valence of a node there (0 expected).
+    int topologyMismatches = 0;
+    double surfaceArea = 0;           ///< model units²
+    /// Node optimisation: (6.1) before the first step, after every accepted step (never rising),
+    /// accepted steps, node moves over them, and the solves tried.
+    double initialEnergy = 0;
+    std::vector<double> energyHistory;
+    int nodeSteps = 0, nodeMoves = 0, nodeSolves = 0;
+    std::vector<std::uint32_t> nodeCell;            ///< per node: its vertex at the end (kNoIndex: none)
+    std::vector<std::vector<std::uint32_t>> arcChain; ///< per arc: its face chain at the end (empty: unconstrained)
+    double secondsField = 0, secondsParam = 0, secondsNodes = 0;
+
+    const TriangleMeshDomain& domain(const TriangleMeshDomain& input) const { return refined ? *refined : input; }
+};
+
+namespace detail {
+/// @brief The ring vertex node optimisation moves the node at vertex @p v to, or kNoIndex to
+/// stay (exposed for tests).
+std::uint32_t proposeNodeMove(const TriangleMeshDomain& d, const AlignedParam& param, std::uint32_t v, double damping,
+                              double scale, const std::vector<char>& occupied);
+} // namespace detail
+
+/// @brief Parameterises a valid dual loop layout (from buildDualLoopLayout on @p input and
+/// @p field, with @p field's curvature for the quality measures).
+/// @throw InputError if the layout is not valid; RuntimeError if a solve fails
+LayoutEmbedding embedLayout(const TriangleMeshDomain& input, const CrossField& field,
+                            const std::vector<struct Singularity>& singularities, const DualLoopLayout& layout,
+                            const LayoutEmbeddingOptions& opts = {});
+
+} // namespace quadcrust::layout

@@ -1,0 +1,112 @@
+// SPDX-License-Identifier: MPL-2.0
+/// @file layout_embedding_test.cpp
+/// @brief Stage 3: the guiding field and the layout-constrained parameterisation (thesis 6.3, 6.4).
+#include "layout/layout_embedding.h"
+
+#include "io/read.h"
+#include "layout/dual_loop_layout.h"
+#include "layout/singularities.h"
+#include "layout/triangle_mesh_domain.h"
+#include "tests/layout/shapes.h"
+#include "tests/support/test_data.h"
+
+#include <gtest/gtest.h>
+
+#include <cstdio>
+
+using namespace quadcrust;
+using namespace quadcrust::layout;
+
+namespace {
+
+struct LayoutRun {
+    explicit LayoutRun(const io::RawGeometry& g, double featureAngle = 0) : domain(g)
+    {
+        CrossFieldOptions o;
+        o.featureAngleDeg = featureAngle;
+        field = computeCrossField(domain, o);
+        report = findSingularities(domain, field, o);
+        layout = buildDualLoopLayout(domain, field, report.nodes);
+    }
+    TriangleMeshDomain domain;
+    CrossField field;
+    SingularityReport report;
+    DualLoopLayout layout;
+};
+
+} // namespace
+
+/// The cube's layout is its 6 sides; the unfolded cube satisfies every node connection
+/// constraint, so the constrained map is still exact: zero energy, conformal, no folds.
+TEST(LayoutEmbedding, CubeSidesAreExactSquares)
+{
+    const LayoutRun r(test::makeCube(8), 45);
+    ASSERT_TRUE(r.layout.graph.validity.valid);
+    ASSERT_EQ(r.layout.graph.patches.size(), 6u);
+    const LayoutEmbedding e = embedLayout(r.domain, r.field, r.report.nodes, r.layout);
+    EXPECT_EQ(e.constrainedArcs, 12u);
+    EXPECT_EQ(e.unconstrainedArcs, 0u);
+    EXPECT_EQ(e.topologyMismatches, 0);
+    EXPECT_LT(e.param.maxConstraintResidual, 1e-9);
+    EXPECT_EQ(e.labelDisagreements, 0u);
+    EXPECT_LT(e.param.energy / e.surfaceArea, 1e-6);
+    EXPECT_EQ(e.quality.folds, 0u);
+    EXPECT_NEAR(e.quality.conformal, 2.0, 1e-4);
+}
+
+/// The labels have teeth: with every arc's label swapped the constraints force nodes onto
+/// lines across the field, and the map degenerates (energy of the order of the area).
+TEST(LayoutEmbedding, SwappedLabelsBreakTheMap)
+{
+    const LayoutRun r(test::makeCube(8), 45);
+    const LayoutEmbedding e = embedLayout(r.domain, r.field, r.report.nodes, r.layout);
+    const TriangleMeshDomain& d = e.domain(r.domain);
+    std::vector<IsoLineConstraint> swapped;
+    const QuadLayoutGraph& g = r.layout.graph;
+    for (std::size_t a = 0; a < g.arcs.size(); ++a) {
+        IsoLineConstraint c;
+        c.faceChain = g.arcs[a].faceChain;
+        c.startCell = g.nodes[g.arcs[a].nodes[0]].cell;
+        c.endCell = g.nodes[g.arcs[a].nodes[1]].cell;
+        c.labelAt = c.faceChain.size() - 1;
+        // The label the embedding used, read in the last chart, swapped.
+        swapped.push_back(c);
+    }
+    // Solve once with label 0 and once with label 1 everywhere: at most one of them can be the
+    // cube's (every side has arcs of both labels), both are far from exact.
+    for (int lab : {0, 1}) {
+        for (IsoLineConstraint& c : swapped) c.label = lab;
+        const AlignedParam p = computeAlignedParam(d, e.guidingField, swapped);
+        EXPECT_GT(p.energy / e.surfaceArea, 0.05) << "label " << lab;
+    }
+}
+
+/// Shared clean models: the constrained map of the stage-2 layout, its quality (thesis Table
+/// 6.2 measures) and the count of folds before node optimisation.
+TEST(LayoutEmbedding, SharedModels)
+{
+    const std::string dir = test::sharedDataDir();
+    if (dir.empty()) return;
+    for (const char* file : {"clean/eight.off", "clean/block.off"}) {
+        SCOPED_TRACE(file);
+        const LayoutRun r(io::read(dir + "/" + file));
+        ASSERT_TRUE(r.layout.graph.validity.valid);
+        const LayoutEmbedding e = embedLayout(r.domain, r.field, r.report.nodes, r.layout);
+        std::printf("[ stage3 ] %-18s patches %4zu | arcs %zu constrained, %zu not | E %.4g (seamless %.4g) per area | "
+                    "confor %.4f | angle %.2f deg | planar %.3f | folds %zu | label disagreements %zu | moved %d | mismatches %d | residual %.2g | node steps %d (moves %d, solves %d) E_init %.4g\n",
+                    file, r.layout.graph.patches.size(), e.constrainedArcs, e.unconstrainedArcs,
+                    e.param.energy / e.surfaceArea, e.unconstrainedEnergy / e.surfaceArea, e.quality.conformal,
+                    e.quality.angleDeg, e.quality.planar, e.quality.folds, e.labelDisagreements, e.movedSingularities, e.topologyMismatches,
+                    e.param.maxConstraintResidual, e.nodeSteps, e.nodeMoves, e.nodeSolves, e.initialEnergy / e.surfaceArea);
+        EXPECT_EQ(e.topologyMismatches, 0);
+        EXPECT_LT(e.param.maxConstraintResidual, 1e-8);
+        EXPECT_GE(e.param.energy, e.unconstrainedEnergy * (1 - 1e-9));
+        // Node optimisation: accepted steps never raise the residual, and it does fall here.
+        ASSERT_EQ(e.energyHistory.size(), std::size_t(e.nodeSteps) + 1);
+        for (std::size_t i = 1; i < e.energyHistory.size(); ++i) EXPECT_LT(e.energyHistory[i], e.energyHistory[i - 1]);
+        EXPECT_GT(e.nodeSteps, 0);
+        EXPECT_LT(e.param.energy, 0.9 * e.initialEnergy);
+        EXPECT_DOUBLE_EQ(e.energyHistory.front(), e.initialEnergy);
+        EXPECT_DOUBLE_EQ(e.energyHistory.back(), e.param.energy);
+    }
+}
