@@ -15,6 +15,7 @@ add_library(quadcrust_geodesy STATIC
   stvd_meta_graph.cpp
   lanthier.cpp
   discrete_metric.cpp
+  detail/quadratic_program.cpp
   mesh_fast_marching.cpp
   crust_distance.cpp
   crust_sweep.cpp

@@ -7,6 +7,7 @@
 #include "geodesy/detail/closest_point.h"
 #include "geodesy/detail/crust_kernel.h"
 #include "geodesy/detail/point_planes.h"
+#include "geodesy/detail/stvd_core.h"
 #include "io/errors.h"
 #include "io/progress.h"
 #include "io/raw_geometry.h"
@@ -21,6 +22,7 @@
 #include <algorithm>
 #include <cassert>
 #include <cmath>
+#include <optional>
 #include <sstream>
 #include <string>
 #include <utility>
@@ -123,6 +125,57 @@ private:
 
     std::vector<Entry> mHeap;
     std::vector<std::uint32_t> mSlot; ///< per node: its index in mHeap, or kAbsent
+};
+
+/// @brief The StvdCore graph adaptor of the crust (3D STVD, 9.6.2): nodes with their
+/// 6-neighbours, edges as 3D vectors between the node positions, measured with the Euclidean
+/// norm. A node's link is its predecessor itself.
+class CrustStvdGraph {
+public:
+    using Node = NodeId;
+    struct Step {
+        NodeId from, to;
+    };
+    using Link = NodeId;
+    static constexpr Link kNoLink = voxel::NodeComplex::kNoNode;
+
+    CrustStvdGraph(const voxel::NodeComplex& nodes, const std::vector<Vec3>& position)
+        : mNodes(nodes), mPosition(position)
+    {
+    }
+
+    template <class F>
+    void forEachStep(Node v, F&& f) const
+    {
+        for (int dir = 0; dir < 6; ++dir) {
+            const NodeId m = mNodes.neighbor(v, dir);
+            if (m != voxel::NodeComplex::kNoNode) f(m, Step{v, m});
+        }
+    }
+    double stepLength(const Step& s) const { return norm(mPosition[s.to] - mPosition[s.from]); }
+    Link link(const Step& s) const { return s.from; }
+    Node linkOrigin(Link l) const { return l; }
+
+    /// @brief Volumetric chains skip the unfolding (9.6.2): the edge vectors already share ℝ³,
+    /// so their sum telescopes to the chord from the chain's first node to its end, taken as
+    /// one difference of positions rather than summed edge by edge (one rounding, not k).
+    class Chain {
+    public:
+        explicit Chain(const std::vector<Vec3>& position) : mPosition(position) {}
+        void start(const Step& s) { mEnd = &mPosition[s.to]; }
+        void extend(Link l) { mFirst = l; }
+        double measure() const { return norm(*mEnd - mPosition[mFirst]); }
+
+    private:
+        const std::vector<Vec3>& mPosition;
+        const Vec3* mEnd = nullptr;
+        NodeId mFirst = voxel::NodeComplex::kNoNode;
+    };
+    Chain chain(int) const { return Chain(mPosition); }
+
+private:
+    const voxel::NodeComplex& mNodes;
+    const std::vector<Vec3>& mPosition;
 };
 
 } // namespace
@@ -285,45 +338,44 @@ void CrustDistanceSolver::Impl::propagate(std::vector<double>& dist, CrustDistan
     FrontQueue heap(N);
     for (std::size_t n = 0; n < N; ++n)
         if (dist[n] < kInf) heap.push(NodeId(n), dist[n]);
-    const bool stvd = opts.update == CrustUpdate::Stvd;
-    // STVD: the predecessor tree; a node's value is measured over the chain of its last k
-    // edges (9.6: the sum vector of an unfolded chain; on projected nodes the chord).
-    std::vector<NodeId> pred(stvd ? N : 0, voxel::NodeComplex::kNoNode);
     std::uint64_t updates = 0, finalised = 0;
     quadcrust::detail::ProgressPhase phase(opts.progress, "fast marching", N);
+    // STVD: the shared core (detail::StvdCore) on the node graph, with its predecessor tree.
+    const CrustStvdGraph stvdGraph(nodes, position);
+    std::optional<detail::StvdCore<CrustStvdGraph>> stvd;
+    if (opts.update == CrustUpdate::Stvd) stvd.emplace(stvdGraph, N, opts.k);
+    auto isFinal = [&](NodeId n) { return final[n] != 0; };
+    auto value = [&](NodeId n) { return dist[n]; };
+    auto offer = [&](NodeId m, double best, NodeId) {
+        ++updates;
+        if (!(best < dist[m])) return false;
+        dist[m] = best;
+        heap.push(m, best);
+        if (polar) updatePolar(*polar, dist, final, m);
+        return true;
+    };
 
     while (!heap.empty()) {
         const auto [d, p] = heap.pop();
         final[p] = 1;
         if ((++finalised & 0xFFFF) == 0) phase.update(finalised);
+        if (stvd) {
+            stvd->relax(p, d, isFinal, value, offer);
+            continue;
+        }
         const Vec3& pp = position[p];
         for (int dir = 0; dir < 6; ++dir) {
             const NodeId m = nodes.neighbor(p, dir);
             if (m == voxel::NodeComplex::kNoNode || final[m]) continue;
-            ++updates;
-            double best = dist[m];
-            if (stvd) {
-                const Vec3& pm = position[m];
-                NodeId a = p;
-                for (int j = 0; j < opts.k && a != voxel::NodeComplex::kNoNode; ++j, a = pred[a]) {
-                    const double c = dist[a] + norm(pm - position[a]);
-                    if (c < best) best = c, pred[m] = p;
-                }
-            } else {
-                best = detail::relaxNode(opts.update, pp, d, dir ^ 1, position[m], best, h,
-                                         [&](int e, const Vec3*& pos, double& value) {
-                                             const NodeId q = nodes.neighbor(m, e);
-                                             if (q == voxel::NodeComplex::kNoNode || !final[q]) return false;
-                                             pos = &position[q];
-                                             value = dist[q];
-                                             return true;
-                                         });
-            }
-            if (best < dist[m]) {
-                dist[m] = best;
-                heap.push(m, best);
-                if (polar) updatePolar(*polar, dist, final, m);
-            }
+            const double best = detail::relaxNode(opts.update, pp, d, dir ^ 1, position[m], dist[m], h,
+                                                  [&](int e, const Vec3*& pos, double& v) {
+                                                      const NodeId q = nodes.neighbor(m, e);
+                                                      if (q == voxel::NodeComplex::kNoNode || !final[q]) return false;
+                                                      pos = &position[q];
+                                                      v = dist[q];
+                                                      return true;
+                                                  });
+            offer(m, best, p);
         }
     }
     out.updates = updates;
@@ -337,6 +389,8 @@ CrustDistanceSolver::CrustDistanceSolver(const io::RawGeometry& geom, const voxe
                                          const CrustDistanceOptions& opts)
     : mImpl(std::make_unique<Impl>(geom, crust, nodes, normals, opts))
 {
+    if (opts.update == CrustUpdate::Stvd && opts.k < 1)
+        throw InputError(geom.sourcePath, "STVD depth k must be >= 1, got " + std::to_string(opts.k));
     if (opts.update == CrustUpdate::FirstOrder) mImpl->opts.placement = NodePlacement::Lattice;
     mImpl->placeNodes();
 }

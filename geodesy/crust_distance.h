@@ -26,6 +26,7 @@
 /// - Stvd: 3D Short-Term Vector Dijkstra (9.6.2): Dijkstra on the node graph whose candidate
 ///   for m via p is the best over the chain of p's last k predecessors a of d(a) + |m − a| —
 ///   the isotropic sum-vector measure of the chain (the node positions are the unfolded chain).
+///   The same STVD core as surface STVD (geodesy/stvd.h) runs it.
 /// Propagation is sequential and ordered by (distance, node id), so results do not depend on the
 /// thread count. Only the construction (node placement) runs in parallel.
 #pragma once
@@ -119,6 +120,7 @@ public:
     /// @brief Prepares node positions for @p nodes of @p crust (rasterised from @p geom, with
     /// face records for meshes and vertex records for point sets). @p normals may be null; the
     /// referenced objects must outlive the solver.
+    /// @throw InputError if the update is CrustUpdate::Stvd and the depth k is below 1
     CrustDistanceSolver(const io::RawGeometry& geom, const voxel::Crust& crust,
                         const voxel::NodeComplex& nodes, const voxel::NodeNormals* normals,
                         const CrustDistanceOptions& opts = {});

@@ -8,6 +8,7 @@
 #include "io/errors.h"
 
 #include <algorithm>
+#include <cmath>
 #include <limits>
 #include <string>
 
@@ -147,6 +148,41 @@ std::size_t StvdMetaGraph::forbidMeshEdges(const std::vector<char>& meshEdgeMask
 
 void StvdMetaGraph::clearForbidden() { std::fill(mForbidden.begin(), mForbidden.end(), 0); }
 
+void StvdMetaGraph::setMeshEdgeCostFactors(const std::vector<double>& meshEdgeFactor)
+{
+    const SurfaceMesh& mesh = *mMesh;
+    if (meshEdgeFactor.size() != mesh.edgeCount())
+        throw InputError("", "meta-graph: " + std::to_string(meshEdgeFactor.size()) + " cost factors for " +
+                                 std::to_string(mesh.edgeCount()) + " edges");
+    bool all1 = true;
+    for (std::size_t i = 0; i < meshEdgeFactor.size(); ++i) {
+        const double f = meshEdgeFactor[i];
+        if (!(f > 0) || !std::isfinite(f))
+            throw InputError("", "meta-graph: cost factor of edge " + std::to_string(i) + " is " + std::to_string(f) +
+                                     ", not a positive finite number");
+        all1 = all1 && f == 1;
+    }
+    if (all1) {
+        clearCostFactors();
+        return;
+    }
+    mFactor.resize(mTarget.size());
+    for (std::uint32_t e = 0; e < mTarget.size(); ++e) {
+        double len = 0, scaled = 0;
+        std::uint32_t x = mOrigin[e];
+        for (const std::uint32_t* s = chainBegin(e); s != chainEnd(e); ++s) {
+            const std::uint32_t y = mesh.slotTarget(*s);
+            const double l = norm(mesh.position(y) - mesh.position(x));
+            len += l;
+            scaled += l * meshEdgeFactor[mesh.slotEdge(*s)];
+            x = y;
+        }
+        mFactor[e] = float(len > 0 ? scaled / len : 1.0);
+    }
+}
+
+void StvdMetaGraph::clearCostFactors() { std::vector<float>().swap(mFactor); }
+
 MetaGraphResult StvdMetaGraph::distance(const std::vector<std::uint32_t>& sources,
                                         const MetaGraphQuery& query, ProgressSink* progress) const
 {
@@ -167,7 +203,7 @@ MetaGraphResult StvdMetaGraph::distance(const std::vector<std::uint32_t>& source
             if (search.final[w] || mForbidden[e]) continue;
             VertexFlags to = r.flags[v];
             if (query.transition && !query.transition(e, r.flags[v], to)) continue;
-            if (offer(w, d + mWeight[e], v)) {
+            if (offer(w, d + cost(e), v)) {
                 r.predecessorMetaEdge[w] = e;
                 r.flags[w] = to;
             }

@@ -3,7 +3,8 @@
 /// @brief STVD on a precomputed meta-graph of k-disc edge chains (thesis 5.2.1): every chain of
 /// up to k mesh edges becomes one meta-edge weighted by the STVD chain measurement, and the
 /// propagation reduces to Dijkstra on that graph. The graph is exposed so that callers (the dual
-/// loops of stage 2) can forbid meta-edges and carry per-vertex flags such as loop whiskers.
+/// loops of stage 2) can forbid meta-edges, scale their costs, and carry per-vertex flags such
+/// as loop whiskers.
 #pragma once
 
 #include "geodesy/surface_distance.h"
@@ -76,7 +77,25 @@ public:
     void clearForbidden();
     /// @}
 
-    /// @brief Dijkstra on the meta-graph from @p sources.
+    /// @name Cost factors (persist across queries until cleared): the propagation steps along
+    /// meta-edge e at cost(e) = weight(e) · costFactor(e) instead of weight(e), e.g. so that a
+    /// caller can make paths along curves it already has dearer without forbidding them.
+    /// @{
+    /// @brief Sets every meta-edge's factor to the length-weighted mean of @p meshEdgeFactor
+    /// over the mesh edges of its chain (Euclidean edge lengths), so a chain that runs along
+    /// marked edges for half its length gets half the extra cost.
+    /// @param meshEdgeFactor one positive finite entry per mesh edge (SurfaceMesh edge ids);
+    ///        1 leaves an edge as it is
+    /// @throw InputError for a wrong size or an entry that is not positive and finite
+    void setMeshEdgeCostFactors(const std::vector<double>& meshEdgeFactor);
+    /// @brief Back to weight(e) for every meta-edge.
+    void clearCostFactors();
+    double costFactor(std::uint32_t e) const { return mFactor.empty() ? 1.0 : double(mFactor[e]); }
+    /// @brief What a propagation step along @p e costs: weight(e) · costFactor(e).
+    double cost(std::uint32_t e) const { return mFactor.empty() ? mWeight[e] : mWeight[e] * double(mFactor[e]); }
+    /// @}
+
+    /// @brief Dijkstra on the meta-graph from @p sources with step costs cost(e).
     /// @throw InputError for bad sources or a sourceFlags count that differs from the sources
     MetaGraphResult distance(const std::vector<std::uint32_t>& sources, const MetaGraphQuery& query = {},
                              ProgressSink* progress = nullptr) const;
@@ -87,6 +106,7 @@ private:
     std::vector<std::uint32_t> mOffsets, mOrigin, mTarget, mChainOffsets, mChain;
     std::vector<double> mWeight;
     std::vector<char> mForbidden;
+    std::vector<float> mFactor; ///< empty: all 1 (no memory for graphs that never set factors)
 };
 
 } // namespace quadcrust::geodesy

@@ -35,7 +35,7 @@ struct SurfaceDistanceResult {
 /// @brief The algorithms behind surfaceDistance().
 enum class SurfaceDistanceMethod {
     Dijkstra,      ///< edge graph, edge lengths under the edge norms (9.5)
-    Stvd,          ///< Short-Term Vector Dijkstra with depth k (9.6)
+    Stvd,          ///< Short-Term Vector Dijkstra with depth k on the polygons' edges (9.6, 9.6.2)
     StvdMetaGraph, ///< Dijkstra on the precomputed k-disc meta-graph (5.2.1)
     Lanthier,      ///< Steiner points on edges, face-crossing edges under face norms (9.5)
     FastMarching,  ///< Fast Marching on the discrete metric (9.4.1, 9.5)

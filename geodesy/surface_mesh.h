@@ -12,6 +12,7 @@
 
 #include "geodesy/vec3.h"
 
+#include <array>
 #include <cstddef>
 #include <cstdint>
 #include <limits>
@@ -31,6 +32,12 @@ inline constexpr std::uint32_t kNone = std::numeric_limits<std::uint32_t>::max()
 /// Polygons of degree > 3 are fan-triangulated; faces of degree < 3 and triangles with a
 /// repeated corner index contribute no triangle (they span no area and no new edge). Slot s of
 /// vertex v is the half-edge v → slotTarget(s) for s in [slotBegin(v), slotEnd(v)).
+///
+/// The polygon edge graph: algorithms that only walk edges (STVD, thesis 9.6.2) can run on the
+/// input polygons themselves. Every side of an input polygon is an edge here; the diagonals the
+/// fan triangulation adds are marked (isPolygonEdge() false), and polygonSlotAngle() gives the
+/// polar angles of the 1-ring made of the polygons' corners. A polygon with a repeated corner
+/// index counts as its fan triangles. On a triangle mesh both graphs are the same.
 ///
 /// Polar angles: around a vertex whose incident triangles form one consistently oriented fan,
 /// the angle of each outgoing half-edge is the running sum of triangle corner angles
@@ -92,6 +99,20 @@ public:
     std::uint32_t findSlot(std::uint32_t a, std::uint32_t b) const;
     /// @}
 
+    /// @name The polygon edge graph (see class doc).
+    /// @{
+    /// @brief False only for a diagonal of the fan triangulation that is no input polygon's side.
+    bool isPolygonEdge(std::uint32_t e) const { return mEdgeIsSide.empty() || mEdgeIsSide[e] != 0; }
+    /// @brief Number of edges that are diagonals only (0 for a triangle mesh).
+    std::size_t diagonalCount() const { return mDiagonals; }
+    /// @brief Polar angle of slot @p s in its origin's polygon 1-ring, radians, built from the
+    /// polygons' corner angles by the same rules as slotAngle() (equal to it on a triangle
+    /// mesh); NaN for the slots of a diagonal.
+    double polygonSlotAngle(std::uint32_t s) const { return mPolySlotAngle.empty() ? mSlotAngle[s] : mPolySlotAngle[s]; }
+    /// @brief Total polar angle of the polygon 1-ring of @p v (2π unless boundary).
+    double polygonRingAngle(std::uint32_t v) const { return mPolyRingAngle.empty() ? mRingAngle[v] : mPolyRingAngle[v]; }
+    /// @}
+
     /// @brief Mean edge length (model units); 0 for a mesh without edges.
     double meanEdgeLength() const;
 
@@ -106,6 +127,10 @@ private:
     std::vector<std::uint32_t> mVertexFaceOffsets, mVertexFaces;
     std::vector<std::uint32_t> mSlotOffsets, mSlotTarget, mSlotEdge, mSlotTwin;
     std::vector<double> mSlotAngle, mRingAngle;
+    // Polygon edge graph; all empty when no input polygon has a diagonal.
+    std::vector<std::uint8_t> mEdgeIsSide;
+    std::size_t mDiagonals = 0;
+    std::vector<double> mPolySlotAngle, mPolyRingAngle;
 };
 
 } // namespace quadcrust::geodesy

@@ -11,6 +11,7 @@ find_library(SUITESPARSECONFIG_LIBRARY suitesparseconfig REQUIRED)
 add_library(quadcrust_layout STATIC
   surface_domain.cpp
   triangle_mesh_domain.cpp
+  point_domain.cpp
   curvature.cpp
   cross_field.cpp
   singularities.cpp
@@ -25,6 +26,7 @@ add_library(quadcrust_layout STATIC
   # [L3] stage 3
   aligned_param.cpp
   layout_embedding.cpp
+  quad_extraction.cpp
 )
 add_library(quadcrust::layout ALIAS quadcrust_layout)
 target_include_directories(quadcrust_layout PUBLIC ${PROJECT_SOURCE_DIR})

@@ -6,7 +6,9 @@
 #include "io/errors.h"
 #include "layout/cross_field.h"
 #include "layout/detail/greedy_mixed_integer.h"
+#include "layout/detail/union_find.h"
 #include "layout/detail/vec.h"
+#include "geodesy/detail/quadratic_program.h"
 #include "layout/singularities.h"
 #include "layout/triangle_mesh_domain.h"
 
@@ -15,7 +17,6 @@
 #include <algorithm>
 #include <cmath>
 #include <deque>
-#include <numeric>
 #include <string>
 #include <utility>
 
@@ -132,22 +133,6 @@ private:
     std::vector<std::vector<std::uint32_t>> mOccurs;
 };
 
-struct UnionFind {
-    std::vector<std::uint32_t> parent;
-    explicit UnionFind(std::size_t n) : parent(n) { std::iota(parent.begin(), parent.end(), 0u); }
-    std::uint32_t find(std::uint32_t x)
-    {
-        while (parent[x] != x) x = parent[x] = parent[parent[x]];
-        return x;
-    }
-    void unite(std::uint32_t a, std::uint32_t b)
-    {
-        a = find(a);
-        b = find(b);
-        if (a != b) parent[std::max(a, b)] = std::min(a, b);
-    }
-};
-
 /// 2D corner positions of a sample in its frame, and its (signed) area.
 struct FlatTriangle {
     std::array<Vec2, 3> p{};
@@ -207,11 +192,9 @@ AlignedParam computeAlignedParam(const TriangleMeshDomain& d, const CrossField& 
     }
 
     // === Cut graph: the complement of a dual spanning tree, pruned of dangling branches
-    std::vector<char> inTree(L, 0), seen(S, 0);
-    std::vector<std::uint32_t> componentRoot;
-    for (std::uint32_t root = 0; root < S; ++root) {
-        if (seen[root]) continue;
-        componentRoot.push_back(root);
+    // Breadth-first over samples through the links @p allowed accepts; @p reach(link, from, to)
+    // is called when a sample is reached first.
+    const auto sampleBfs = [&](std::uint32_t root, std::vector<char>& seen, auto&& allowed, auto&& reach) {
         std::deque<std::uint32_t> q{root};
         seen[root] = 1;
         while (!q.empty()) {
@@ -220,12 +203,20 @@ AlignedParam computeAlignedParam(const TriangleMeshDomain& d, const CrossField& 
             for (std::uint32_t l : d.sampleLinks(s)) {
                 const DomainLink& k = d.link(l);
                 const std::uint32_t o = k.a == s ? k.b : k.a;
-                if (seen[o]) continue;
+                if (seen[o] || !allowed(l)) continue;
                 seen[o] = 1;
-                inTree[l] = 1;
+                reach(l, s, o);
                 q.push_back(o);
             }
         }
+    };
+    std::vector<char> inTree(L, 0), seen(S, 0);
+    std::vector<std::uint32_t> componentRoot;
+    for (std::uint32_t root = 0; root < S; ++root) {
+        if (seen[root]) continue;
+        componentRoot.push_back(root);
+        sampleBfs(root, seen, [](std::uint32_t) { return true; },
+                  [&](std::uint32_t l, std::uint32_t, std::uint32_t) { inTree[l] = 1; });
     }
     const std::vector<int> index = cellIndices(d, field);
     std::vector<char> cut(L, 0);
@@ -265,23 +256,12 @@ AlignedParam computeAlignedParam(const TriangleMeshDomain& d, const CrossField& 
     AlignedParam out;
     std::vector<int> turns(S, 0);
     std::fill(seen.begin(), seen.end(), 0);
-    for (std::uint32_t root : componentRoot) {
-        std::deque<std::uint32_t> q{root};
-        seen[root] = 1;
-        while (!q.empty()) {
-            const std::uint32_t s = q.front();
-            q.pop_front();
-            for (std::uint32_t l : d.sampleLinks(s)) {
-                if (cut[l]) continue;
-                const DomainLink& k = d.link(l);
-                const std::uint32_t o = k.a == s ? k.b : k.a;
-                if (seen[o]) continue;
-                seen[o] = 1;
-                turns[o] = mod4(k.a == s ? turns[s] - field.periodJump[l] : turns[s] + field.periodJump[l]);
-                q.push_back(o);
-            }
-        }
-    }
+    for (std::uint32_t root : componentRoot)
+        sampleBfs(root, seen, [&](std::uint32_t l) { return !cut[l]; },
+                  [&](std::uint32_t l, std::uint32_t from, std::uint32_t to) {
+                      const int jump = field.periodJump[l];
+                      turns[to] = mod4(d.link(l).a == from ? turns[from] - jump : turns[from] + jump);
+                  });
     out.cutLink = cut;
     out.transitionTurns.assign(L, 0);
     out.chartAngle.resize(S);
@@ -298,7 +278,7 @@ AlignedParam computeAlignedParam(const TriangleMeshDomain& d, const CrossField& 
     }
 
     // === Unknowns: corners joined across uncut links share (u, v); two per cut link for t
-    UnionFind uf(3 * S);
+    detail::UnionFind uf(3 * S);
     for (std::uint32_t l = 0; l < L; ++l) {
         if (cut[l]) continue;
         const DomainLink& k = d.link(l);
@@ -479,31 +459,9 @@ AlignedParam computeAlignedParam(const TriangleMeshDomain& d, const CrossField& 
         if (!elim.eliminated(i)) column[i] = F++;
     out.freeUnknowns = F;
 
-    // === Energy (6.1) on the corner unknowns, reduced to the free ones
-    std::vector<Eigen::Triplet<double>> hT;
-    Eigen::VectorXd g = Eigen::VectorXd::Zero(Eigen::Index(2 * copies));
+    // === Energy (6.1) on the corner unknowns (per-face weights for stiffening), reduced to the free ones
     std::vector<FlatTriangle> flat(S);
-    for (std::uint32_t s = 0; s < S; ++s) {
-        flat[s] = flatten(d, s);
-        const FlatTriangle& t = flat[s];
-        if (t.area <= 0) continue;
-        const double phi = out.chartAngle[s];
-        const Vec2 U{opts.scale * std::cos(phi), opts.scale * std::sin(phi)};
-        const Vec2 V{-U[1], U[0]};
-        for (int i = 0; i < 3; ++i) {
-            const std::uint32_t ki = copyOf[3 * s + std::uint32_t(i)];
-            g(2 * ki) += t.area * (t.grad[i][0] * U[0] + t.grad[i][1] * U[1]);
-            g(2 * ki + 1) += t.area * (t.grad[i][0] * V[0] + t.grad[i][1] * V[1]);
-            for (int j = 0; j < 3; ++j) {
-                const std::uint32_t kj = copyOf[3 * s + std::uint32_t(j)];
-                const double h = t.area * (t.grad[i][0] * t.grad[j][0] + t.grad[i][1] * t.grad[j][1]);
-                hT.emplace_back(2 * ki, 2 * kj, h);
-                hT.emplace_back(2 * ki + 1, 2 * kj + 1, h);
-            }
-        }
-    }
-    Eigen::SparseMatrix<double> H(Eigen::Index(2 * copies), Eigen::Index(2 * copies));
-    H.setFromTriplets(hT.begin(), hT.end());
+    for (std::uint32_t s = 0; s < S; ++s) flat[s] = flatten(d, s);
     const auto expand = [&](std::uint32_t var, auto&& emit) {
         if (!elim.eliminated(var)) emit(column[var], 1.0);
         else
@@ -514,8 +472,37 @@ AlignedParam computeAlignedParam(const TriangleMeshDomain& d, const CrossField& 
         expand(i, [&](std::uint32_t col, double c) { mT.emplace_back(i, col, c); });
     Eigen::SparseMatrix<double> M(Eigen::Index(2 * copies), Eigen::Index(F));
     M.setFromTriplets(mT.begin(), mT.end());
-    Eigen::SparseMatrix<double> Hr = M.transpose() * H * M;
-    const Eigen::VectorXd gr = M.transpose() * g;
+    Eigen::SparseMatrix<double> Hr;
+    Eigen::VectorXd gr;
+    const auto assemble = [&](const std::vector<double>& weight) {
+        std::vector<Eigen::Triplet<double>> hT;
+        Eigen::VectorXd g = Eigen::VectorXd::Zero(Eigen::Index(2 * copies));
+        for (std::uint32_t s = 0; s < S; ++s) {
+            const FlatTriangle& t = flat[s];
+            if (t.area <= 0) continue;
+            const double w = t.area * weight[s];
+            const double phi = out.chartAngle[s];
+            const Vec2 U{opts.scale * std::cos(phi), opts.scale * std::sin(phi)};
+            const Vec2 V{-U[1], U[0]};
+            for (int i = 0; i < 3; ++i) {
+                const std::uint32_t ki = copyOf[3 * s + std::uint32_t(i)];
+                g(2 * ki) += w * (t.grad[i][0] * U[0] + t.grad[i][1] * U[1]);
+                g(2 * ki + 1) += w * (t.grad[i][0] * V[0] + t.grad[i][1] * V[1]);
+                for (int j = 0; j < 3; ++j) {
+                    const std::uint32_t kj = copyOf[3 * s + std::uint32_t(j)];
+                    const double h = w * (t.grad[i][0] * t.grad[j][0] + t.grad[i][1] * t.grad[j][1]);
+                    hT.emplace_back(2 * ki, 2 * kj, h);
+                    hT.emplace_back(2 * ki + 1, 2 * kj + 1, h);
+                }
+            }
+        }
+        Eigen::SparseMatrix<double> H(Eigen::Index(2 * copies), Eigen::Index(2 * copies));
+        H.setFromTriplets(hT.begin(), hT.end());
+        Hr = M.transpose() * H * M;
+        gr = M.transpose() * g;
+    };
+    std::vector<double> weight(S, 1.0);
+    assemble(weight);
     std::vector<double> fixedValue(F, std::numeric_limits<double>::quiet_NaN());
     {
         // Free translations that no energy term sees (their rows were all redundant) are pinned.
@@ -524,55 +511,171 @@ AlignedParam computeAlignedParam(const TriangleMeshDomain& d, const CrossField& 
             if (!(diag(i) > 1e-14)) fixedValue[i] = 0;
     }
     detail::GreedyRoundingOptions ro;
-    const Eigen::VectorXd y =
+    Eigen::VectorXd y =
         F ? detail::solveGreedyMixedInteger(Hr, gr, std::vector<char>(F, 0), fixedValue, ro) : Eigen::VectorXd();
 
     // === Read back
     std::vector<double> x(nVars, 0);
-    for (std::uint32_t i = 0; i < nVars; ++i) {
-        double v = 0;
-        expand(i, [&](std::uint32_t col, double c) { v += c * y(col); });
-        x[i] = v;
-    }
-    for (std::size_t r = 0; r < rows.size(); ++r) {
-        double v = 0;
-        for (const auto& t : rows[r]) v += t.second * x[t.first];
-        out.maxConstraintResidual = std::max(out.maxConstraintResidual, std::abs(v));
-    }
-    const auto evaluate = [&](const Form& f) {
-        double v = 0;
-        for (const auto& t : f) v += t.second * x[t.first];
-        return v;
-    };
-    for (std::size_t r = 0; r < nodeRows.size(); ++r)
-        out.constraintDelta.push_back({evaluate(nodeRows[r]), evaluate(lengthRows[r])});
-    out.cornerUV.resize(S);
-    out.translation.assign(L, Vec2{0, 0});
-    for (std::uint32_t l = 0; l < L; ++l)
-        if (cut[l]) {
-            const std::uint32_t j = 2 * copies + 2 * cutSlot[l];
-            out.translation[l] = {x[j], x[j + 1]};
+    std::vector<char> folded(S, 0);
+    const auto readBack = [&](const Eigen::VectorXd& sol) {
+        for (std::uint32_t i = 0; i < nVars; ++i) {
+            double v = 0;
+            expand(i, [&](std::uint32_t col, double c) { v += c * sol(col); });
+            x[i] = v;
         }
-    for (std::uint32_t s = 0; s < S; ++s) {
-        const FlatTriangle& t = flat[s];
-        Vec2 gu{0, 0}, gv{0, 0};
-        for (int i = 0; i < 3; ++i) {
-            const std::uint32_t k = copyOf[3 * s + std::uint32_t(i)];
-            out.cornerUV[s][i] = {x[2 * k], x[2 * k + 1]};
-            for (int a = 0; a < 2; ++a) {
-                gu[a] += x[2 * k] * t.grad[i][a];
-                gv[a] += x[2 * k + 1] * t.grad[i][a];
+        out.maxConstraintResidual = 0;
+        for (std::size_t r = 0; r < rows.size(); ++r) {
+            double v = 0;
+            for (const auto& t : rows[r]) v += t.second * x[t.first];
+            out.maxConstraintResidual = std::max(out.maxConstraintResidual, std::abs(v));
+        }
+        const auto evaluate = [&](const Form& f) {
+            double v = 0;
+            for (const auto& t : f) v += t.second * x[t.first];
+            return v;
+        };
+        out.constraintDelta.clear();
+        for (std::size_t r = 0; r < nodeRows.size(); ++r)
+            out.constraintDelta.push_back({evaluate(nodeRows[r]), evaluate(lengthRows[r])});
+        out.cornerUV.resize(S);
+        out.translation.assign(L, Vec2{0, 0});
+        for (std::uint32_t l = 0; l < L; ++l)
+            if (cut[l]) {
+                const std::uint32_t j = 2 * copies + 2 * cutSlot[l];
+                out.translation[l] = {x[j], x[j + 1]};
             }
+        out.energy = 0;
+        out.folds = 0;
+        for (std::uint32_t s = 0; s < S; ++s) {
+            const FlatTriangle& t = flat[s];
+            Vec2 gu{0, 0}, gv{0, 0};
+            for (int i = 0; i < 3; ++i) {
+                const std::uint32_t k = copyOf[3 * s + std::uint32_t(i)];
+                out.cornerUV[s][i] = {x[2 * k], x[2 * k + 1]};
+                for (int a = 0; a < 2; ++a) {
+                    gu[a] += x[2 * k] * t.grad[i][a];
+                    gv[a] += x[2 * k + 1] * t.grad[i][a];
+                }
+            }
+            const auto& uv = out.cornerUV[s];
+            const double area = 0.5 * ((uv[1][0] - uv[0][0]) * (uv[2][1] - uv[0][1]) -
+                                       (uv[1][1] - uv[0][1]) * (uv[2][0] - uv[0][0]));
+            folded[s] = !(area > 0);
+            out.folds += folded[s];
+            if (t.area <= 0) continue;
+            const double phi = out.chartAngle[s];
+            const Vec2 U{opts.scale * std::cos(phi), opts.scale * std::sin(phi)};
+            out.energy += t.area * ((gu[0] - U[0]) * (gu[0] - U[0]) + (gu[1] - U[1]) * (gu[1] - U[1]) +
+                                    (gv[0] + U[1]) * (gv[0] + U[1]) + (gv[1] - U[0]) * (gv[1] - U[0]));
         }
-        const auto& uv = out.cornerUV[s];
-        const double area = 0.5 * ((uv[1][0] - uv[0][0]) * (uv[2][1] - uv[0][1]) -
-                                   (uv[1][1] - uv[0][1]) * (uv[2][0] - uv[0][0]));
-        if (!(area > 0)) ++out.folds;
-        if (t.area <= 0) continue;
-        const double phi = out.chartAngle[s];
-        const Vec2 U{opts.scale * std::cos(phi), opts.scale * std::sin(phi)};
-        out.energy += t.area * ((gu[0] - U[0]) * (gu[0] - U[0]) + (gu[1] - U[1]) * (gu[1] - U[1]) +
-                                (gv[0] + U[1]) * (gv[0] + U[1]) + (gv[1] - U[0]) * (gv[1] - U[0]));
+    };
+    readBack(y);
+    out.foldsWithoutOrientationConstraints = out.folds;
+
+    // === Fold-free last solve: orientation constraints on folded faces and their rings
+    if (opts.foldFree && out.folds > 0 && F > 0) {
+        std::vector<std::vector<std::uint32_t>> cellFaces(C);
+        for (std::uint32_t s = 0; s < S; ++s)
+            for (std::uint32_t c : corners[s]) cellFaces[c].push_back(s);
+        std::vector<char> constrained(S, 0);
+        // Many folds mean a map far from injective (e.g. a layout too coarse for its mesh):
+        // the constrained solve would be slow and seldom feasible, so only stiffening runs.
+        const bool tryConstrained = double(out.folds) <= opts.foldFreeMaxFraction * double(S);
+        for (int round = 0; tryConstrained && round < opts.foldFreeRounds && out.folds > 0; ++round) {
+            for (std::uint32_t s = 0; s < S; ++s)
+                if (folded[s])
+                    for (std::uint32_t c : corners[s])
+                        for (std::uint32_t f : cellFaces[c]) constrained[f] = 1;
+            geodesy::detail::QuadraticProgram qp;
+            qp.variables = F;
+            for (int k = 0; k < Hr.outerSize(); ++k)
+                for (Eigen::SparseMatrix<double>::InnerIterator it(Hr, k); it; ++it)
+                    if (it.row() >= it.col())
+                        qp.q.push_back({std::uint32_t(it.row()), std::uint32_t(it.col()), 2 * it.value()});
+            qp.c.resize(F);
+            for (std::uint32_t i = 0; i < F; ++i) qp.c[i] = -2 * gr(i);
+            // Only the unknowns near the constrained faces move (the others are held at the
+            // current solution): the program stays small on big meshes.
+            std::vector<char> nearFace = constrained;
+            for (int grow = 0; grow < opts.foldFreeRings; ++grow) {
+                std::vector<char> next = nearFace;
+                for (std::uint32_t s = 0; s < S; ++s)
+                    if (nearFace[s])
+                        for (std::uint32_t c : corners[s])
+                            for (std::uint32_t f : cellFaces[c]) next[f] = 1;
+                nearFace.swap(next);
+            }
+            std::vector<char> active(F, 0);
+            for (std::uint32_t s = 0; s < S; ++s)
+                if (nearFace[s])
+                    for (int i = 0; i < 3; ++i)
+                        for (std::uint32_t comp = 0; comp < 2; ++comp)
+                            expand(2 * copyOf[3 * s + std::uint32_t(i)] + comp,
+                                   [&](std::uint32_t col, double) { active[col] = 1; });
+            qp.xl.assign(F, -2e19);
+            qp.xu.assign(F, 2e19);
+            for (std::uint32_t i = 0; i < F; ++i) {
+                if (!std::isnan(fixedValue[i])) qp.xl[i] = qp.xu[i] = fixedValue[i];
+                else if (!active[i]) qp.xl[i] = qp.xu[i] = y(i);
+            }
+            qp.start.assign(y.data(), y.data() + F);
+            for (std::uint32_t s = 0; s < S; ++s) {
+                if (!constrained[s] || flat[s].area <= 0) continue;
+                // det [∇u; ∇v] ≥ ε² with ∇u = (a, b), ∇v = (c, d) in the face frame.
+                Form a, b, c, dd;
+                for (int i = 0; i < 3; ++i) {
+                    const std::uint32_t k = copyOf[3 * s + std::uint32_t(i)];
+                    const Vec2& gi = flat[s].grad[i];
+                    a.emplace_back(2 * k, gi[0]);
+                    b.emplace_back(2 * k, gi[1]);
+                    c.emplace_back(2 * k + 1, gi[0]);
+                    dd.emplace_back(2 * k + 1, gi[1]);
+                }
+                const auto reduced = [&](const Form& f) {
+                    Form terms;
+                    for (const auto& t : f) expand(t.first, [&](std::uint32_t col, double v) { terms.emplace_back(col, t.second * v); });
+                    normalise(terms);
+                    return terms;
+                };
+                const double eps = opts.foldFreeMinStretch * opts.scale;
+                qp.determinants.push_back({reduced(a), reduced(b), reduced(c), reduced(dd), eps * eps});
+            }
+            const geodesy::detail::QuadraticProgramResult res = geodesy::detail::solveQuadraticProgram(qp, 100);
+            ++out.foldFreeSolves;
+            out.orientationConstrainedFaces = std::size_t(std::count(constrained.begin(), constrained.end(), 1));
+            // A failed solve (constraints that cannot all hold) is not used: stiffening follows.
+            if (res.x.size() != F || !res.succeeded) break;
+            const Eigen::VectorXd candidate = Eigen::Map<const Eigen::VectorXd>(res.x.data(), Eigen::Index(F));
+            const std::vector<char> before = folded;
+            const AlignedParam keep = out;
+            readBack(candidate);
+            if (out.folds > keep.folds) { // the solver gave up in a worse state: keep the previous map
+                out = keep;
+                folded = before;
+                break;
+            }
+            y = candidate;
+        }
+        // Where the constrained solve fails (constraints that cannot all hold) or leaves folds:
+        // stiffening [BZK09], doubling the weight of folded faces and their rings per round.
+        std::vector<char> ring(S, 0);
+        AlignedParam best = out; // stiffening does not fold less every round: keep the best map
+        for (int round = 0; round < opts.stiffeningRounds && out.folds > 0; ++round) {
+            for (std::uint32_t s = 0; s < S; ++s)
+                if (folded[s])
+                    for (std::uint32_t c : corners[s])
+                        for (std::uint32_t f : cellFaces[c]) ring[f] = 1;
+            for (std::uint32_t s = 0; s < S; ++s)
+                if (ring[s]) weight[s] = std::min(weight[s] * 2, 1e6), ring[s] = 0;
+            assemble(weight);
+            y = detail::solveGreedyMixedInteger(Hr, gr, std::vector<char>(F, 0), fixedValue, ro);
+            readBack(y);
+            ++out.stiffeningSolves;
+            if (out.folds < best.folds) best = out;
+        }
+        const int solves = out.stiffeningSolves;
+        if (best.folds < out.folds) out = std::move(best);
+        out.stiffeningSolves = solves;
     }
     return out;
 }
@@ -605,7 +708,8 @@ ParamQuality measureParamQuality(const TriangleMeshDomain& d, const AlignedParam
         const double a = gu[0], b = gu[1], c = gv[0], e = gv[1];
         const double fro = a * a + b * b + c * c + e * e, det = std::abs(a * e - b * c);
         const double disc = std::sqrt(std::max(0.0, fro * fro - 4 * det * det));
-        const double s1 = std::sqrt(0.5 * (fro + disc)), s2 = std::sqrt(std::max(0.0, 0.5 * (fro - disc)));
+        // σ2 = det/σ1 keeps small singular values accurate where fro − disc cancels.
+        const double s1 = std::sqrt(0.5 * (fro + disc)), s2 = s1 > 0 ? det / s1 : 0;
         conf += t.area * (s1 / s2 + s2 / s1);
         if (!curv) continue;
         const double m = maxAngle[s];

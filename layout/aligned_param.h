@@ -50,6 +50,20 @@ struct AlignedParamOptions {
     /// Impose the node connection constraints; false only measures them (constraintDelta) on
     /// the seamless map, e.g. to check labels against the field.
     bool enforceConstraints = true;
+    /// Fold-free last solve (6.5.3, "Ipopt with orientation constraints"): if the map folds
+    /// faces, minimise (6.1) again subject to det [∇u; ∇v] ≥ ε² on the folded faces and the faces
+    /// round their vertices, growing the set while new folds appear, at most foldFreeRounds times.
+    bool foldFree = false;
+    int foldFreeRounds = 2;
+    /// Rings of faces round the constrained ones whose unknowns the constrained solve may move
+    /// (the rest of the map is held).
+    int foldFreeRings = 4;
+    /// The constrained solve is tried only when at most this fraction of the faces fold.
+    double foldFreeMaxFraction = 0.05;
+    double foldFreeMinStretch = 0.3; ///< ε as a fraction of scale
+    /// Stiffening rounds after the constrained solve where folds remain (e.g. the constraints
+    /// could not all be met): the weight of folded faces and their rings doubles per round.
+    int stiffeningRounds = 10;
 };
 
 /// @brief The parameterisation and its bookkeeping.
@@ -65,6 +79,9 @@ struct AlignedParam {
     std::vector<Vec2> translation;       ///< per link: t (zero off the cut)
     double energy = 0;                   ///< (6.1): Σ_t A_t (|∇u − s·U_t|² + |∇v − s·V_t|²)
     std::size_t folds = 0;               ///< samples with non-positive parametric area
+    std::size_t foldsWithoutOrientationConstraints = 0; ///< folds of the plain least-squares map
+    std::size_t orientationConstrainedFaces = 0;
+    int foldFreeSolves = 0, stiffeningSolves = 0;
     std::size_t unknowns = 0, freeUnknowns = 0;
     std::size_t constraints = 0, redundantConstraints = 0;
     /// Largest violation of a transition or node constraint after the solve (parametric units).

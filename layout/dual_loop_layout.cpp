@@ -205,21 +205,39 @@ struct Greedy {
     }
 
     /// After @p accepted joined the arrangement: cached loops that cross it on M2 are no longer
-    /// admissible and are dropped. The others are kept: they pass the builder's final checks
-    /// as before, and since accepting a loop only forbids propagation steps, a new propagation
-    /// from the same start would find none cheaper; a start without a loop keeps having none.
+    /// admissible and are dropped, and so are loops that share a mesh edge with it when steps
+    /// along accepted loops cost more (their cost is out of date). The others are kept: they
+    /// pass the builder's final checks as before, and since accepting a loop only forbids
+    /// propagation steps or makes them dearer, a new propagation from the same start would find
+    /// none cheaper; a start without a loop keeps having none.
     void invalidateCache(const DualLoop& accepted)
     {
         std::vector<std::uint32_t> keys;
         for (const auto& [v, l] : built) keys.push_back(v);
         std::sort(keys.begin(), keys.end());
         std::vector<char> drop(keys.size(), 0);
+        const bool costsRise = opts.loops.alongLoopCostFactor != 1;
+        const std::unordered_set<std::uint64_t> edges = loopEdges(accepted);
         tbb::parallel_for(std::size_t(0), keys.size(), [&](std::size_t k) {
             const DualLoop& l = built.at(keys[k]);
-            drop[k] = l.found && builder.crossingsOnM2(accepted, l) > 0;
+            drop[k] = l.found && ((costsRise && sharesEdge(edges, l)) || builder.crossingsOnM2(accepted, l) > 0);
         });
         for (std::size_t k = 0; k < keys.size(); ++k)
             if (drop[k]) built.erase(keys[k]);
+    }
+
+    static std::unordered_set<std::uint64_t> loopEdges(const DualLoop& l)
+    {
+        std::unordered_set<std::uint64_t> out;
+        for (std::size_t i = 0; i < l.vertices.size(); ++i)
+            out.insert(key(l.vertices[i].cell, l.vertices[(i + 1) % l.vertices.size()].cell));
+        return out;
+    }
+    static bool sharesEdge(const std::unordered_set<std::uint64_t>& edges, const DualLoop& l)
+    {
+        for (std::size_t i = 0; i < l.vertices.size(); ++i)
+            if (edges.count(key(l.vertices[i].cell, l.vertices[(i + 1) % l.vertices.size()].cell))) return true;
+        return false;
     }
 
     /// Whether two loops pass the same mesh vertices (on M; a loop and its reverse, or its
@@ -267,10 +285,13 @@ struct Greedy {
         for (;;) {
             fillCandidates();
             if (cand.empty() || builder.accepted().size() >= opts.maxLoops) break;
-            // === 1. The largest candidate joins the arrangement.
+            // === 1. The largest candidate joins the arrangement, by plain c_α: the along-loop
+            // factor picks which loop a start finds, not which goes first (a loop made dearer by
+            // running along accepted ones would jump the queue; on fertility.off that costs 47
+            // patches).
             std::size_t best = 0;
             for (std::size_t k = 1; k < cand.size(); ++k)
-                if (cand[k].loop.cost > cand[best].loop.cost) best = k;
+                if (cand[k].loop.alphaCost > cand[best].loop.alphaCost) best = k;
             Candidate c = std::move(cand[best]);
             cand.erase(cand.begin() + long(best));
             builder.accept(c.loop);
@@ -280,10 +301,15 @@ struct Greedy {
             for (std::uint32_t i = 0; i < ind.size(); ++i)
                 if (ind[i].alive && cuts(ind[i], c.loop)) ind[i].alive = false;
             reportProgress();
-            // === 3. Candidates that cross it on M2, or cut nothing left, are dropped.
+            // === 3. Candidates that cross it on M2, or cut nothing left, are dropped; so are
+            // those that run along it when that costs more now (step 4 builds them afresh, and
+            // the cache no longer holds their loops: see invalidateCache()).
             std::vector<Candidate> keep;
+            const bool costsRose = opts.loops.alongLoopCostFactor != 1;
+            const std::unordered_set<std::uint64_t> acceptedEdges = costsRose ? loopEdges(c.loop) : std::unordered_set<std::uint64_t>{};
             for (Candidate& o : cand) {
                 if (opts.keepArrangementM2Simple && builder.crossingsOnM2(c.loop, o.loop) > 0) continue;
+                if (costsRose && sharesEdge(acceptedEdges, o.loop)) continue;
                 std::vector<std::uint32_t> live;
                 for (std::uint32_t i : o.cuts)
                     if (ind[i].alive) live.push_back(i);
@@ -555,6 +581,27 @@ DualLoopLayout buildDualLoopLayout(const TriangleMeshDomain& domain, const Cross
         out.stats.secondsIndicators += before.secondsIndicators;
         out.stats.secondsLoops += before.secondsLoops;
         out.stats.secondsPrimalise += before.secondsPrimalise;
+    }
+    // === The along-loop factor is a preference: if the last attempt is not valid with it, the
+    // same domain gets one more run with plain c_α (whose result is kept only if valid).
+    if (!out.graph.validity.valid && opts.loops.alongLoopCostFactor != 1) {
+        DualLoopLayoutOptions plain = opts;
+        plain.loops.alongLoopCostFactor = 1;
+        const int level = out.stats.refinements;
+        DualLoopLayout again = out.refined ? buildOnce(*current.domain, current.field, current.singularities, plain, level)
+                                           : buildOnce(domain, field, singularities, plain, level);
+        DualLoopLayoutStats spent = again.stats;
+        if (again.graph.validity.valid) {
+            spent = out.stats;
+            again.refined = out.refined;
+            again.stats.refinements = level;
+            out = std::move(again);
+        }
+        out.stats.plainRetry = true;
+        out.stats.secondsCoverings += spent.secondsCoverings;
+        out.stats.secondsIndicators += spent.secondsIndicators;
+        out.stats.secondsLoops += spent.secondsLoops;
+        out.stats.secondsPrimalise += spent.secondsPrimalise;
     }
     return out;
 }

@@ -21,6 +21,14 @@
 /// when the arrangement on the input does not give a valid layout (a mesh too coarse for the
 /// loops it needs, e.g. joint.off with 446 faces): 1-to-4 splits with the field carried over
 /// (refinement.h), then the stage runs again on the finer mesh.
+/// Loops running along accepted loops: the thesis allows it, but where the field makes loops
+/// converge the cheapest loop shares mesh edges with an accepted one, and the thin strip
+/// between them becomes a region without faces (a node with no face, which stage 3 cannot
+/// place, and extra patches). DualLoopOptions::alongLoopCostFactor makes such steps dearer;
+/// candidates and cached propagations that run along a newly accepted loop are rebuilt with
+/// the new costs, and the maximum-first choice compares plain c_α. If the last attempt is not
+/// valid with the factor, it runs once more with plain c_α (DualLoopLayoutStats::plainRetry).
+/// @see DualLoopOptions::alongLoopCostFactor for the measured effect on the shared models.
 /// Closed meshes only (no boundary curves or feature curves yet, thesis 5.3).
 #pragma once
 
@@ -89,6 +97,9 @@ struct DualLoopLayoutStats {
     int postValidationRounds = 0;
     int refinements = 0;                ///< 1-to-4 refinements of the input before success
     std::size_t removedLoops = 0;       ///< accepted loops dropped as redundant at the end
+    /// The run with DualLoopOptions::alongLoopCostFactor gave no valid layout and the stage
+    /// ran once more on the same domain with plain c_α (the result is that run's if it is valid).
+    bool plainRetry = false;
     /// Over every attempt (refinements included); coverings include the refinement itself,
     /// primalise the redundant-loop pass.
     double secondsCoverings = 0, secondsIndicators = 0, secondsLoops = 0, secondsPrimalise = 0;

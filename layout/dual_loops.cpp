@@ -18,6 +18,7 @@
 #include <cmath>
 #include <string>
 #include <unordered_map>
+#include <unordered_set>
 
 namespace quadcrust::layout {
 
@@ -82,6 +83,20 @@ struct DualLoopBuilder::Impl {
     std::vector<std::vector<std::uint32_t>> curves;
     /// Per M4 vertex: (curve, position on it), sorted by curve.
     std::vector<std::vector<std::pair<std::uint32_t, std::uint32_t>>> onCurve;
+    /// Base mesh edges (cell pairs) accepted loops run along.
+    std::unordered_set<std::uint64_t> loopEdges;
+
+    static std::uint64_t cellKey(std::uint32_t a, std::uint32_t b)
+    {
+        return (std::uint64_t(std::min(a, b)) << 32) | std::max(a, b);
+    }
+    int sharedEdges(const std::vector<std::uint32_t>& seq) const
+    {
+        int n = 0;
+        for (std::size_t i = 0; i < seq.size() && !loopEdges.empty(); ++i)
+            n += int(loopEdges.count(cellKey(mesh4.vertexCell[seq[i]], mesh4.vertexCell[seq[(i + 1) % seq.size()]])));
+        return n;
+    }
 
     std::uint32_t curveNeighbour(std::uint32_t c, std::uint32_t pos, int delta) const
     {
@@ -377,6 +392,9 @@ DualLoopBuilder::DualLoopBuilder(const TriangleMeshDomain& d, const CrossField& 
     if (!(o.maxDeviationDeg > 0 && o.maxDeviationDeg < 90))
         throw InputError("", "dual loops: maximal deviation must be in (0, 90) degrees, got " +
                                  std::to_string(o.maxDeviationDeg));
+    if (!(o.alongLoopCostFactor >= 1) || !std::isfinite(o.alongLoopCostFactor))
+        throw InputError("", "dual loops: the along-loop cost factor must be a finite number >= 1, got " +
+                                 std::to_string(o.alongLoopCostFactor));
     mImpl = std::make_unique<Impl>(d, f, o);
     Impl& m = *mImpl;
 
@@ -487,7 +505,7 @@ DualLoop DualLoopBuilder::build(std::uint32_t start) const
         if (lo == g.edgeEnd(u) || g.target(lo) != start || g.forbidden(lo)) continue;
         VertexFlags to = 0;
         if (constrained && !m.walk(lo, r.flags[u], to)) continue;
-        closing.push_back({r.distance[u] + g.weight(lo), lo});
+        closing.push_back({r.distance[u] + g.cost(lo), lo});
     }
     std::sort(closing.begin(), closing.end(), [](const Closing& a, const Closing& b) {
         return a.cost < b.cost || (a.cost == b.cost && a.edge < b.edge);
@@ -532,6 +550,9 @@ DualLoop DualLoopBuilder::build(std::uint32_t start) const
         if (!ok) continue;
         DualLoop loop = m.makeLoop(seq);
         loop.cost = closing[c].cost;
+        loop.alphaCost = 0;
+        for (std::uint32_t e : metas) loop.alphaCost += g.weight(e);
+        loop.sharedEdges = m.sharedEdges(seq);
         loop.reconnections = reconnections;
         loop.lassosRemoved = lassos;
         loop.closingsTried = int(c + 1);
@@ -570,6 +591,21 @@ void DualLoopBuilder::accept(const DualLoop& loop)
     if (std::adjacent_find(sorted.begin(), sorted.end()) != sorted.end())
         throw InputError("", "dual loops: accepted loop repeats an M4 vertex");
     m.accepted.push_back(loop);
+
+    // === Steps along its mesh edges cost more from now on (where loops share edges the
+    // factor applies once, it does not compound).
+    bool added = false;
+    for (std::size_t i = 0; i < seq.size(); ++i)
+        added |= m.loopEdges.insert(m.cellKey(m.mesh4.vertexCell[seq[i]], m.mesh4.vertexCell[seq[(i + 1) % seq.size()]])).second;
+    if (added && m.opts.alongLoopCostFactor != 1) {
+        const SurfaceMesh& sm = *m.sm4;
+        std::vector<double> factor(sm.edgeCount(), 1.0);
+        for (std::uint32_t v = 0; v < sm.vertexCount(); ++v)
+            for (std::uint32_t s = sm.slotBegin(v); s < sm.slotEnd(v); ++s)
+                if (m.loopEdges.count(m.cellKey(m.mesh4.vertexCell[v], m.mesh4.vertexCell[sm.slotTarget(s)])))
+                    factor[sm.slotEdge(s)] = m.opts.alongLoopCostFactor;
+        m.graph->setMeshEdgeCostFactors(factor);
+    }
     if (!m.opts.forbidCrossings) return;
 
     // === Both pre-images of its M2 image become curves the front may run along, not cross.
@@ -614,6 +650,8 @@ DualLoop DualLoopBuilder::repairOnM2(const DualLoop& loop) const
     if (!m.adjacentCycle(seq)) return {};
     DualLoop out = m.makeLoop(seq);
     out.cost = loop.cost;
+    out.alphaCost = loop.alphaCost;
+    out.sharedEdges = mImpl->sharedEdges(seq);
     out.reconnections = reconnections;
     out.lassosRemoved = lassos;
     return out;
@@ -623,6 +661,8 @@ int DualLoopBuilder::crossingsOnM2(const DualLoop& a, const DualLoop& b) const
 {
     return mImpl->crossings(mImpl->m2Sequence(a), mImpl->m2Sequence(b));
 }
+
+int DualLoopBuilder::sharedEdges(const DualLoop& loop) const { return mImpl->sharedEdges(mImpl->m4Sequence(loop)); }
 
 int DualLoopBuilder::selfCrossingsOnM2(const DualLoop& loop) const
 {

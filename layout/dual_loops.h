@@ -46,6 +46,18 @@ struct DualLoopOptions {
     /// Forbid crossing accepted loops on M2 (the whisker flags). Off only to show in tests that
     /// the constraint is what keeps loops apart.
     bool forbidCrossings = true;
+    /// Cost factor (≥ 1) of steps over mesh edges that accepted loops already run along (on
+    /// M): such a step costs this many times its c_α. Running along a loop stays allowed
+    /// (5.1.4), but where the field makes loops converge, the cheapest loop would share edges
+    /// with an accepted one, and the thin strip between them becomes a region without faces
+    /// (a layout node with no face, extra patches). 1 = the plain c_α measure (the default).
+    /// Measured with 2 on the shared models (table test of layout_stage2_test, against 1):
+    /// rocker-arm 195 → 132 patches and 50 → 4 faceless nodes, fertility 3 → 0 faceless at 97
+    /// patches, joint 49 → 20 patches, 3holes, block, joint_42k unchanged, casting 456 → 348;
+    /// but 10–95% more propagations (candidates along a newly accepted loop are rebuilt) and
+    /// on casting.off 9.6x the CPU time (the whisker walk of the propagation dominates), so it
+    /// is not the default yet. 3 gave more patches on fertility (119).
+    double alongLoopCostFactor = 1;
     /// Closing meta-edges tried, cheapest first, until one gives a valid loop.
     int maxClosingCandidates = 256;
     ProgressSink* progress = nullptr;
@@ -63,7 +75,13 @@ struct LoopVertex {
 struct DualLoop {
     std::vector<LoopVertex> vertices;
     bool found = false;              ///< false: no admissible loop through the start
-    double cost = std::numeric_limits<double>::infinity(); ///< c_α of the propagation (model units)
+    /// What the propagation minimised (model units): c_α, with steps along accepted loops
+    /// scaled by DualLoopOptions::alongLoopCostFactor.
+    double cost = std::numeric_limits<double>::infinity();
+    /// c_α of the propagation's meta-edges without that factor (model units).
+    double alphaCost = std::numeric_limits<double>::infinity();
+    /// Edges of the loop (on M) that loops accepted before it was built already run along.
+    int sharedEdges = 0;
     double length = 0;               ///< Euclidean length of the closed polyline (model units)
     int reconnections = 0;           ///< self-intersections on M2 resolved by cut-and-reconnect
     int lassosRemoved = 0;           ///< repeated M4 vertices cut out
@@ -112,6 +130,7 @@ public:
     /// @brief Adds a loop to the arrangement: later loops may run along it but not cross it on M2.
     /// Meta-edges whose chains cross it are forbidden from then on; chains that start on it
     /// are checked against the side the front arrived from (two whisker flags per loop).
+    /// Steps over its mesh edges cost DualLoopOptions::alongLoopCostFactor times more.
     /// @throw InputError if the loop is not found, not a closed cycle of adjacent M4 vertices,
     /// or repeats an M4 vertex; RuntimeError if more than 32 loops would pass one M4 vertex
     /// (the flags of a front vertex are 64 bits)
@@ -122,6 +141,8 @@ public:
     /// run along each other) count once if the second loop enters and leaves on different
     /// sides of the first. @p a must be simple on M2.
     int crossingsOnM2(const DualLoop& a, const DualLoop& b) const;
+    /// @brief Edges of @p loop (on M) that accepted loops run along.
+    int sharedEdges(const DualLoop& loop) const;
     /// @brief Transversal self-crossings of a loop on M2 (passes through the same M2 vertex).
     int selfCrossingsOnM2(const DualLoop& loop) const;
 

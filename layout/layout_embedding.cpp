@@ -389,9 +389,18 @@ LayoutEmbedding embedLayout(const TriangleMeshDomain& input, const CrossField& f
             }
         }
     }
+    out.secondsNodes = since(t2);
+    const auto t3 = Clock::now();
+    out.foldsWithoutConstraints = out.param.folds;
+    if (opts.foldFree && out.param.folds > 0) {
+        // The last iteration with orientation constraints (6.5.3).
+        AlignedParamOptions last = opts.param;
+        last.foldFree = true;
+        out.param = computeAlignedParam(d, guide, cons, last);
+    }
     out.arcChain.assign(graph.arcs.size(), {});
     for (std::size_t k = 0; k < cons.size(); ++k) out.arcChain[consArc[k]] = cons[k].faceChain;
-    out.secondsNodes = since(t2);
+    out.secondsFoldFree = since(t3);
 
     // === Quality against the input's principal directions
     const std::vector<SampleCurvature>& curv = field.curvature.samples;

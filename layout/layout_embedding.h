@@ -29,7 +29,8 @@
 /// move with their nodes by period-jump edits, arcs gain the face at the new vertex, the field's
 /// angles and the map are re-solved, and the step is kept only if the residual fell (else the
 /// step length is halved). The thesis' continuous positioning (relocating a vertex under the
-/// node) is not implemented, nor the fold-free last iteration and the traced embedding (6.4.2).
+/// node) is not implemented. The last solve adds linear orientation constraints where the map
+/// folds (AlignedParamOptions::foldFree).
 #pragma once
 
 #include "layout/aligned_param.h"
@@ -54,6 +55,8 @@ struct LayoutEmbeddingOptions {
     int maxNodeSteps = 25;
     int maxHalvings = 5;
     double stepDamping = 0.75;
+    /// Solve the final map once more with orientation constraints where it folds (6.5.3).
+    bool foldFree = true;
 };
 
 /// @brief The constrained parameterisation of a layout.
@@ -79,9 +82,11 @@ struct LayoutEmbedding {
     double initialEnergy = 0;
     std::vector<double> energyHistory;
     int nodeSteps = 0, nodeMoves = 0, nodeSolves = 0;
+    /// Folds of the final map without the orientation constraints of the last solve.
+    std::size_t foldsWithoutConstraints = 0;
     std::vector<std::uint32_t> nodeCell;            ///< per node: its vertex at the end (kNoIndex: none)
     std::vector<std::vector<std::uint32_t>> arcChain; ///< per arc: its face chain at the end (empty: unconstrained)
-    double secondsField = 0, secondsParam = 0, secondsNodes = 0;
+    double secondsField = 0, secondsParam = 0, secondsNodes = 0, secondsFoldFree = 0;
 
     const TriangleMeshDomain& domain(const TriangleMeshDomain& input) const { return refined ? *refined : input; }
 };

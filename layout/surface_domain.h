@@ -5,13 +5,14 @@
 ///
 /// Vocabulary (the same for every implementation):
 /// - a *sample* carries field values: it has a position and an orthonormal tangent frame
-///   (triangle mesh: one sample per face; point domain: one per point);
+///   (triangle mesh: one sample per face; point domain: one per triangle of the complex of
+///   local tangent-plane Delaunay triangles, see point_domain.h);
 /// - a *link* joins two samples and carries the discrete Levi-Civita connection: the angle a
 ///   tangent direction gains when carried from the frame of sample a into the frame of sample b
 ///   (triangle mesh: the dual edge across an interior mesh edge);
 /// - a *cell* is a small disk of the surface whose boundary is a closed cycle of links; the
 ///   singularity index of a field is summed around it (triangle mesh: the ring of faces around a
-///   vertex; point domain: a local tangent-plane Delaunay cell). Cells also carry the scalar
+///   vertex; point domain: the same ring round an input point). Cells also carry the scalar
 ///   unknowns of later stages (gradient operator).
 /// The stages (curvature, cross field, singularities) only use this interface, so a point-based
 /// domain plugs in by implementing it.

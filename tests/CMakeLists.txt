@@ -46,6 +46,7 @@ quadcrust_add_test(voxel_crust_io_test SOURCES voxel/crust_io_test.cpp LIBS quad
 quadcrust_add_test(voxel_voxelize_test SOURCES voxel/voxelize_test.cpp LIBS quadcrust::voxel)
 # --- layout
 quadcrust_add_test(layout_triangle_mesh_domain_test SOURCES layout/triangle_mesh_domain_test.cpp LIBS quadcrust::layout)
+quadcrust_add_test(layout_point_domain_test SOURCES layout/point_domain_test.cpp LIBS quadcrust::layout TBB::tbb)
 quadcrust_add_test(layout_curvature_test     SOURCES layout/curvature_test.cpp     LIBS quadcrust::layout TBB::tbb)
 quadcrust_add_test(layout_cross_field_test   SOURCES layout/cross_field_test.cpp   LIBS quadcrust::layout TBB::tbb)
 quadcrust_add_test(layout_singularities_test SOURCES layout/singularities_test.cpp LIBS quadcrust::layout TBB::tbb nlohmann_json::nlohmann_json)
@@ -62,6 +63,7 @@ quadcrust_add_test(geodesy_surface_mesh_test SOURCES geodesy/surface_mesh_test.c
 quadcrust_add_test(geodesy_surface_norm_test SOURCES geodesy/surface_norm_test.cpp LIBS quadcrust::geodesy)
 quadcrust_add_test(geodesy_dijkstra_test SOURCES geodesy/dijkstra_test.cpp LIBS quadcrust::geodesy)
 quadcrust_add_test(geodesy_stvd_test SOURCES geodesy/stvd_test.cpp LIBS quadcrust::geodesy)
+quadcrust_add_test(geodesy_stvd_core_test SOURCES geodesy/stvd_core_test.cpp LIBS quadcrust::geodesy)
 quadcrust_add_test(geodesy_stvd_meta_graph_test SOURCES geodesy/stvd_meta_graph_test.cpp LIBS quadcrust::geodesy)
 quadcrust_add_test(geodesy_lanthier_test SOURCES geodesy/lanthier_test.cpp LIBS quadcrust::geodesy)
 quadcrust_add_test(geodesy_mesh_fast_marching_test SOURCES geodesy/mesh_fast_marching_test.cpp LIBS quadcrust::geodesy)

@@ -338,6 +338,7 @@ void addLayoutCommand(CLI::App& app, Context& ctx)
                 ctx.addSeconds("guiding_field", emb.secondsField);
                 ctx.addSeconds("embedding", emb.secondsParam);
                 ctx.addSeconds("node_optimisation", emb.secondsNodes);
+                ctx.addSeconds("fold_free", emb.secondsFoldFree);
             }
             {
                 auto t = ctx.phase("write");
@@ -380,10 +381,11 @@ void addLayoutCommand(CLI::App& app, Context& ctx)
                 ctx.result["E_final"] = emb.param.energy;
                 ctx.result["E_seamless"] = emb.unconstrainedEnergy;
                 ctx.result["E_final_per_area"] = A > 0 ? emb.param.energy / A : 0.0;
-                ctx.result["E_confor"] = emb.quality.conformal;
+                if (std::isfinite(emb.quality.conformal)) ctx.result["E_confor"] = emb.quality.conformal;
                 if (std::isfinite(emb.quality.angleDeg)) ctx.result["E_angle_deg"] = emb.quality.angleDeg;
                 if (std::isfinite(emb.quality.planar)) ctx.result["E_planar"] = emb.quality.planar;
                 ctx.result["folds"] = emb.quality.folds;
+                ctx.result["folds_without_constraints"] = emb.foldsWithoutConstraints;
                 ctx.result["node_steps"] = emb.nodeSteps;
                 ctx.result["node_moves"] = emb.nodeMoves;
                 ctx.result["constrained_arcs"] = emb.constrainedArcs;

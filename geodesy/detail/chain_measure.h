@@ -41,12 +41,17 @@ struct SlotMetric {
     }
 };
 
+/// @brief Which 1-ring a chain is unfolded in: that of the triangles (SurfaceMesh::slotAngle)
+/// or that of the input polygons (SurfaceMesh::polygonSlotAngle; chains on polygon sides only).
+enum class UnfoldRing { Triangles, Polygons };
+
 /// @brief An edge chain c_0 ← c_1 ← … ← c_i unfolded into the plane (lengths and relative
 /// 1-ring angles preserved). Edges are added walking backwards from the chain's end c_0; each
 /// is given by its travel half-edge c_j → c_{j-1}.
 class ChainUnfolder {
 public:
-    explicit ChainUnfolder(const SlotMetric& m, int capacity) : mM(m)
+    explicit ChainUnfolder(const SlotMetric& m, int capacity, UnfoldRing ring = UnfoldRing::Triangles)
+        : mM(m), mPolygonRing(ring == UnfoldRing::Polygons)
     {
         mU.reserve(static_cast<std::size_t>(capacity));
     }
@@ -65,7 +70,7 @@ public:
     {
         const Edge& prev = mU.back();
         const SurfaceMesh& mesh = mM.mesh;
-        const double turn = mesh.slotAngle(mesh.slotTwin(travelSlot)) - mesh.slotAngle(prev.slot);
+        const double turn = angle(mesh.slotTwin(travelSlot)) - angle(prev.slot);
         // Direction towards c_{j-1} seen from c_{j-1}'s side is −u_{j-1}; rotate it by the turn.
         const double c = std::cos(turn), s = std::sin(turn);
         push(travelSlot, -(c * prev.ux - s * prev.uy), -(s * prev.ux + c * prev.uy));
@@ -104,6 +109,10 @@ private:
         double ux, uy, length;
         std::uint32_t slot;
     };
+    double angle(std::uint32_t slot) const
+    {
+        return mPolygonRing ? mM.mesh.polygonSlotAngle(slot) : mM.mesh.slotAngle(slot);
+    }
     void push(std::uint32_t slot, double ux, double uy)
     {
         const double l = mM.length[slot];
@@ -113,6 +122,7 @@ private:
     }
 
     const SlotMetric& mM;
+    bool mPolygonRing;
     std::vector<Edge> mU;
     double mDx = 0, mDy = 0;
 };

@@ -143,7 +143,7 @@ inline double trilateration3(const Vec3& a, double da, const Vec3& b, double db,
 /// @brief The new tentative value of node m (at @p pm, value @p current) after its neighbour p
 /// (at @p pp, final value @p d, in direction @p back from m) has been finalised, for
 /// CrustUpdate::Circular, Dijkstra and FirstOrder (see crust_distance.h; Stvd keeps a
-/// predecessor tree and lives in the in-memory solver).
+/// predecessor tree: the in-memory solver runs it with detail::StvdCore).
 /// @param h voxel size (FirstOrder)
 /// @param finalNeighbour `bool(int dir, const Vec3*& pos, double& value)`: m's neighbour in
 /// direction dir if it exists and is finalised (p included).

@@ -4,9 +4,13 @@
 /// alignment against the exact circles), belts on a cube (closed, simple on M2, separating the
 /// eight corners into octants), and the M2 no-crossing constraint against a hand-made wavy loop
 /// that an unconstrained loop must cross (checked in unrolled coordinates, not only by the
-/// library's own crossing count).
+/// library's own crossing count), and the along-loop cost factor (a loop that would share
+/// edges with an accepted one steps aside; the meta-graph's cost factors on their own).
 #include "layout/dual_loops.h"
 
+#include "geodesy/stvd_meta_graph.h"
+#include "geodesy/surface_mesh.h"
+#include "geodesy/surface_norm.h"
 #include "io/errors.h"
 #include "io/read.h"
 #include "io/synthetic.h"
@@ -22,6 +26,7 @@
 #include <cmath>
 #include <functional>
 #include <iostream>
+#include <limits>
 #include <map>
 #include <set>
 #include <utility>
@@ -452,7 +457,8 @@ TEST(DualLoops, InvalidOptionsAreInputErrors)
     const CrossField f = computeCrossField(d);
     for (auto bad : {std::function<void(DualLoopOptions&)>([](DualLoopOptions& o) { o.alpha = 0.5; }),
                      std::function<void(DualLoopOptions&)>([](DualLoopOptions& o) { o.k = 0; }),
-                     std::function<void(DualLoopOptions&)>([](DualLoopOptions& o) { o.maxDeviationDeg = 90; })}) {
+                     std::function<void(DualLoopOptions&)>([](DualLoopOptions& o) { o.maxDeviationDeg = 90; }),
+                     std::function<void(DualLoopOptions&)>([](DualLoopOptions& o) { o.alongLoopCostFactor = 0.5; })}) {
         DualLoopOptions o;
         bad(o);
         EXPECT_THROW(DualLoopBuilder(d, f, o), InputError);
@@ -569,4 +575,135 @@ TEST(DualLoops, CutAndReconnectRemovesASelfCrossingOnM2)
     };
     EXPECT_EQ(edgeMultiset(fixed), edgeMultiset(twice));
     expectClosedOnMesh(fixed, edgesOf(g), d);
+}
+
+TEST(DualLoops, AlongLoopCostFactorKeepsLoopsOffAcceptedOnes)
+{
+    // Meridian field on a torus; the accepted loop A runs down column 0 over rows 0..5, then
+    // on column 1 round the rest of the tube. The cheapest loop through (0, 12) is the column 0
+    // meridian, which runs along A over its five edges in column 0 (a thin strip between the
+    // two there). With steps along A five times dearer it steps aside (to column nu − 1) and
+    // shares no edge with A; its plain c_α grows by the detour, and its cost stays below what
+    // the meridian would cost with the factor, i.e. the factor, not a tie, moved it.
+    const double R = 1.0;
+    const std::uint32_t nu = 48, nv = 24;
+    const io::RawGeometry g = io::makeTorus(R, 0.35, nu, nv);
+    const TriangleMeshDomain d(g);
+    auto meridian = [R](const Vec3& p) { return meridianTangent(p, R); };
+    const CrossField f = analyticField(d, meridian);
+    auto cell = [](std::uint32_t i, std::uint32_t j) { return i * nv + j % nv; };
+    std::vector<std::uint32_t> along;
+    for (std::uint32_t j = 0; j <= 5; ++j) along.push_back(cell(0, j));
+    for (std::uint32_t j = 6; j <= nv; ++j) along.push_back(cell(1, j));
+    auto run = [&](double factor) {
+        DualLoopOptions o;
+        o.alpha = 10; // detours of a column cost little enough for the factor to pay them off
+        o.alongLoopCostFactor = factor;
+        DualLoopBuilder b(d, f, o);
+        const DualLoop a = b.liftCycle(startVertex(b, d, along[0], 0), along);
+        EXPECT_TRUE(a.found);
+        b.accept(a);
+        DualLoop loop = b.build(startVertex(b, d, cell(0, 12), 0));
+        EXPECT_TRUE(loop.found);
+        EXPECT_EQ(b.crossingsOnM2(a, loop), 0);
+        EXPECT_EQ(b.selfCrossingsOnM2(loop), 0);
+        EXPECT_EQ(loop.sharedEdges, b.sharedEdges(loop));
+        expectClosedOnMesh(loop, edgesOf(g), d);
+        return loop;
+    };
+    const DualLoop plain = run(1), apart = run(5);
+    ASSERT_TRUE(plain.found);
+    ASSERT_TRUE(apart.found);
+    EXPECT_EQ(plain.sharedEdges, 5);
+    for (const auto& v : plain.vertices) EXPECT_EQ(v.cell / nv, 0u);
+    EXPECT_DOUBLE_EQ(plain.cost, plain.alphaCost);
+    EXPECT_EQ(apart.sharedEdges, 0);
+    std::set<std::uint32_t> columns;
+    for (const auto& v : apart.vertices) columns.insert(v.cell / nv);
+    EXPECT_EQ(columns, (std::set<std::uint32_t>{0, nu - 1}));
+    EXPECT_GT(apart.alphaCost, plain.alphaCost);
+    EXPECT_DOUBLE_EQ(apart.cost, apart.alphaCost); // no step along A left
+    // The meridian under factor 5: its length along A counted five times.
+    double sharedLength = 0;
+    for (std::uint32_t j = 0; j < 5; ++j) sharedLength += norm3(sub3(d.cell(cell(0, j + 1)).position, d.cell(cell(0, j)).position));
+    EXPECT_LT(apart.cost, plain.alphaCost + 4 * sharedLength * 0.9);
+    // Accepted loops the new one does not touch change nothing: a meridian far away is the same
+    // loop with and without the factor.
+    const DualLoop farPlain = [&] {
+        DualLoopOptions o;
+        o.alpha = 10;
+        o.alongLoopCostFactor = 1;
+        DualLoopBuilder b(d, f, o);
+        b.accept(b.liftCycle(startVertex(b, d, along[0], 0), along));
+        return b.build(startVertex(b, d, cell(20, 3), 0));
+    }();
+    const DualLoop farApart = [&] {
+        DualLoopOptions o;
+        o.alpha = 10;
+        o.alongLoopCostFactor = 5;
+        DualLoopBuilder b(d, f, o);
+        b.accept(b.liftCycle(startVertex(b, d, along[0], 0), along));
+        return b.build(startVertex(b, d, cell(20, 3), 0));
+    }();
+    ASSERT_TRUE(farPlain.found);
+    ASSERT_TRUE(farApart.found);
+    EXPECT_EQ(farApart.cost, farPlain.cost);
+    EXPECT_EQ(farApart.vertices.size(), farPlain.vertices.size());
+}
+
+TEST(DualLoops, MetaGraphCostFactorsScaleSteps)
+{
+    // The hook on its own, on a cylinder under the Euclidean norm: factor 2 everywhere doubles
+    // every distance exactly; factor 4 on the edges of one ring makes the front leave the ring;
+    // a one-edge meta-edge takes its edge's factor, a longer one the length-weighted mean.
+    const std::uint32_t nu = 32, nh = 8;
+    const io::RawGeometry g = test::makeCylinder(1.0, 1.0, nu, nh);
+    const geodesy::SurfaceMesh mesh(g);
+    const geodesy::StandardNorm norm(mesh);
+    geodesy::StvdMetaGraph graph(norm, 3);
+    const std::uint32_t src = 4 * nu, dst = 4 * nu + nu / 4; // ring j = 4, a quarter turn apart
+    const geodesy::MetaGraphResult d0 = graph.distance({src});
+    graph.setMeshEdgeCostFactors(std::vector<double>(mesh.edgeCount(), 2.0));
+    const geodesy::MetaGraphResult d2 = graph.distance({src});
+    for (std::uint32_t v = 0; v < mesh.vertexCount(); ++v) EXPECT_EQ(d2.distance[v], 2 * d0.distance[v]);
+    std::vector<double> ring(mesh.edgeCount(), 1.0);
+    for (std::uint32_t i = 0; i < nu; ++i) {
+        const std::uint32_t s = mesh.findSlot(4 * nu + i, 4 * nu + (i + 1) % nu);
+        ASSERT_NE(s, geodesy::kNone);
+        ring[mesh.slotEdge(s)] = 4.0;
+    }
+    graph.setMeshEdgeCostFactors(ring);
+    const geodesy::MetaGraphResult d4 = graph.distance({src});
+    EXPECT_GT(d4.distance[dst], d0.distance[dst] * 1.01);
+    EXPECT_LT(d4.distance[dst], d0.distance[dst] * 2); // off the ring, not along it four times
+    std::size_t onRing = 0, offRing = 0;
+    for (std::uint32_t v = dst; v != src;) {
+        const std::uint32_t e = d4.predecessorMetaEdge[v];
+        for (const std::uint32_t* s = graph.chainBegin(e); s != graph.chainEnd(e); ++s)
+            (ring[mesh.slotEdge(*s)] > 1 ? onRing : offRing)++;
+        v = graph.origin(e);
+    }
+    EXPECT_EQ(onRing, 0u);
+    EXPECT_GT(offRing, 0u);
+    for (std::uint32_t e = 0; e < graph.metaEdgeCount(); ++e) {
+        double len = 0, marked = 0;
+        std::uint32_t x = graph.origin(e);
+        for (const std::uint32_t* s = graph.chainBegin(e); s != graph.chainEnd(e); ++s) {
+            const double l = norm3(sub3(mesh.position(mesh.slotTarget(*s)), mesh.position(x)));
+            len += l;
+            marked += ring[mesh.slotEdge(*s)] > 1 ? l : 0;
+            x = mesh.slotTarget(*s);
+        }
+        ASSERT_NEAR(graph.costFactor(e), 1 + 3 * marked / len, 1e-6);
+        ASSERT_NEAR(graph.cost(e), graph.weight(e) * graph.costFactor(e), 1e-12);
+    }
+    graph.clearCostFactors();
+    EXPECT_EQ(graph.distance({src}).distance[dst], d0.distance[dst]);
+    // Bad factors are input errors.
+    EXPECT_THROW(graph.setMeshEdgeCostFactors(std::vector<double>(3, 1.0)), InputError);
+    std::vector<double> bad(mesh.edgeCount(), 1.0);
+    bad[7] = 0;
+    EXPECT_THROW(graph.setMeshEdgeCostFactors(bad), InputError);
+    bad[7] = std::numeric_limits<double>::infinity();
+    EXPECT_THROW(graph.setMeshEdgeCostFactors(bad), InputError);
 }

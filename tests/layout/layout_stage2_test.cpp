@@ -5,8 +5,8 @@
 /// disc), shared real models (the fast ones, joint.off through refinement, in CI; the whole
 /// table by hand), the removal of redundant loops, and negative tests that show the validity check has teeth
 /// (too few loops; loops that cross on M2 give a layout that is quad-only on M but violates
-/// (D1) and the region valence–index relation of Theorem 5.1.1), and loops that run along
-/// each other on shared mesh edges.
+/// (D1) and the region valence–index relation of Theorem 5.1.1), loops that run along
+/// each other on shared mesh edges, and the along-loop cost factor that keeps them apart.
 #include "layout/dual_loop_layout.h"
 
 #include "io/read.h"
@@ -24,6 +24,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <ctime>
 #include <map>
 #include <set>
 #include <utility>
@@ -324,17 +325,20 @@ struct ModelRun {
     std::size_t singularities = 0;
     DualLoopLayout layout;
     double seconds = 0;
+    double cpuSeconds = 0; ///< process CPU time, all threads (the machine may be shared)
 };
 
 ModelRun runModel(const TriangleMeshDomain& d, const DualLoopLayoutOptions& opts = {})
 {
     ModelRun r;
     const auto t0 = std::chrono::steady_clock::now();
+    const std::clock_t c0 = std::clock();
     CrossField f = computeCrossField(d);
     const SingularityReport rep = findSingularities(d, f);
     r.singularities = rep.nodes.size();
     r.layout = buildDualLoopLayout(d, f, rep.nodes, opts);
     r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    r.cpuSeconds = double(std::clock() - c0) / CLOCKS_PER_SEC;
     return r;
 }
 
@@ -348,14 +352,14 @@ void printRun(const char* file, int thesisPatches, std::size_t faces, const Mode
     std::printf("[ stage2 ] %-22s F %6zu | singularities %3zu | loops %3zu | nodes %4zu (irregular %3d, faceless %3d) | arcs %4zu | "
                 "patches %4zu (thesis %3d) | merged %2d | valence mismatches %2d | valid %d %s | separated %d | "
                 "candidates %3zu, propagations %5zu, rounds %d, SIs %zu pair + %zu post pair + %zu cycle, uncuttable %zu (%zu on one edge) | "
-                "refinements %d, removed loops %zu | seconds %.1f (coverings %.1f, loops %.1f, primalise %.2f)\n",
+                "refinements %d, removed loops %zu, plain retry %d | seconds %.1f (coverings %.1f, loops %.1f, primalise %.2f), cpu %.1f\n",
                 file, faces, r.singularities, L.loops.size(), g.nodes.size(), irregular, faceless, g.arcs.size(),
                 g.patches.size(), thesisPatches, g.mergedSingularities, g.validity.valenceMismatches,
                 int(g.validity.valid), g.validity.failure.c_str(), int(L.separated), L.stats.candidatesComputed,
                 L.stats.propagations, L.stats.postValidationRounds, L.stats.pairIndicators,
                 L.stats.addedPairIndicators, L.stats.cycleIndicators, L.stats.hopelessIndicators,
-                L.stats.adjacentPairIndicators, L.stats.refinements, L.stats.removedLoops, r.seconds, L.stats.secondsCoverings,
-                L.stats.secondsLoops, L.stats.secondsPrimalise);
+                L.stats.adjacentPairIndicators, L.stats.refinements, L.stats.removedLoops, int(L.stats.plainRetry), r.seconds, L.stats.secondsCoverings,
+                L.stats.secondsLoops, L.stats.secondsPrimalise, r.cpuSeconds);
     std::fflush(stdout);
 }
 
@@ -408,6 +412,36 @@ TEST(LayoutStage2, FastSharedModelsGiveValidLayouts)
     }
 }
 
+/// Steps along accepted loops made dearer (DualLoopOptions::alongLoopCostFactor = 2): on
+/// joint.off with plain c_α, loops run along each other and leave 6 nodes without a face (thin
+/// strips between them) among 47; with the factor none is left and the layout is smaller.
+TEST(LayoutStage2, AlongLoopCostFactorLeavesNoFacelessNodes)
+{
+    const std::string dir = test::sharedDataDir();
+    if (dir.empty()) return;
+    const TriangleMeshDomain d(io::read(dir + "/clean/joint.off"));
+    auto faceless = [](const QuadLayoutGraph& g) {
+        int n = 0;
+        for (const LayoutNode& node : g.nodes) n += node.sample == kNoIndex;
+        return n;
+    };
+    DualLoopLayoutOptions plainOpts, apartOpts;
+    plainOpts.loops.alongLoopCostFactor = 1;
+    apartOpts.loops.alongLoopCostFactor = 2;
+    const ModelRun plain = runModel(d, plainOpts), apart = runModel(d, apartOpts);
+    printRun("clean/joint.off (plain c_alpha)", 79, d.sampleCount(), plain);
+    printRun("clean/joint.off (along factor 2)", 79, d.sampleCount(), apart);
+    for (const ModelRun* r : {&plain, &apart}) {
+        EXPECT_TRUE(r->layout.graph.validity.valid) << r->layout.graph.validity.failure;
+        EXPECT_EQ(r->layout.graph.validity.valenceMismatches, 0);
+        EXPECT_FALSE(r->layout.stats.plainRetry);
+        if (r->layout.graph.validity.valid) expectConsistentLayout(r->layout.domain(d), r->layout);
+    }
+    EXPECT_GT(faceless(plain.layout.graph), 0);
+    EXPECT_EQ(faceless(apart.layout.graph), 0);
+    EXPECT_LT(apart.layout.graph.patches.size(), plain.layout.graph.patches.size());
+}
+
 /// Dropping loops the valid layout does not need: still valid, no singularity merged that was
 /// not before, fewer loops and patches.
 TEST(LayoutStage2, RedundantLoopsAreRemoved)
@@ -452,7 +486,8 @@ TEST(LayoutStage2, RedundantLoopsAreRemoved)
 /// The benchmark table of the note (thesis Table 5.1 beside ours); slow, run by hand with
 /// --gtest_also_run_disabled_tests --gtest_filter=*Table*. QUADCRUST_STAGE2_MODELS picks
 /// models (e.g. "block,ferti"), QUADCRUST_STAGE2_MAXSTARTS sets maxStartsPerIndicator,
-/// QUADCRUST_STAGE2_REUSE=1 turns reuseCachedLoops on.
+/// QUADCRUST_STAGE2_REUSE=1 turns reuseCachedLoops on, QUADCRUST_STAGE2_ALONG sets
+/// DualLoopOptions::alongLoopCostFactor (e.g. 2).
 TEST(LayoutStage2, DISABLED_SharedModelsTable)
 {
     const std::string dir = test::sharedDataDir();
@@ -462,7 +497,7 @@ TEST(LayoutStage2, DISABLED_SharedModelsTable)
         int thesisPatches;
     };
     for (const Model& m : {Model{"clean/3holes.off", 20}, Model{"clean/block.off", 76}, Model{"clean/fertility.off", 98},
-                           Model{"clean/joint.off", 79}, Model{"clean/rocker-arm.obj", 115}, Model{"clean/eight.off", 0},
+                           Model{"clean/joint.off", 79}, Model{"clean/joint_42k.off", 79}, Model{"clean/rocker-arm.obj", 115}, Model{"clean/eight.off", 0},
                            Model{"clean/bob_small.ply", 0}, Model{"clean/spot.obj", 0}, Model{"clean/bunny_libigl.off", 0},
                            Model{"clean/casting.off", 0}, Model{"clean/fandisk.off", 0}}) {
         const char* only = std::getenv("QUADCRUST_STAGE2_MODELS"); // e.g. "block,fertility"
@@ -472,6 +507,7 @@ TEST(LayoutStage2, DISABLED_SharedModelsTable)
         DualLoopLayoutOptions o;
         if (const char* starts = std::getenv("QUADCRUST_STAGE2_MAXSTARTS")) o.maxStartsPerIndicator = std::stoul(starts);
         if (const char* reuse = std::getenv("QUADCRUST_STAGE2_REUSE")) o.reuseCachedLoops = std::string(reuse) == "1";
+        if (const char* along = std::getenv("QUADCRUST_STAGE2_ALONG")) o.loops.alongLoopCostFactor = std::stod(along);
         const ModelRun r = runModel(d, o);
         printRun(m.file, m.thesisPatches, d.sampleCount(), r);
         EXPECT_TRUE(r.layout.graph.validity.valid) << r.layout.graph.validity.failure;

@@ -1,0 +1,238 @@
+// SPDX-License-Identifier: MPL-2.0
+/// @file quadratic_program.cpp
+/// @brief Sparse convex QP with linear inequalities as an Ipopt TNLP.
+#include "geodesy/detail/quadratic_program.h"
+
+#include <IpIpoptApplication.hpp>
+#include <IpSolveStatistics.hpp>
+#include <IpTNLP.hpp>
+
+#include <algorithm>
+#include <array>
+#include <map>
+#include <utility>
+
+namespace quadcrust::geodesy::detail {
+
+void QuadraticProgram::addRow(const Form& terms, double b)
+{
+    for (const auto& t : terms) {
+        cols.push_back(t.first);
+        values.push_back(t.second);
+    }
+    rowStart.push_back(cols.size());
+    lower.push_back(b);
+}
+
+namespace {
+
+class QpProblem final : public Ipopt::TNLP {
+public:
+    explicit QpProblem(const QuadraticProgram& qp) : mQp(qp)
+    {
+        // Ipopt wants each Hessian entry once: the objective's and the determinants' patterns merged.
+        std::map<std::pair<std::uint32_t, std::uint32_t>, std::size_t> slot;
+        const auto at = [&](std::uint32_t i, std::uint32_t j) {
+            const auto key = std::make_pair(std::max(i, j), std::min(i, j));
+            auto it = slot.find(key);
+            if (it != slot.end()) return it->second;
+            slot.emplace(key, mHRow.size());
+            mHRow.push_back(key.first);
+            mHCol.push_back(key.second);
+            mHVal.push_back(0);
+            return mHRow.size() - 1;
+        };
+        for (const auto& e : qp.q) mHVal[at(e.row, e.col)] += e.value;
+        for (const auto& det : qp.determinants) {
+            Det dd;
+            // The gradient's support: every variable of the four forms, once.
+            std::map<std::uint32_t, std::array<double, 4>> coef;
+            const QuadraticProgram::Form* f[4] = {&det.a, &det.b, &det.c, &det.d};
+            for (int k = 0; k < 4; ++k)
+                for (const auto& t : *f[k]) coef[t.first][std::size_t(k)] += t.second;
+            for (const auto& cv : coef) {
+                dd.vars.push_back(cv.first);
+                dd.coef.push_back(cv.second);
+            }
+            // ∂²/∂xi∂xj of ad − bc: a_i d_j + a_j d_i − b_i c_j − b_j c_i.
+            for (std::size_t i = 0; i < dd.vars.size(); ++i)
+                for (std::size_t j = 0; j <= i; ++j) {
+                    const auto& ci = dd.coef[i];
+                    const auto& cj = dd.coef[j];
+                    const double h = ci[0] * cj[3] + cj[0] * ci[3] - ci[1] * cj[2] - cj[1] * ci[2];
+                    if (h == 0) continue;
+                    dd.hSlot.push_back(at(dd.vars[i], dd.vars[j]));
+                    dd.hVal.push_back(h);
+                }
+            mDets.push_back(std::move(dd));
+        }
+        mObjH = mHVal;
+        mLinearNnz = qp.cols.size();
+        mNnzJac = mLinearNnz;
+        for (const Det& d : mDets) mNnzJac += d.vars.size();
+    }
+    QuadraticProgramResult result;
+
+    bool get_nlp_info(Ipopt::Index& n, Ipopt::Index& m, Ipopt::Index& nnzJac, Ipopt::Index& nnzH,
+                      IndexStyleEnum& style) override
+    {
+        n = Ipopt::Index(mQp.variables);
+        m = Ipopt::Index(mQp.lower.size() + mQp.determinants.size());
+        nnzJac = Ipopt::Index(mNnzJac);
+        nnzH = Ipopt::Index(mHVal.size());
+        style = C_STYLE;
+        return true;
+    }
+    bool get_bounds_info(Ipopt::Index n, Ipopt::Number* xl, Ipopt::Number* xu, Ipopt::Index m, Ipopt::Number* gl,
+                         Ipopt::Number* gu) override
+    {
+        for (Ipopt::Index i = 0; i < n; ++i) {
+            xl[i] = mQp.xl.empty() ? -2e19 : mQp.xl[std::size_t(i)];
+            xu[i] = mQp.xu.empty() ? 2e19 : mQp.xu[std::size_t(i)];
+        }
+        for (Ipopt::Index r = 0; r < m; ++r) {
+            const std::size_t i = std::size_t(r);
+            gl[r] = i < mQp.lower.size() ? mQp.lower[i] : mQp.determinants[i - mQp.lower.size()].lower;
+            gu[r] = 2e19;
+        }
+        return true;
+    }
+    bool get_starting_point(Ipopt::Index n, bool initX, Ipopt::Number* x, bool, Ipopt::Number*, Ipopt::Number*,
+                            Ipopt::Index, bool, Ipopt::Number*) override
+    {
+        if (initX)
+            for (Ipopt::Index i = 0; i < n; ++i) x[i] = mQp.start.empty() ? 0 : mQp.start[std::size_t(i)];
+        return true;
+    }
+    bool eval_f(Ipopt::Index n, const Ipopt::Number* x, bool, Ipopt::Number& f) override
+    {
+        f = 0;
+        for (Ipopt::Index i = 0; i < n; ++i) f += mQp.c[std::size_t(i)] * x[i];
+        for (std::size_t k = 0; k < mObjH.size(); ++k)
+            f += (mHRow[k] == mHCol[k] ? 0.5 : 1.0) * mObjH[k] * x[mHRow[k]] * x[mHCol[k]];
+        return true;
+    }
+    bool eval_grad_f(Ipopt::Index n, const Ipopt::Number* x, bool, Ipopt::Number* g) override
+    {
+        for (Ipopt::Index i = 0; i < n; ++i) g[i] = mQp.c[std::size_t(i)];
+        for (std::size_t k = 0; k < mObjH.size(); ++k) {
+            g[mHRow[k]] += mObjH[k] * x[mHCol[k]];
+            if (mHRow[k] != mHCol[k]) g[mHCol[k]] += mObjH[k] * x[mHRow[k]];
+        }
+        return true;
+    }
+    bool eval_g(Ipopt::Index, const Ipopt::Number* x, bool, Ipopt::Index, Ipopt::Number* g) override
+    {
+        const std::size_t lin = mQp.lower.size();
+        for (std::size_t r = 0; r < lin; ++r) {
+            double v = 0;
+            for (std::size_t k = mQp.rowStart[r]; k < mQp.rowStart[r + 1]; ++k) v += mQp.values[k] * x[mQp.cols[k]];
+            g[r] = v;
+        }
+        for (std::size_t i = 0; i < mDets.size(); ++i) {
+            const auto f = forms(mDets[i], x);
+            g[lin + i] = f[0] * f[3] - f[1] * f[2];
+        }
+        return true;
+    }
+    bool eval_jac_g(Ipopt::Index, const Ipopt::Number* x, bool, Ipopt::Index, Ipopt::Index, Ipopt::Index* rows,
+                    Ipopt::Index* cols, Ipopt::Number* values) override
+    {
+        const std::size_t lin = mQp.lower.size();
+        for (std::size_t r = 0; r < lin; ++r)
+            for (std::size_t k = mQp.rowStart[r]; k < mQp.rowStart[r + 1]; ++k) {
+                if (values) values[k] = mQp.values[k];
+                else {
+                    rows[k] = Ipopt::Index(r);
+                    cols[k] = Ipopt::Index(mQp.cols[k]);
+                }
+            }
+        std::size_t k = mLinearNnz;
+        for (std::size_t i = 0; i < mDets.size(); ++i) {
+            const Det& dd = mDets[i];
+            std::array<double, 4> f{};
+            if (values) f = forms(dd, x);
+            for (std::size_t j = 0; j < dd.vars.size(); ++j, ++k) {
+                if (values) {
+                    const auto& c = dd.coef[j];
+                    values[k] = c[0] * f[3] + f[0] * c[3] - c[1] * f[2] - f[1] * c[2];
+                } else {
+                    rows[k] = Ipopt::Index(lin + i);
+                    cols[k] = Ipopt::Index(dd.vars[j]);
+                }
+            }
+        }
+        return true;
+    }
+    bool eval_h(Ipopt::Index, const Ipopt::Number*, bool, Ipopt::Number objFactor, Ipopt::Index,
+                const Ipopt::Number* lambda, bool, Ipopt::Index, Ipopt::Index* rows, Ipopt::Index* cols,
+                Ipopt::Number* values) override
+    {
+        if (!values) {
+            for (std::size_t k = 0; k < mHRow.size(); ++k) {
+                rows[k] = Ipopt::Index(mHRow[k]);
+                cols[k] = Ipopt::Index(mHCol[k]);
+            }
+            return true;
+        }
+        for (std::size_t k = 0; k < mObjH.size(); ++k) values[k] = objFactor * mObjH[k];
+        const std::size_t lin = mQp.lower.size();
+        for (std::size_t i = 0; i < mDets.size(); ++i)
+            for (std::size_t j = 0; j < mDets[i].hSlot.size(); ++j)
+                values[mDets[i].hSlot[j]] += lambda[lin + i] * mDets[i].hVal[j];
+        return true;
+    }
+    void finalize_solution(Ipopt::SolverReturn status, Ipopt::Index n, const Ipopt::Number* x, const Ipopt::Number*,
+                           const Ipopt::Number*, Ipopt::Index, const Ipopt::Number*, const Ipopt::Number*,
+                           Ipopt::Number, const Ipopt::IpoptData*, Ipopt::IpoptCalculatedQuantities*) override
+    {
+        result.succeeded = status == Ipopt::SUCCESS || status == Ipopt::STOP_AT_ACCEPTABLE_POINT;
+        result.x.assign(x, x + n);
+    }
+
+private:
+    struct Det {
+        std::vector<std::uint32_t> vars;
+        std::vector<std::array<double, 4>> coef; ///< per variable: its weight in a, b, c, d
+        std::vector<std::size_t> hSlot;
+        std::vector<double> hVal;
+    };
+    static std::array<double, 4> forms(const Det& dd, const Ipopt::Number* x)
+    {
+        std::array<double, 4> f{};
+        for (std::size_t j = 0; j < dd.vars.size(); ++j)
+            for (int k = 0; k < 4; ++k) f[std::size_t(k)] += dd.coef[j][std::size_t(k)] * x[dd.vars[j]];
+        return f;
+    }
+    const QuadraticProgram& mQp;
+    std::vector<std::uint32_t> mHRow, mHCol;
+    std::vector<double> mHVal, mObjH;
+    std::vector<Det> mDets;
+    std::size_t mLinearNnz = 0, mNnzJac = 0;
+};
+
+} // namespace
+
+QuadraticProgramResult solveQuadraticProgram(const QuadraticProgram& qp, int maxIterations, double tolerance)
+{
+    Ipopt::SmartPtr<QpProblem> problem = new QpProblem(qp);
+    Ipopt::SmartPtr<Ipopt::IpoptApplication> app = IpoptApplicationFactory();
+    app->Options()->SetIntegerValue("print_level", 0);
+    app->Options()->SetStringValue("sb", "yes");
+    app->Options()->SetIntegerValue("max_iter", maxIterations);
+    app->Options()->SetNumericValue("tol", tolerance);
+    const bool linear = qp.determinants.empty();
+    app->Options()->SetStringValue("hessian_constant", linear ? "yes" : "no");
+    app->Options()->SetStringValue("jac_c_constant", "yes");
+    app->Options()->SetStringValue("jac_d_constant", linear ? "yes" : "no");
+    app->Options()->SetStringValue("mu_strategy", "adaptive");
+    QuadraticProgramResult r;
+    if (app->Initialize() != Ipopt::Solve_Succeeded) return r;
+    app->OptimizeTNLP(problem);
+    r = problem->result;
+    if (r.x.size() != qp.variables) r.x = qp.start;
+    if (IsValid(app->Statistics())) r.iterations = app->Statistics()->IterationCount();
+    return r;
+}
+
+} // namespace quadcrust::geodesy::detail
