@@ -363,13 +363,6 @@ AlignedParam computeAlignedParam(const TriangleMeshDomain& d, const CrossField& 
         }
     };
     std::vector<Form> nodeRows, lengthRows;
-    const auto linkBetween = [&](std::uint32_t a, std::uint32_t b) {
-        for (std::uint32_t l : d.sampleLinks(a)) {
-            const DomainLink& k = d.link(l);
-            if ((k.a == a && k.b == b) || (k.a == b && k.b == a)) return l;
-        }
-        return kNoIndex;
-    };
     for (std::size_t ci = 0; ci < constraints.size(); ++ci) {
         const IsoLineConstraint& con = constraints[ci];
         const std::string where = "aligned parameterisation: constraint " + std::to_string(ci) + ": ";
@@ -388,7 +381,7 @@ AlignedParam computeAlignedParam(const TriangleMeshDomain& d, const CrossField& 
             if (i == con.labelAt) turnsAtLabel = m.k;
             const std::uint32_t f = con.faceChain[i], g = con.faceChain[i + 1];
             if (f == g) continue;
-            const std::uint32_t l = linkBetween(f, g);
+            const std::uint32_t l = d.linkBetween(f, g);
             if (l != kNoIndex) {
                 cross(m, l, f);
                 continue;

@@ -127,22 +127,6 @@ namespace {
 using Clock = std::chrono::steady_clock;
 double since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
 
-bool hasCorner(const TriangleMeshDomain& d, std::uint32_t s, std::uint32_t c)
-{
-    const auto cells = d.sampleCells(s);
-    return std::find(cells.begin(), cells.end(), c) != cells.end();
-}
-
-/// The link between two samples sharing an edge; kNoIndex if they only share a vertex.
-std::uint32_t linkBetween(const TriangleMeshDomain& d, std::uint32_t a, std::uint32_t b)
-{
-    for (std::uint32_t l : d.sampleLinks(a)) {
-        const DomainLink& k = d.link(l);
-        if ((k.a == a && k.b == b) || (k.a == b && k.b == a)) return l;
-    }
-    return kNoIndex;
-}
-
 } // namespace
 
 LayoutEmbedding embedLayout(const TriangleMeshDomain& input, const CrossField& field,
@@ -236,8 +220,8 @@ LayoutEmbedding embedLayout(const TriangleMeshDomain& input, const CrossField& f
             continue;
         }
         // A node without a vertex (a region too narrow for one) sits at its face's centroid.
-        const std::uint32_t c0 = n0.cell != kNoIndex && hasCorner(d, chain.front(), n0.cell) ? n0.cell : kNoIndex;
-        const std::uint32_t c1 = n1.cell != kNoIndex && hasCorner(d, chain.back(), n1.cell) ? n1.cell : kNoIndex;
+        const std::uint32_t c0 = n0.cell != kNoIndex && d.sampleHasCell(chain.front(), n0.cell) ? n0.cell : kNoIndex;
+        const std::uint32_t c1 = n1.cell != kNoIndex && d.sampleHasCell(chain.back(), n1.cell) ? n1.cell : kNoIndex;
         if (arc.loop >= layout.loops.size() || (c0 == kNoIndex && !n0.singularities.empty()) ||
             (c1 == kNoIndex && !n1.singularities.empty())) {
             ++out.unconstrainedArcs;
@@ -251,12 +235,12 @@ LayoutEmbedding embedLayout(const TriangleMeshDomain& input, const CrossField& f
         std::vector<std::uint32_t> m4At(d.cellCount(), kNoIndex);
         for (const LoopVertex& v : lv) m4At[v.cell] = v.m4Vertex;
         for (std::size_t i = 0; i + 1 < chain.size() && label < 0; ++i) {
-            const std::uint32_t l = linkBetween(d, chain[i], chain[i + 1]);
+            const std::uint32_t l = d.linkBetween(chain[i], chain[i + 1]);
             if (l == kNoIndex) continue;
             const DomainLink& k = d.link(l);
             std::uint32_t e[2], n = 0;
             for (std::uint32_t c : d.sampleCells(k.a))
-                if (hasCorner(d, k.b, c) && n < 2) e[n++] = c;
+                if (d.sampleHasCell(k.b, c) && n < 2) e[n++] = c;
             if (n != 2 || !loopEdges[arc.loop].count({std::min(e[0], e[1]), std::max(e[0], e[1])})) continue;
             for (int sheet = 0; sheet < 4 && label < 0; ++sheet)
                 if (m4.liftedCell(e[0], m4.liftedSample(chain[i], sheet)) == m4At[e[0]]) {

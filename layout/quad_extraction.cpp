@@ -128,10 +128,6 @@ LayoutExtraction extractLayout(const TriangleMeshDomain& d, const AlignedParam& 
         for (const CellStep& st : d.cell(c).cycle) ring.push_back(st.forward ? d.link(st.link).a : d.link(st.link).b);
         return ring;
     };
-    const auto hasCorner = [&](std::uint32_t s, std::uint32_t c) {
-        const auto cells = d.sampleCells(s);
-        return std::find(cells.begin(), cells.end(), c) != cells.end();
-    };
     // Breadth-first chart transfer from @p start (chart map @p m0) to the first face @p goal
     // accepts, through faces @p allowed accepts; returns the goal face and its map.
     const auto transfer = [&](std::uint32_t start, const Rigid& m0, auto&& allowed, auto&& goal) {
@@ -178,7 +174,7 @@ LayoutExtraction extractLayout(const TriangleMeshDomain& d, const AlignedParam& 
                 const std::uint32_t l = cyc[i].link;
                 std::uint32_t other = kNoIndex;
                 for (std::uint32_t c : d.sampleCells(d.link(l).a))
-                    if (c != lp.cell && hasCorner(d.link(l).b, c)) other = c;
+                    if (c != lp.cell && d.sampleHasCell(d.link(l).b, c)) other = c;
                 if (isLoopEdge(lp.loops[0], lp.cell, other) || isLoopEdge(lp.loops[1], lp.cell, other)) spokes.push_back(i);
             }
             if (spokes.size() == 4) {
@@ -228,7 +224,7 @@ LayoutExtraction extractLayout(const TriangleMeshDomain& d, const AlignedParam& 
                 pc.found = false;
                 break;
             }
-            const auto goal = [&](std::uint32_t f) { return c != kNoIndex ? hasCorner(f, c) : f == nodeFace; };
+            const auto goal = [&](std::uint32_t f) { return c != kNoIndex ? d.sampleHasCell(f, c) : f == nodeFace; };
             std::pair<std::uint32_t, Rigid> hit{kNoIndex, {}};
             for (std::size_t i = 0; i < ring.size() && hit.first == kNoIndex; ++i)
                 if (region[ring[i]] == r && (quadrant[i] == k || quadrant[i] < 0))

@@ -306,6 +306,19 @@ std::array<std::uint32_t, 3> TriangleMeshDomain::sampleCells(std::uint32_t s) co
 {
     return mImpl->corners[s];
 }
+bool TriangleMeshDomain::sampleHasCell(std::uint32_t s, std::uint32_t c) const
+{
+    const auto& k = mImpl->corners[s];
+    return k[0] == c || k[1] == c || k[2] == c;
+}
+std::uint32_t TriangleMeshDomain::linkBetween(std::uint32_t a, std::uint32_t b) const
+{
+    for (std::uint32_t l : sampleLinks(a)) {
+        const DomainLink& k = link(l);
+        if ((k.a == a && k.b == b) || (k.a == b && k.b == a)) return l;
+    }
+    return kNoIndex;
+}
 std::size_t TriangleMeshDomain::boundaryLoops() const { return mImpl->boundaryLoops; }
 
 } // namespace quadcrust::layout

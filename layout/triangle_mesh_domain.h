@@ -49,6 +49,11 @@ public:
     std::uint32_t sampleFace(std::uint32_t s) const;
     /// @brief The three cells (corners) of sample @p s, counter-clockwise.
     std::array<std::uint32_t, 3> sampleCells(std::uint32_t s) const;
+    /// @brief Whether cell @p c is a corner of sample @p s.
+    bool sampleHasCell(std::uint32_t s, std::uint32_t c) const;
+    /// @brief The link between two samples that share an edge; kNoIndex if they do not (they
+    /// may still share a vertex).
+    std::uint32_t linkBetween(std::uint32_t a, std::uint32_t b) const;
     /// @brief Number of boundary loops of the mesh.
     std::size_t boundaryLoops() const;
 
