@@ -8,6 +8,7 @@
 #include "layout/singularities.h"
 #include "layout/triangle_mesh_domain.h"
 #include "tests/layout/shapes.h"
+#include "tests/layout/stage1_fixture.h"
 
 #include <gtest/gtest.h>
 
@@ -51,12 +52,10 @@ double worstTransition(const TriangleMeshDomain& d, const AlignedParam& p)
 /// leaves an energy of the order of the area.
 TEST(AlignedParam, CubeHasAnAlmostExactSeamlessMap)
 {
-    const TriangleMeshDomain d(test::makeCube(8));
-    CrossFieldOptions o;
-    o.featureAngleDeg = 45;
-    CrossField f = computeCrossField(d, o);
-    const SingularityReport rep = findSingularities(d, f, o);
-    ASSERT_EQ(rep.nodes.size(), 8u);
+    const test::Stage1 s1(test::makeCube(8), 45);
+    const TriangleMeshDomain& d = s1.domain;
+    const CrossField& f = s1.field;
+    ASSERT_EQ(s1.report.nodes.size(), 8u);
     const AlignedParam p = computeAlignedParam(d, f);
     const double A = totalArea(d);
     EXPECT_LT(p.energy / A, 1e-6);

@@ -9,6 +9,7 @@
 #include "layout/singularities.h"
 #include "layout/triangle_mesh_domain.h"
 #include "tests/layout/shapes.h"
+#include "tests/layout/stage1_fixture.h"
 #include "tests/support/test_data.h"
 
 #include <gtest/gtest.h>
@@ -22,18 +23,11 @@ using namespace quadcrust::layout;
 
 namespace {
 
-struct LayoutRun {
-    explicit LayoutRun(const io::RawGeometry& g, double featureAngle = 0) : domain(g)
-    {
-        CrossFieldOptions o;
-        o.featureAngleDeg = featureAngle;
-        field = computeCrossField(domain, o);
-        report = findSingularities(domain, field, o);
-        layout = buildDualLoopLayout(domain, field, report.nodes);
-    }
-    TriangleMeshDomain domain;
-    CrossField field;
-    SingularityReport report;
+/// Stages 1 and 2 on a mesh.
+struct LayoutRun : test::Stage1 {
+    explicit LayoutRun(const io::RawGeometry& g, double featureAngle = 0)
+        : test::Stage1(g, featureAngle), layout(buildDualLoopLayout(domain, field, report.nodes))
+    {}
     DualLoopLayout layout;
 };
 

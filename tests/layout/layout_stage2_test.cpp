@@ -15,6 +15,7 @@
 #include "layout/singularities.h"
 #include "layout/triangle_mesh_domain.h"
 #include "tests/layout/shapes.h"
+#include "tests/layout/stage1_fixture.h"
 #include "tests/support/test_data.h"
 
 #include <gtest/gtest.h>
@@ -127,17 +128,8 @@ CrossField torusField(const TriangleMeshDomain& d, double R)
     return f;
 }
 
-struct CubeCase {
-    CubeCase() : domain(test::makeCube(8))
-    {
-        CrossFieldOptions o;
-        o.featureAngleDeg = 45;
-        field = computeCrossField(domain, o);
-        report = findSingularities(domain, field, o);
-    }
-    TriangleMeshDomain domain;
-    CrossField field;
-    SingularityReport report;
+struct CubeCase : test::Stage1 {
+    CubeCase() : test::Stage1(test::makeCube(8), 45) {}
 };
 
 } // namespace

@@ -9,6 +9,7 @@
 #include "layout/dual_loop_layout.h"
 #include "layout/detail/vec.h"
 #include "tests/layout/shapes.h"
+#include "tests/layout/stage1_fixture.h"
 
 #include <gtest/gtest.h>
 
@@ -22,17 +23,9 @@ using namespace quadcrust::layout;
 
 namespace {
 
-struct Coarse {
-    explicit Coarse(int n) : domain(test::makeCube(n))
-    {
-        CrossFieldOptions o;
-        o.featureAngleDeg = 45;
-        field = computeCrossField(domain, o);
-        report = findSingularities(domain, field, o);
-    }
-    TriangleMeshDomain domain;
-    CrossField field;
-    SingularityReport report;
+/// A cube with n × n squares per side and its stage-1 field along the edges.
+struct Coarse : test::Stage1 {
+    explicit Coarse(int n) : test::Stage1(test::makeCube(n), 45) {}
 };
 
 std::size_t edgeCount(const TriangleMeshDomain& d)
