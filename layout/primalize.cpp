@@ -715,6 +715,8 @@ QuadLayoutGraph primalize(const TriangleMeshDomain& domain, const std::vector<Du
         for (int k = 0; k < 4; ++k) {
             p.corners[std::size_t(k)] = regionOf(c.face[std::size_t(k)]);
             p.arcs[std::size_t(k)] = c.segment[std::size_t((k + 1) % 4)];
+            // The quadrant after an outgoing ray is on the loop's left (the arc's nodes[0]).
+            p.forward[std::size_t(k)] = !c.outgoing[std::size_t((k + 1) % 4)];
         }
         out.patches.push_back(p);
     }

@@ -83,6 +83,9 @@ struct LayoutPatch {
     std::array<std::uint32_t, 2> loops{kNoIndex, kNoIndex};
     std::array<std::uint32_t, 4> corners{};        ///< nodes, counter-clockwise
     std::array<std::uint32_t, 4> arcs{};           ///< arc between corners[k] and corners[k+1]
+    /// Whether going from corners[k] to corners[k+1] runs along arcs[k] from its nodes[0] to its
+    /// nodes[1] (needed where an arc starts and ends at one node).
+    std::array<bool, 4> forward{};
 };
 
 /// @brief Result of the validity checks; @c failure names the first failing condition.

@@ -1,47 +1,43 @@
 // SPDX-License-Identifier: MPL-2.0
 /// @file quad_extraction.h
-/// @brief Patch charts and the semi-regular quad mesh of a parameterised layout (thesis 6.4.2,
-/// 6.7).
+/// @brief The semi-regular quad mesh of a layout (thesis 6.7): m × n quads per patch,
+/// conforming between neighbours, placed on the surface.
 ///
-/// Every patch is read in one chart of the global parameterisation: its seed is a face at the
-/// vertex where its two dual loops cross; each corner node's vertex is reached from there by a
-/// breadth-first chain of faces inside the corner's region, composing the transitions crossed,
-/// which gives the patch's four corners in the seed chart (a rectangle when every arc is
-/// constrained). The faces of the patch are then conquered breadth first from the seed,
-/// transferring each face's corners into the seed chart (the FIFO transfer of 6.4.2) and
-/// keeping the faces whose parametric triangle overlaps the patch's quadrilateral with positive
-/// area, which stops the conquest at the patch's iso-line boundaries and keeps it on the
-/// patch's sheet round singular corners.
+/// Connectivity comes from the layout graph alone, so it is right by construction: every
+/// patch is an m × n grid; opposite arcs of a patch, and so whole chords of patches, share one
+/// count m = round(mean arc length of the chord / q) ≥ 1 (6.7, with the chord's mean where the
+/// thesis rounds each patch's parametric size up); grid points on an arc and at a node belong
+/// to every patch that meets there. The mesh is all quads, closed where the surface is, and
+/// has the Euler characteristic N − A + P = χ of the layout.
 ///
-/// Quad mesh (6.7): patch p gets m × n quads with m = ⌈w/q⌉, n = ⌈h/q⌉; opposite sides of a
-/// patch and so whole chords of patches share their count (the largest extent along the chord),
-/// so neighbouring patches conform. Grid points are mapped to the surface through the face of
-/// the patch chart that contains them; points on arcs and at nodes are shared between patches.
+/// Geometry: nodes at their vertices; every arc's face chain (node → face centres → node)
+/// straightened on the surface by curve shortening with its ends held (coarse to fine, each
+/// point moved to its neighbours' midpoint and projected back), its grid points at equal arc
+/// length. Patch interiors by transfinite (Coons) interpolation of their four arcs, projected,
+/// then smoothed by Laplacian steps with projection. Projection descends from the face of a
+/// neighbouring or previous point over faces sharing a vertex, so points keep to their
+/// patch's sheet. Arcs whose loop segment runs along other loops over its whole length have no
+/// face chain; they get one through a crossing edge of their loop.
+///
+/// Limits: this does not read the patches from the global parameterisation (6.4.2) — on our
+/// meshes that map still folds on most models — so quads are aligned only through the layout's
+/// arcs; large patches that wrap round a bend get quads facing the wrong way where the
+/// smoothing pulls them across (counted in LayoutQuadMesh::flippedQuads).
 #pragma once
 
-#include "layout/aligned_param.h"
-#include "layout/dual_loops.h"
 #include "layout/surface_domain.h"
 
 #include <array>
 #include <cstddef>
 #include <cstdint>
+#include <string>
 #include <vector>
 
 namespace quadcrust::layout {
 
+struct DualLoop;
 struct QuadLayoutGraph;
 class TriangleMeshDomain;
-
-/// @brief One patch read in one chart.
-struct PatchChart {
-    std::uint32_t seed = kNoIndex;          ///< face the chart is that of
-    std::array<Vec2, 4> corners{};          ///< corner nodes' (u, v), counter-clockwise as in LayoutPatch
-    bool found = false;                     ///< all four corners were reached
-    std::vector<std::uint32_t> faces;       ///< faces overlapping the patch
-    std::vector<std::array<Vec2, 3>> uv;    ///< their corners in the seed chart
-    int m = 0, n = 0;                       ///< quads along corners[0]→[1] and [1]→[2]
-};
 
 /// @brief A quad mesh.
 struct QuadMesh {
@@ -50,34 +46,45 @@ struct QuadMesh {
     std::vector<std::uint32_t> quadPatch;             ///< per quad: its layout patch
 };
 
-/// @brief Options for extractLayout().
-struct ExtractionOptions {
-    /// Target quad edge length q (parametric units = model units at scale 1); 0: no quad mesh.
+/// @brief Options for extractQuadMesh().
+struct QuadMeshOptions {
+    /// Target quad edge length q (model units); 0 = √(area / 4000), about 4000 quads.
     double quadSize = 0;
+    /// Laplacian smoothing steps of the patch interiors (each followed by projection).
+    int smoothingSteps = 20;
+    /// Curve-shortening steps of every arc per resolution level (its face chain straightened
+    /// on the surface).
+    int arcSmoothingSteps = 32;
 };
 
-/// @brief Patch charts, the face → patch map and the quad mesh.
-struct LayoutExtraction {
-    std::vector<PatchChart> patches;
-    /// Per face: the patch whose quadrilateral holds the face's centroid; kNoIndex if none.
-    std::vector<std::uint32_t> facePatch;
-    std::size_t uncoveredFaces = 0;      ///< faces no patch holds (0 for an injective map)
-    std::size_t multiplyCoveredFaces = 0; ///< faces whose centroid lies in several patches
-    std::size_t patchesWithoutCorners = 0;
-    QuadMesh quads;
-    /// Grid points no face of their patch contains (projected to the nearest face instead).
-    std::size_t gridPointsOutside = 0;
-    /// Largest distance between the two surface points a shared arc point gets from the two
-    /// patches beside it (model units; 0 for a consistent parameterisation).
-    double maxSeamGap = 0;
+/// @brief The quad mesh and what it took.
+struct LayoutQuadMesh {
+    QuadMesh mesh;
+    double quadSize = 0;            ///< q used
+    std::string failure;            ///< why there is no mesh (empty on success): an invalid layout
+    /// Quads facing against the surface beneath them (diagonals' normal · face normal < 0).
+    std::size_t flippedQuads = 0;
+    std::size_t degenerateQuads = 0; ///< quads of zero area (thin regions of the layout)
+    /// Arcs without a face chain (their segment runs along other loops), routed through a
+    /// crossing edge of their loop found here.
+    std::size_t arcsWithoutChain = 0;
 };
 
-/// @brief Reads the patches of @p graph in @p param and builds the quad mesh.
-/// @param loops the dual loops the layout was primalised from (they split the patches' crossings)
-/// @param nodeCell per node: its vertex (after node optimisation), kNoIndex for nodes without one
-LayoutExtraction extractLayout(const TriangleMeshDomain& domain, const AlignedParam& param,
-                               const QuadLayoutGraph& graph, const std::vector<DualLoop>& loops,
-                               const std::vector<std::uint32_t>& nodeCell,
-                               const ExtractionOptions& opts = {});
+/// @brief Builds the quad mesh of a valid layout.
+/// @param domain the mesh the layout lives on (DualLoopLayout::domain())
+/// @param loops the dual loops the layout was primalised from (for arcs without a face chain)
+/// @param nodeCell per node its vertex (LayoutEmbedding::nodeCell), or empty for stage 2's
+/// @param arcChain per arc its face chain (LayoutEmbedding::arcChain; an empty entry or an empty
+/// list: the stage-2 chain)
+LayoutQuadMesh extractQuadMesh(const TriangleMeshDomain& domain, const QuadLayoutGraph& graph,
+                               const std::vector<DualLoop>& loops, const std::vector<std::uint32_t>& nodeCell = {},
+                               const std::vector<std::vector<std::uint32_t>>& arcChain = {},
+                               const QuadMeshOptions& opts = {});
+
+/// @brief The polyline of an arc: its first node, the centres of its chain's faces, its second
+/// node (node positions as extractQuadMesh() places them).
+std::vector<Vec3> arcPolyline(const TriangleMeshDomain& domain, const QuadLayoutGraph& graph, std::size_t arc,
+                              const std::vector<std::uint32_t>& nodeCell = {},
+                              const std::vector<std::vector<std::uint32_t>>& arcChain = {});
 
 } // namespace quadcrust::layout

@@ -5,7 +5,6 @@
 
 #include "io/read.h"
 #include "layout/dual_loop_layout.h"
-#include "layout/quad_extraction.h"
 #include "layout/singularities.h"
 #include "layout/triangle_mesh_domain.h"
 #include "tests/layout/shapes.h"
@@ -31,58 +30,7 @@ struct LayoutRun : test::Stage1 {
     DualLoopLayout layout;
 };
 
-/// V − E + F of a quad mesh, and whether every edge has exactly two quads (closed, conforming).
-long quadEuler(const QuadMesh& q, bool& closedConforming)
-{
-    std::map<std::pair<std::uint32_t, std::uint32_t>, int> edges;
-    for (const auto& f : q.quads)
-        for (int k = 0; k < 4; ++k) {
-            const std::uint32_t a = f[std::size_t(k)], b = f[std::size_t((k + 1) % 4)];
-            ++edges[{std::min(a, b), std::max(a, b)}];
-        }
-    closedConforming = true;
-    for (const auto& e : edges) closedConforming = closedConforming && e.second == 2;
-    return long(q.positions.size()) - long(edges.size()) + long(q.quads.size());
-}
-
 } // namespace
-
-/// The cube's six sides are its patches: each is read as a square of the parameterisation,
-/// every face belongs to exactly one, and the 8 × 8 quad mesh per side is the cube's grid.
-TEST(QuadExtraction, CubeGivesSixSquarePatchesAndAConformingGrid)
-{
-    const LayoutRun r(test::makeCube(8), 45);
-    const LayoutEmbedding e = embedLayout(r.domain, r.field, r.report.nodes, r.layout);
-    ExtractionOptions xo;
-    xo.quadSize = 0.25; // side 2 → 8 quads
-    const LayoutExtraction x = extractLayout(e.domain(r.domain), e.param, r.layout.graph, r.layout.loops, e.nodeCell, xo);
-    EXPECT_EQ(x.patchesWithoutCorners, 0u);
-    EXPECT_EQ(x.uncoveredFaces, 0u);
-    EXPECT_EQ(x.multiplyCoveredFaces, 0u);
-    std::map<std::uint32_t, int> perPatch;
-    for (std::uint32_t p : x.facePatch) ++perPatch[p];
-    EXPECT_EQ(perPatch.size(), 6u);
-    for (const auto& pp : perPatch) EXPECT_EQ(pp.second, 128) << "patch " << pp.first; // 8 × 8 × 2 faces
-    for (const PatchChart& pc : x.patches) {
-        EXPECT_EQ(pc.m, 8);
-        EXPECT_EQ(pc.n, 8);
-        for (int k = 0; k < 4; ++k) {
-            const Vec2 a = pc.corners[std::size_t(k)], b = pc.corners[std::size_t((k + 1) % 4)];
-            EXPECT_NEAR(std::hypot(b[0] - a[0], b[1] - a[1]), 2.0, 1e-6);
-        }
-    }
-    EXPECT_EQ(x.quads.quads.size(), 6u * 64);
-    EXPECT_EQ(x.gridPointsOutside, 0u);
-    EXPECT_LT(x.maxSeamGap, 1e-9);
-    bool conforming = false;
-    EXPECT_EQ(quadEuler(x.quads, conforming), 2);
-    EXPECT_TRUE(conforming);
-    // The grid points are the cube's lattice points: on the surface, at multiples of 1/4.
-    for (const Vec3& p : x.quads.positions) {
-        EXPECT_NEAR(std::max({std::abs(p[0]), std::abs(p[1]), std::abs(p[2])}), 1.0, 1e-9);
-        for (double c : p) EXPECT_NEAR(c * 4, std::round(c * 4), 1e-6);
-    }
-}
 
 /// The cube's layout is its 6 sides; the unfolded cube satisfies every node connection
 /// constraint, so the constrained map is still exact: zero energy, conformal, no folds.
@@ -164,19 +112,5 @@ TEST(LayoutEmbedding, SharedModels)
             EXPECT_LT(e.param.energy, 1.1 * e.energyHistory.back());
             EXPECT_GT(e.param.foldFreeSolves, 0);
         }
-        // A closed conforming quad mesh with the surface's χ (the grid's sharing of arc and node
-        // points follows the layout's combinatorics). Coverage and seam gaps are only printed:
-        // folds and unconstrained arcs still spoil them on these models.
-        ExtractionOptions xo;
-        xo.quadSize = std::sqrt(e.surfaceArea / 2000);
-        const LayoutExtraction x = extractLayout(e.domain(r.domain), e.param, r.layout.graph, r.layout.loops, e.nodeCell, xo);
-        bool conforming = false;
-        const long chi = quadEuler(x.quads, conforming);
-        std::printf("[ stage3 ] %-18s extraction: %zu patches without corners, %zu faces uncovered, %zu multiply | "
-                    "%zu quads, chi %ld, conforming %d, %zu grid points outside, seam gap %.3g\n",
-                    file, x.patchesWithoutCorners, x.uncoveredFaces, x.multiplyCoveredFaces, x.quads.quads.size(), chi,
-                    int(conforming), x.gridPointsOutside, x.maxSeamGap);
-        EXPECT_EQ(chi, r.domain.eulerCharacteristic());
-        EXPECT_TRUE(conforming);
     }
 }
