@@ -4,6 +4,7 @@
 #include "layout/quad_extraction.h"
 
 #include "geodesy/detail/closest_point.h"
+#include "layout/aligned_param.h"
 #include "layout/detail/union_find.h"
 #include "layout/dual_loops.h"
 #include "layout/primalize.h"
@@ -127,6 +128,81 @@ std::vector<Placed> straighten(const Surface& surf, const std::vector<Placed>& c
     return L;
 }
 
+using Vec2 = std::array<double, 2>;
+
+Vec2 rot(const Vec2& x, int q)
+{
+    switch (((q % 4) + 4) % 4) {
+    case 0: return x;
+    case 1: return {-x[1], x[0]};
+    case 2: return {-x[0], -x[1]};
+    default: return {x[1], -x[0]};
+    }
+}
+
+double cross2(const Vec2& a, const Vec2& b, const Vec2& c)
+{
+    return (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0]);
+}
+
+/// A rigid chart map x ↦ R(k·π/2)·x + t.
+struct Rigid {
+    int k = 0;
+    Vec2 t{0, 0};
+    Vec2 operator()(const Vec2& x) const
+    {
+        const Vec2 r = rot(x, k);
+        return {r[0] + t[0], r[1] + t[1]};
+    }
+};
+
+/// The map from the chart of sample @p from into the chart of the other sample of link @p l.
+Rigid acrossLink(const TriangleMeshDomain& d, const AlignedParam& p, std::uint32_t l, std::uint32_t from)
+{
+    if (!p.cutLink[l]) return {};
+    const int q = p.transitionTurns[l];
+    if (d.link(l).a == from) return {q, p.translation[l]};
+    const Vec2 t = rot(p.translation[l], -q); // inverse of x ↦ R(q)x + t
+    return {-q, {-t[0], -t[1]}};
+}
+
+/// f ∘ g.
+Rigid compose(const Rigid& f, const Rigid& g)
+{
+    const Vec2 r = rot(g.t, f.k);
+    return {f.k + g.k, {r[0] + f.t[0], r[1] + f.t[1]}};
+}
+
+/// One patch read in one chart of the parameterisation: its faces (those between its arcs,
+/// found by flood fill on the mesh) with their corners' (u, v) in the chart, and its corners.
+struct PatchChart {
+    bool ok = false;
+    std::vector<std::uint32_t> faces;
+    std::vector<std::array<Vec2, 3>> uv;
+    std::array<Vec2, 4> corner{};
+};
+
+/// The surface point of chart coordinates @p x (the face holding it, or none).
+bool locateInChart(const Surface& surf, const PatchChart& c, const Vec2& x, Placed& out)
+{
+    double best = -1e300;
+    std::size_t bf = 0;
+    std::array<double, 3> bb{};
+    for (std::size_t i = 0; i < c.faces.size(); ++i) {
+        const auto& t = c.uv[i];
+        const double a = cross2(t[0], t[1], t[2]);
+        if (!(a > 0)) continue;
+        const double l0 = cross2(x, t[1], t[2]) / a, l1 = cross2(t[0], x, t[2]) / a, l2 = 1 - l0 - l1;
+        const double mn = std::min({l0, l1, l2});
+        if (mn > best) best = mn, bf = i, bb = {l0, l1, l2};
+        if (mn >= 0) break;
+    }
+    if (best < -1e-6) return false;
+    const std::uint32_t f = c.faces[bf];
+    out = {bb[0] * surf.at(surf.tri[f][0]) + bb[1] * surf.at(surf.tri[f][1]) + bb[2] * surf.at(surf.tri[f][2]), f};
+    return true;
+}
+
 std::uint32_t nodeFace(const Surface& s, const QuadLayoutGraph& g, std::uint32_t n, std::uint32_t cell)
 {
     if (cell != kNoIndex && !s.vertexFaces[cell].empty()) return s.vertexFaces[cell].front();
@@ -221,7 +297,8 @@ std::vector<Vec3> arcPolyline(const TriangleMeshDomain& d, const QuadLayoutGraph
 
 LayoutQuadMesh extractQuadMesh(const TriangleMeshDomain& d, const QuadLayoutGraph& g, const std::vector<DualLoop>& loops,
                                const std::vector<std::uint32_t>& nodeCell,
-                               const std::vector<std::vector<std::uint32_t>>& arcChain, const QuadMeshOptions& opts)
+                               const std::vector<std::vector<std::uint32_t>>& arcChain, const AlignedParam* param,
+                               const QuadMeshOptions& opts)
 {
     LayoutQuadMesh out;
     if (!g.validity.valid) {
@@ -281,9 +358,172 @@ LayoutQuadMesh extractQuadMesh(const TriangleMeshDomain& d, const QuadLayoutGrap
         count[a] = std::max(1, int(std::lround(chordSum[r] / chordArcs[r] / out.quadSize)));
     }
 
-    // === Points along arcs at equal arc length, shared by the patches on both sides
+    // === Patch charts of the parameterisation: faces between the straightened arcs (flood
+    // fill from the patch's loop crossing, bounded by the faces the arcs pass through), the
+    // parameterisation transferred breadth first into one chart (the FIFO transfer of 6.4.2);
+    // used where the chart is injective and its corners form a convex quadrilateral.
+    const std::size_t S = d.sampleCount();
+    std::vector<PatchChart> charts(g.patches.size());
+    if (param && param->cornerUV.size() == S) {
+        double meanEdge = 0;
+        for (std::uint32_t f = 0; f < S; ++f) meanEdge += norm(surf.at(surf.tri[f][1]) - surf.at(surf.tri[f][0]));
+        meanEdge /= double(std::max<std::size_t>(S, 1));
+        std::vector<char> barrier(S, 0);
+        const auto markAround = [&](std::uint32_t f0, std::uint32_t f1) { // a passage through a shared vertex
+            int shared = 0;
+            std::uint32_t v = kNoIndex;
+            for (std::uint32_t c : surf.tri[f0])
+                if (std::find(surf.tri[f1].begin(), surf.tri[f1].end(), c) != surf.tri[f1].end()) ++shared, v = c;
+            if (shared == 1)
+                for (std::uint32_t h : surf.vertexFaces[v]) barrier[h] = 1;
+            if (shared == 0) // a face skipped between the samples: close the gap generously
+                for (std::uint32_t f : {f0, f1})
+                    for (std::uint32_t c : surf.tri[f])
+                        for (std::uint32_t h : surf.vertexFaces[c]) barrier[h] = 1;
+        };
+        for (std::uint32_t a = 0; a < A; ++a) {
+            const std::vector<Placed>& L = line[a];
+            std::uint32_t prev = L.front().face;
+            for (std::size_t i = 0; i + 1 < L.size(); ++i) {
+                const int samples = 1 + int(norm(L[i + 1].x - L[i].x) / (0.25 * meanEdge));
+                for (int k = 0; k <= samples; ++k) {
+                    const double t = double(k) / samples;
+                    const std::uint32_t f = surf.project(L[i].x + t * (L[i + 1].x - L[i].x), prev).second;
+                    barrier[f] = 1;
+                    if (f != prev) markAround(prev, f);
+                    prev = f;
+                }
+            }
+        }
+        for (std::uint32_t pi = 0; pi < g.patches.size(); ++pi) {
+            const LayoutPatch& P = g.patches[pi];
+            PatchChart& C = charts[pi];
+            std::vector<char> in(S, 0);
+            std::vector<std::uint32_t> flood;
+            for (std::uint32_t f : surf.vertexFaces[P.cell])
+                if (!barrier[f]) in[f] = 1, flood.push_back(f);
+            for (std::size_t h = 0; h < flood.size(); ++h)
+                for (int i = 0; i < 3; ++i) {
+                    const std::uint32_t n = surf.across(flood[h], i);
+                    if (n == kNoIndex || in[n] || barrier[n]) continue;
+                    in[n] = 1;
+                    flood.push_back(n);
+                }
+            if (flood.empty()) continue;
+            // The barrier faces beside the patch and two rings beyond: the parameterisation's
+            // iso-lines run near the straightened arcs, not on them.
+            const std::size_t interior = flood.size();
+            for (int ring = 0, from = 0; ring < 3; ++ring) {
+                const std::size_t to = flood.size();
+                for (std::size_t h = std::size_t(from); h < to; ++h)
+                    for (int i = 0; i < 3; ++i) {
+                        const std::uint32_t n = surf.across(flood[h], i);
+                        if (n != kNoIndex && !in[n]) in[n] = 1, flood.push_back(n);
+                    }
+                from = int(to);
+            }
+            double patchArea = 0;
+            for (std::size_t h = 0; h < interior; ++h) patchArea += d.sampleArea(flood[h]);
+            const double expected = double(count[P.arcs[0]]) * count[P.arcs[1]] * out.quadSize * out.quadSize;
+            if (patchArea > 3 * expected + 1e-300) continue; // leaked through a gap in the barrier
+            // Breadth-first transfer of the charts into the first face's.
+            std::vector<std::int64_t> slot(S, -1);
+            std::vector<Rigid> map(S);
+            std::vector<std::uint32_t> queue{flood.front()};
+            slot[flood.front()] = 0;
+            for (std::size_t h = 0; h < queue.size(); ++h) {
+                const std::uint32_t f = queue[h];
+                for (std::uint32_t l : d.sampleLinks(f)) {
+                    const std::uint32_t n = d.link(l).a == f ? d.link(l).b : d.link(l).a;
+                    if (!in[n] || slot[n] >= 0) continue;
+                    slot[n] = std::int64_t(queue.size());
+                    map[n] = compose(map[f], acrossLink(d, *param, l, n));
+                    queue.push_back(n);
+                }
+            }
+            bool injective = queue.size() == flood.size();
+            for (std::size_t h = 0; h < queue.size() && injective; ++h) {
+                const std::uint32_t f = queue[h];
+                std::array<Vec2, 3> t;
+                for (int i = 0; i < 3; ++i) t[std::size_t(i)] = map[f](param->cornerUV[f][std::size_t(i)]);
+                if (!(cross2(t[0], t[1], t[2]) > 0) && h < interior) injective = false;
+                C.faces.push_back(f);
+                C.uv.push_back(t);
+            }
+            if (!injective) continue;
+            // Corners: each node's vertex reached from the patch's faces by the shortest chain
+            // of faces (so from the patch's side of the node), its chart carried along.
+            bool corners = true;
+            for (int k = 0; k < 4 && corners; ++k) {
+                const std::uint32_t c = cellOf(g, nodeCell, P.corners[std::size_t(k)]);
+                corners = false;
+                if (c == kNoIndex) break;
+                std::vector<char> seen(in);
+                std::vector<std::uint32_t> front(queue);
+                std::vector<Rigid> fmap(S);
+                for (std::uint32_t f : queue) fmap[f] = map[f];
+                for (int depth = 0; depth < 6 && !corners; ++depth) {
+                    for (std::uint32_t f : front)
+                        for (int j = 0; j < 3 && !corners; ++j)
+                            if (surf.tri[f][std::size_t(j)] == c) {
+                                C.corner[std::size_t(k)] = fmap[f](param->cornerUV[f][std::size_t(j)]);
+                                corners = true;
+                            }
+                    std::vector<std::uint32_t> next;
+                    for (std::uint32_t f : front)
+                        for (std::uint32_t l : d.sampleLinks(f)) {
+                            const std::uint32_t n = d.link(l).a == f ? d.link(l).b : d.link(l).a;
+                            if (seen[n]) continue;
+                            seen[n] = 1;
+                            fmap[n] = compose(fmap[f], acrossLink(d, *param, l, n));
+                            next.push_back(n);
+                        }
+                    front = std::move(next);
+                }
+            }
+            for (int k = 0; k < 4 && corners; ++k)
+                corners = cross2(C.corner[std::size_t(k)], C.corner[std::size_t((k + 1) % 4)], C.corner[std::size_t((k + 2) % 4)]) > 0;
+            C.ok = corners;
+        }
+    }
+    const auto chartPoint = [&](const PatchChart& C, double s, double t, Placed& p) {
+        const auto& c = C.corner;
+        const Vec2 x{(1 - s) * (1 - t) * c[0][0] + s * (1 - t) * c[1][0] + s * t * c[2][0] + (1 - s) * t * c[3][0],
+                     (1 - s) * (1 - t) * c[0][1] + s * (1 - t) * c[1][1] + s * t * c[2][1] + (1 - s) * t * c[3][1]};
+        return locateInChart(surf, C, x, p);
+    };
+
+    // === Points along arcs, shared by the patches on both sides: from the chart of a patch
+    // beside the arc where one holds them all, else at equal arc length along the arc
     std::vector<std::vector<std::uint32_t>> arcPoints(A);
+    std::vector<std::vector<std::pair<std::uint32_t, int>>> besideArc(A);
+    for (std::uint32_t pi = 0; pi < g.patches.size(); ++pi)
+        for (int k = 0; k < 4; ++k) besideArc[g.patches[pi].arcs[std::size_t(k)]].push_back({pi, k});
     for (std::uint32_t a = 0; a < A; ++a) {
+        std::vector<Placed> fromChart;
+        for (const auto& [pi, k] : besideArc[a]) {
+            if (!charts[pi].ok) continue;
+            const LayoutPatch& P = g.patches[pi];
+            fromChart.clear();
+            for (int i = 1; i < count[a]; ++i) {
+                const double f = double(i) / count[a];
+                const double along = P.forward[std::size_t(k)] ? f : 1 - f; // from corner k
+                const double s = k == 0 ? along : k == 1 ? 1.0 : k == 2 ? 1 - along : 0.0;
+                const double t = k == 0 ? 0.0 : k == 1 ? along : k == 2 ? 1.0 : 1 - along;
+                Placed q;
+                if (!chartPoint(charts[pi], s, t, q)) break;
+                fromChart.push_back(q);
+            }
+            if (int(fromChart.size()) == count[a] - 1) break;
+            fromChart.clear();
+        }
+        if (!fromChart.empty() || count[a] == 1) {
+            arcPoints[a].push_back(nodeId[g.arcs[a].nodes[0]]);
+            for (const Placed& q : fromChart) arcPoints[a].push_back(add(q));
+            arcPoints[a].push_back(nodeId[g.arcs[a].nodes[1]]);
+            ++out.arcsFromParameterisation;
+            continue;
+        }
         const std::vector<Placed>& L = line[a];
         arcPoints[a].push_back(nodeId[g.arcs[a].nodes[0]]);
         std::size_t seg = 0;
@@ -319,8 +559,30 @@ LayoutQuadMesh extractQuadMesh(const TriangleMeshDomain& d, const QuadLayoutGrap
             at(m, j) = side(1, j);
             at(0, j) = side(3, n - j);
         }
-        // Interior: transfinite interpolation of the four arcs, projected from the face of the
-        // point before it in its row, then Laplacian steps each followed by projection.
+        // Interior: from the patch's chart where every point lies in it; else transfinite
+        // interpolation of the four arcs, projected from the face of the point before it in
+        // its row, then Laplacian steps each followed by projection.
+        if (charts[pi].ok) {
+            std::vector<Placed> inside;
+            for (int j = 1; j < n; ++j)
+                for (int i = 1; i < m; ++i) {
+                    Placed q;
+                    if (!chartPoint(charts[pi], double(i) / m, double(j) / n, q)) break;
+                    inside.push_back(q);
+                }
+            if (inside.size() == std::size_t((m - 1) * (n - 1))) {
+                std::size_t k = 0;
+                for (int j = 1; j < n; ++j)
+                    for (int i = 1; i < m; ++i) at(i, j) = add(inside[k++]);
+                ++out.patchesFromParameterisation;
+                for (int j = 0; j < n; ++j)
+                    for (int i = 0; i < m; ++i) {
+                        qm.quads.push_back({at(i, j), at(i + 1, j), at(i + 1, j + 1), at(i, j + 1)});
+                        qm.quadPatch.push_back(pi);
+                    }
+                continue;
+            }
+        }
         const auto X = [&](int i, int j) { return qm.positions[at(i, j)]; };
         for (int j = 1; j < n; ++j)
             for (int i = 1; i < m; ++i) {

@@ -35,6 +35,7 @@
 
 namespace quadcrust::layout {
 
+struct AlignedParam;
 struct DualLoop;
 struct QuadLayoutGraph;
 class TriangleMeshDomain;
@@ -68,6 +69,8 @@ struct LayoutQuadMesh {
     /// Arcs without a face chain (their segment runs along other loops), routed through a
     /// crossing edge of their loop found here.
     std::size_t arcsWithoutChain = 0;
+    std::size_t patchesFromParameterisation = 0; ///< patches whose interior came from their chart
+    std::size_t arcsFromParameterisation = 0;    ///< arcs whose points came from a patch chart
 };
 
 /// @brief Builds the quad mesh of a valid layout.
@@ -76,10 +79,11 @@ struct LayoutQuadMesh {
 /// @param nodeCell per node its vertex (LayoutEmbedding::nodeCell), or empty for stage 2's
 /// @param arcChain per arc its face chain (LayoutEmbedding::arcChain; an empty entry or an empty
 /// list: the stage-2 chain)
+/// @param param the layout-constrained parameterisation (LayoutEmbedding::param), or null
 LayoutQuadMesh extractQuadMesh(const TriangleMeshDomain& domain, const QuadLayoutGraph& graph,
                                const std::vector<DualLoop>& loops, const std::vector<std::uint32_t>& nodeCell = {},
                                const std::vector<std::vector<std::uint32_t>>& arcChain = {},
-                               const QuadMeshOptions& opts = {});
+                               const AlignedParam* param = nullptr, const QuadMeshOptions& opts = {});
 
 /// @brief The polyline of an arc: its first node, the centres of its chain's faces, its second
 /// node (node positions as extractQuadMesh() places them).

@@ -8,6 +8,7 @@
 #include "io/synthetic.h"
 #include "layout/dual_loop_layout.h"
 #include "layout/layout_embedding.h"
+#include "layout/layout_embedding.h"
 #include "layout/primalize.h"
 #include "tests/layout/shapes.h"
 #include "tests/layout/stage1_fixture.h"
@@ -98,7 +99,7 @@ TEST(QuadExtraction, CubeGivesSixGridPatchesOnTheCube)
     ASSERT_EQ(r.layout.graph.patches.size(), 6u);
     QuadMeshOptions o;
     o.quadSize = 0.25;
-    const LayoutQuadMesh x = extractQuadMesh(r.layout.domain(r.domain), r.layout.graph, r.layout.loops, {}, {}, o);
+    const LayoutQuadMesh x = extractQuadMesh(r.layout.domain(r.domain), r.layout.graph, r.layout.loops, {}, {}, nullptr, o);
     ASSERT_TRUE(x.failure.empty()) << x.failure;
     EXPECT_EQ(x.flippedQuads, 0u);
     EXPECT_EQ(x.degenerateQuads, 0u);
@@ -194,4 +195,43 @@ TEST(QuadExtraction, PatchArcDirectionsMatchTheirNodes)
             }
         EXPECT_GT(checked, 0);
     }
+}
+
+/// With the stage-3 parameterisation, patches whose chart is injective take their grid from it
+/// (principal-direction aligned): on the cube every patch, on the exact lattice; on eight (no
+/// folds) at least a third of them, with fewer quads facing against the surface than without.
+TEST(QuadExtraction, ParameterisationChartsGiveTheGrid)
+{
+    {
+        const LayoutRun r(test::makeCube(8), 45);
+        const LayoutEmbedding e = embedLayout(r.domain, r.field, r.report.nodes, r.layout);
+        QuadMeshOptions o;
+        o.quadSize = 0.25;
+        const LayoutQuadMesh x =
+            extractQuadMesh(e.domain(r.domain), r.layout.graph, r.layout.loops, e.nodeCell, e.arcChain, &e.param, o);
+        ASSERT_TRUE(x.failure.empty()) << x.failure;
+        EXPECT_EQ(x.patchesFromParameterisation, 6u);
+        EXPECT_EQ(x.arcsFromParameterisation, 12u);
+        EXPECT_EQ(x.mesh.quads.size(), 6u * 64);
+        EXPECT_EQ(x.flippedQuads, 0u);
+        for (const Vec3& p : x.mesh.positions)
+            for (double c : p) EXPECT_NEAR(c * 4, std::round(c * 4), 1e-6);
+    }
+    const std::string dir = test::sharedDataDir();
+    if (dir.empty()) return;
+    const LayoutRun r(io::read(dir + "/clean/eight.off"));
+    const LayoutEmbedding e = embedLayout(r.domain, r.field, r.report.nodes, r.layout);
+    ASSERT_EQ(e.quality.folds, 0u);
+    const TriangleMeshDomain& d = e.domain(r.domain);
+    const LayoutQuadMesh with = extractQuadMesh(d, r.layout.graph, r.layout.loops, e.nodeCell, e.arcChain, &e.param);
+    const LayoutQuadMesh without = extractQuadMesh(d, r.layout.graph, r.layout.loops, e.nodeCell, e.arcChain);
+    std::printf("[ quads ] eight with the parameterisation: %zu of %zu patches from charts, %zu of %zu quads flipped "
+                "(%zu without)\n",
+                with.patchesFromParameterisation, r.layout.graph.patches.size(), with.flippedQuads,
+                with.mesh.quads.size(), without.flippedQuads);
+    bool conforming = false;
+    EXPECT_EQ(quadEuler(with.mesh, conforming), -2);
+    EXPECT_TRUE(conforming);
+    EXPECT_GE(3 * with.patchesFromParameterisation, r.layout.graph.patches.size());
+    EXPECT_LT(with.flippedQuads, without.flippedQuads / 2);
 }
