@@ -17,6 +17,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <numeric>
 #include <queue>
 #include <string>
@@ -281,13 +282,14 @@ struct PointDomain::Impl {
     std::vector<Vec3> normals;
     PointDomainStats stats;
 
-    /// Fills the holes of at most @p maxEdges edges; returns the triangles added.
-    std::size_t fillHoles(Complex& cx, const std::vector<Vec3>& pos, int maxEdges);
+    /// Fills the holes of at most @p maxEdges edges; returns the triangles added. With
+    /// @p folded, ears that are not convex in the loop's plane may be clipped too.
+    std::size_t fillHoles(Complex& cx, const std::vector<Vec3>& pos, int maxEdges, bool folded);
     /// Drops, at every point, all fans but the largest; returns the triangles dropped.
     std::size_t dropExtraFans(Complex& cx, std::size_t pointCount);
 };
 
-std::size_t PointDomain::Impl::fillHoles(Complex& cx, const std::vector<Vec3>& pos, int maxEdges)
+std::size_t PointDomain::Impl::fillHoles(Complex& cx, const std::vector<Vec3>& pos, int maxEdges, bool folded)
 {
     if (maxEdges < 3) return 0;
     // === Boundary half-edges the holes' triangles would use: y→x for every x→y without a twin.
@@ -328,6 +330,10 @@ std::size_t PointDomain::Impl::fillHoles(Complex& cx, const std::vector<Vec3>& p
         if (!ok || int(loop.size()) > maxEdges || loop.size() < 3) continue;
 
         // === Ear clipping in the plane of the loop's mean normal (best smallest angle first).
+        // With `folded`, where no ear is convex there (a hole across a crease, or a sliver
+        // folded over its neighbours), the best ear that is a proper triangle in space and adds
+        // no existing edge is clipped anyway: its orientation follows the loop, so the closure
+        // stays consistent, and an open complex would stop stage 2 altogether.
         Vec3 nrm{0, 0, 0};
         for (std::uint32_t v : loop) nrm = add(nrm, normals[v]);
         nrm = normalized(nrm);
@@ -342,28 +348,41 @@ std::size_t PointDomain::Impl::fillHoles(Complex& cx, const std::vector<Vec3>& p
         std::vector<Tri> fill;
         std::unordered_set<std::uint64_t> newEdges;
         bool failed = false;
+        constexpr double kMinFoldedEarAngle = 1e-3; // radians: below this an ear is degenerate
+        // cos 120°: an ear turned further from the loop's normal would fold back onto its
+        // neighbours (a closed "pillow" over two triangles, say) rather than close a hole. A
+        // three-edge hole has only one closure, which fits() keeps from being such a pillow.
+        constexpr double kMinFoldedEarFacing = -0.5;
         while (poly.size() >= 3 && !failed) {
             const std::size_t m = poly.size();
             int best = -1;
             double bestScore = -1;
-            for (std::size_t k = 0; k < m; ++k) {
-                const std::uint32_t a = poly[(k + m - 1) % m], b = poly[k], c = poly[(k + 1) % m];
-                const Vec2 pa = flat(a), pb = flat(b), pc = flat(c);
-                if (orient(pa, pb, pc) <= 0) continue;
-                bool inside = false;
-                for (std::uint32_t x : poly) {
-                    if (x == a || x == b || x == c) continue;
-                    const Vec2 px = flat(x);
-                    if (orient(pa, pb, px) >= 0 && orient(pb, pc, px) >= 0 && orient(pc, pa, px) >= 0) inside = true;
+            for (int relaxed = 0; relaxed < (folded ? 2 : 1) && best < 0; ++relaxed)
+                for (std::size_t k = 0; k < m; ++k) {
+                    const std::uint32_t a = poly[(k + m - 1) % m], b = poly[k], c = poly[(k + 1) % m];
+                    if (m > 3 && (cx.hasEdge(a, c) || newEdges.count(undirected(a, c)))) continue;
+                    const double score = minAngle(pos, {a, b, c});
+                    if (relaxed) {
+                        const Vec3 tn = normalized(cross(sub(pos[b], pos[a]), sub(pos[c], pos[a])));
+                        if (score < kMinFoldedEarAngle || (loop.size() > 3 && dot(tn, nrm) < kMinFoldedEarFacing))
+                            continue;
+                    } else {
+                        const Vec2 pa = flat(a), pb = flat(b), pc = flat(c);
+                        if (orient(pa, pb, pc) <= 0) continue;
+                        bool inside = false;
+                        for (std::uint32_t x : poly) {
+                            if (x == a || x == b || x == c) continue;
+                            const Vec2 px = flat(x);
+                            if (orient(pa, pb, px) >= 0 && orient(pb, pc, px) >= 0 && orient(pc, pa, px) >= 0)
+                                inside = true;
+                        }
+                        if (inside) continue;
+                    }
+                    if (score > bestScore) {
+                        bestScore = score;
+                        best = int(k);
+                    }
                 }
-                if (inside) continue;
-                if (m > 3 && (cx.hasEdge(a, c) || newEdges.count(undirected(a, c)))) continue;
-                const double score = minAngle(pos, {a, b, c});
-                if (score > bestScore) {
-                    bestScore = score;
-                    best = int(k);
-                }
-            }
             if (best < 0) {
                 failed = true;
                 break;
@@ -484,6 +503,19 @@ PointDomain::PointDomain(const io::RawGeometry& geom, const PointDomainOptions& 
                 lo[a] = std::min(lo[a], p[a]);
                 hi[a] = std::max(hi[a], p[a]);
             }
+        // The triangle-mesh domain the complex becomes takes models of this range only; refuse
+        // here, as an input error, rather than let it refuse the complex.
+        double largest = 0, longest = 0;
+        for (int a = 0; a < 3; ++a) {
+            largest = std::max({largest, std::abs(lo[a]), std::abs(hi[a])});
+            longest = std::max(longest, hi[a] - lo[a]);
+        }
+        if (largest > 1e30 || (longest > 0 && longest < 1e-30)) {
+            char msg[160];
+            std::snprintf(msg, sizeof msg, "point domain: model size %.3g, largest coordinate %.3g: outside "
+                          "[1e-30, 1e30] model units; rescale the model", longest, largest);
+            throw InputError(file, msg);
+        }
         const double weld = opts.weldDistance > 0 ? opts.weldDistance : 1e-9 * norm(sub(hi, lo));
         std::vector<std::uint32_t> all(n);
         std::iota(all.begin(), all.end(), 0u);
@@ -753,10 +785,11 @@ PointDomain::PointDomain(const io::RawGeometry& geom, const PointDomainOptions& 
             }
     }
 
-    // === Manifold: fill small holes, keep one fan per point (twice: dropping opens holes).
+    // === Manifold: fill small holes, keep one fan per point (twice: dropping opens holes),
+    // then once more with folded ears for the holes convex ears cannot close.
     m.normals = nrm;
-    for (int pass = 0; pass < 2; ++pass) {
-        m.stats.filled += m.fillHoles(cx, pos, opts.maxHoleEdges);
+    for (int pass = 0; pass < 3; ++pass) {
+        m.stats.filled += m.fillHoles(cx, pos, opts.maxHoleEdges, pass == 2);
         m.stats.droppedFans += m.dropExtraFans(cx, n);
     }
 

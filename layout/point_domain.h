@@ -55,7 +55,8 @@ struct PointDomainOptions {
     /// so that such quads get both triangulations proposed and one is chosen consistently.
     double cocircularTolerance = 0.05;
     /// Holes of the complex bounded by at most this many edges are filled (ear clipping in
-    /// the plane of the loop's mean normal). Most come from neighbourhoods whose rings chose
+    /// the plane of the loop's mean normal; where no ear is convex there, ears turned up to
+    /// 120° from that normal, and any proper triangle for a three-edge hole). Most come from neighbourhoods whose rings chose
     /// different triangulations, or from irregular and creased samplings; holes of the data
     /// this small are closed too, like the crust's bridges close gaps. 0 = no filling.
     int maxHoleEdges = 16;
@@ -112,9 +113,10 @@ struct PointDomainStats {
 /// The complex: every point's ring triangles (CCW about its normal) vote; triangles with three
 /// votes are kept, then two-vote triangles that fit (no directed edge used twice), then holes
 /// of up to maxHoleEdges edges are filled, then at every point all fans but the largest are
-/// dropped (fill and drop run twice). A point whose ring is open (its Voronoi cell among its
-/// projected neighbours is unbounded or reaches beyond maxCircumradius) proposes no triangle
-/// there; it is a boundary cell when no neighbour's ring closes it either. Thread-count
+/// dropped (fill and drop run twice, then once more allowing folded ears). A point whose ring
+/// is open (its Voronoi cell among its projected neighbours is unbounded or reaches beyond
+/// maxCircumradius) proposes no triangle there; it is a boundary cell when no neighbour's ring
+/// closes it either. Thread-count
 /// independent (parallel per point, merged in point order).
 class PointDomain final : public SurfaceDomain {
 public:

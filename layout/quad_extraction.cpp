@@ -458,8 +458,13 @@ LayoutQuadMesh extractQuadMesh(const TriangleMeshDomain& d, const QuadLayoutGrap
                 const std::uint32_t c = cellOf(g, nodeCell, P.corners[std::size_t(k)]);
                 corners = false;
                 if (c == kNoIndex) break;
+                // From the face of the arc's first point after the corner where that lies in
+                // the chart: a node met at two corners (round a handle) then gets both copies.
+                const std::vector<Placed>& L = line[P.arcs[std::size_t(k)]];
+                const std::uint32_t near = L[P.forward[std::size_t(k)] ? 1 : L.size() - 2].face;
                 std::vector<char> seen(in);
                 std::vector<std::uint32_t> front(queue);
+                if (slot[near] >= 0) front = {near};
                 std::vector<Rigid> fmap(S);
                 for (std::uint32_t f : queue) fmap[f] = map[f];
                 for (int depth = 0; depth < 6 && !corners; ++depth) {

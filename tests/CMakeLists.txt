@@ -80,6 +80,7 @@ quadcrust_add_test(tools_decal_cli_test SOURCES tools/decal_cli_test.cpp LIBS nl
 quadcrust_add_test(tools_render_cli_test SOURCES tools/render_cli_test.cpp LIBS quadcrust::io)
 quadcrust_add_test(tools_cli_test     SOURCES tools/cli_test.cpp LIBS nlohmann_json::nlohmann_json quadcrust::io)
 quadcrust_add_test(tools_layout_cli_test SOURCES tools/layout_cli_test.cpp LIBS nlohmann_json::nlohmann_json quadcrust::io)
+quadcrust_add_test(tools_layout_points_cli_test SOURCES tools/layout_points_cli_test.cpp LIBS nlohmann_json::nlohmann_json quadcrust::io)
 
 if(QUADCRUST_BUILD_BENCHMARKS)
   add_subdirectory(bench)

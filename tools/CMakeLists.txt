@@ -18,6 +18,7 @@ add_executable(quadcrust
   cmd_render.cpp
   polyline_obj.cpp
   cmd_layout.cpp
+  layout_domain.cpp
   crust_options.cpp
   render.cpp
   memory_budget.cpp

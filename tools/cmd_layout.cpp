@@ -5,18 +5,20 @@
 /// cross field and singularities, a dual loop arrangement that separates them, its
 /// primalisation into a layout graph (`--stage connectivity` stops here), then the guiding
 /// field and the layout-constrained aligned parameterisation (`--stage embedding`, the
-/// default). Node optimisation, the traced embedding and quad meshes are not built yet.
+/// default, with node optimisation and the fold-free last solve), and the semi-regular quad
+/// mesh (--quads). The traced embedding (arcs as iso-lines of the map) is not built yet.
 #include "io/detail/atomic_file.h"
 #include "io/errors.h"
-#include "io/mesh_stats.h"
 #include "io/read.h"
 #include "layout/cross_field.h"
 #include "layout/dual_loop_layout.h"
 #include "layout/layout_embedding.h"
+#include "layout/quad_extraction.h"
 #include "layout/singularities.h"
 #include "layout/triangle_mesh_domain.h"
 #include "tools/cli_context.h"
 #include "tools/field_options.h"
+#include "tools/layout_domain.h"
 #include "tools/render.h"
 
 #include <CLI/CLI.hpp>
@@ -34,26 +36,6 @@ namespace quadcrust::tools {
 
 namespace {
 
-/// Only clean closed manifold triangle meshes have a stage 2 so far: everything else is
-/// rejected here with one line naming the problem (the point domain comes later).
-void requireCleanClosedMesh(const io::RawGeometry& geom)
-{
-    const io::MeshStats s = io::computeStats(geom);
-    const std::string& file = geom.sourcePath;
-    const std::string later = "; layout supports clean closed manifold triangle meshes only (the point domain comes later)";
-    if (s.kind == io::GeometryKind::Points)
-        throw InputError(file, "layout: a point set (" + std::to_string(s.vertices) + " points, no faces)" + later);
-    if (s.kind == io::GeometryKind::Soup)
-        throw InputError(file, "layout: a polygon soup (" + std::to_string(s.duplicatePositionVertices) +
-                                   " vertices at duplicate positions, " + std::to_string(s.nonmanifoldEdges) +
-                                   " non-manifold edges, " + std::to_string(s.components) + " components)" + later);
-    if (s.nonmanifoldVertices > 0)
-        throw InputError(file, "layout: " + std::to_string(s.nonmanifoldVertices) + " non-manifold vertices" + later);
-    if (s.boundaryEdges > 0)
-        throw InputError(file, "layout: the mesh is open (" + std::to_string(s.boundaryLoops) + " boundary loops, " +
-                                   std::to_string(s.boundaryEdges) + " boundary edges)" + later);
-}
-
 /// Where a node is: at the vertex stage 3 moved it to (@p moved, null before stage 3), else
 /// where stage 2 put it.
 layout::Vec3 nodePosition(const layout::TriangleMeshDomain& d, const layout::QuadLayoutGraph& g, std::uint32_t n,
@@ -63,17 +45,43 @@ layout::Vec3 nodePosition(const layout::TriangleMeshDomain& d, const layout::Qua
     return g.nodes[n].position;
 }
 
-/// The polyline of an arc: its first node, the centres of the faces of its chain, its second node.
+/// The polyline of an arc along its face chain (after stage 3 the embedding's).
 std::vector<layout::Vec3> arcPolyline(const layout::TriangleMeshDomain& d, const layout::QuadLayoutGraph& g,
                                       std::size_t arc, const layout::LayoutEmbedding* moved)
 {
-    const layout::LayoutArc& a = g.arcs[arc];
-    std::vector<layout::Vec3> pts;
-    pts.push_back(nodePosition(d, g, a.nodes[0], moved));
-    const std::vector<std::uint32_t>& chain = moved && !moved->arcChain[arc].empty() ? moved->arcChain[arc] : a.faceChain;
-    for (std::uint32_t s : chain) pts.push_back(d.frame(s).origin);
-    pts.push_back(nodePosition(d, g, a.nodes[1], moved));
-    return pts;
+    static const std::vector<std::uint32_t> noCells;
+    static const std::vector<std::vector<std::uint32_t>> noChains;
+    return layout::arcPolyline(d, g, arc, moved ? moved->nodeCell : noCells, moved ? moved->arcChain : noChains);
+}
+
+/// The quad mesh as OBJ: one group per patch (patch_P), faces counter-clockwise from outside.
+void writeQuadObj(const std::string& path, const std::string& input, const layout::QuadMesh& q)
+{
+    io::detail::AtomicFile out(path);
+    std::string buf = "# quadcrust layout: semi-regular quad mesh of " + input + "\n# " +
+                      std::to_string(q.positions.size()) + " vertices, " + std::to_string(q.quads.size()) +
+                      " quads; group patch_P holds the quads of layout patch P\n";
+    char line[160];
+    const auto flush = [&](bool force) {
+        if (force || buf.size() > (1u << 20)) {
+            out.write(buf);
+            buf.clear();
+        }
+    };
+    for (const auto& p : q.positions) {
+        std::snprintf(line, sizeof line, "v %.9g %.9g %.9g\n", p[0], p[1], p[2]);
+        buf += line;
+        flush(false);
+    }
+    for (std::size_t i = 0; i < q.quads.size(); ++i) {
+        if (i == 0 || q.quadPatch[i] != q.quadPatch[i - 1]) buf += "g patch_" + std::to_string(q.quadPatch[i]) + "\n";
+        const auto& f = q.quads[i];
+        std::snprintf(line, sizeof line, "f %u %u %u %u\n", f[0] + 1, f[1] + 1, f[2] + 1, f[3] + 1);
+        buf += line;
+        flush(false);
+    }
+    flush(true);
+    out.commit();
 }
 
 /// OBJ: object `nodes` (one point per node, grouped by valence), object `arcs` (one polyline
@@ -256,7 +264,8 @@ void writeParamObj(const std::string& path, const std::string& input, const layo
 void addLayoutCommand(CLI::App& app, Context& ctx)
 {
     auto* cmd = app.add_subcommand(
-        "layout", "Quad layout of a closed manifold triangle mesh. Stage 1: principal-direction cross\n"
+        "layout", "Quad layout of a closed surface (a clean mesh, or the point domain of a soup or\n"
+                  "point cloud: --domain). Stage 1: principal-direction cross\n"
                   "field and singularities (as `quadcrust field`); stage 2 (--stage connectivity): dual\n"
                   "loops that separate the singularities, primalised into layout nodes, arcs and patches;\n"
                   "stage 3 (--stage embedding, the default): guiding field and the aligned parameterisation\n"
@@ -265,19 +274,33 @@ void addLayoutCommand(CLI::App& app, Context& ctx)
                   "their face chains, groups arc_I) and `loops` (closed polylines, groups loop_I).\n\n"
                   "Example:\n  quadcrust layout fertility.off -o layout.obj --param param.obj --json");
     struct Args {
-        std::string input, output, preview, stage = "embedding", param;
+        std::string input, output, preview, stage = "embedding", param, domain = "auto", quads;
+        double quadSize = 0;
         FieldArgs field;
         double alpha = layout::DualLoopOptions{}.alpha;
         int refinements = layout::DualLoopLayoutOptions{}.maxRefinements;
         int nodeSteps = layout::LayoutEmbeddingOptions{}.maxNodeSteps;
     };
     auto a = std::make_shared<Args>();
-    cmd->add_option("INPUT", a->input, "Closed manifold triangle mesh (OBJ, OFF, PLY, STL)")->required();
+    cmd->add_option("INPUT", a->input, "Closed surface: mesh, polygon soup or point cloud (any format `info` reads)")
+        ->required();
     cmd->add_option("-o,--output", a->output, "Layout file (.obj): nodes, arcs and loops")->required();
     cmd->add_option("--stage", a->stage, "Last stage to run: connectivity (stage 2) or embedding (stage 3)")
         ->capture_default_str();
+    cmd->add_option("--domain", a->domain,
+                    "Surface domain: mesh (clean closed manifold triangle meshes), points (the input's\n"
+                    "vertices, any input), auto (mesh where it applies, else points)")
+        ->capture_default_str()
+        ->check(CLI::IsMember({"auto", "mesh", "points"}));
     cmd->add_option("--param", a->param,
                     "Stage 3: write the mesh with the parameterisation as per-corner texture coordinates (.obj)");
+    cmd->add_option("--quads", a->quads,
+                    "Also write the semi-regular quad mesh (.obj, one group per patch): m x n quads per\n"
+                    "patch, conforming between patches");
+    cmd->add_option("--quad-size", a->quadSize,
+                    "Target quad edge length for --quads (model units; 0 = about 4000 quads)")
+        ->capture_default_str()
+        ->check(CLI::Range(0.0, 1e300));
     addFieldOptions(cmd, a->field);
     cmd->add_option("--alpha", a->alpha,
                     "Anisotropy of the loop measure (1 = geodesics, large = pure field tracing)")
@@ -300,14 +323,16 @@ void addLayoutCommand(CLI::App& app, Context& ctx)
             throw CLI::ValidationError("--param", "needs --stage embedding (the parameterisation is stage 3)");
         if (!a->param.empty() && lowerExtensionOf(a->param) != "obj")
             throw CLI::ValidationError("--param", "must end in .obj, got '" + a->param + "'");
+        if (!a->quads.empty() && lowerExtensionOf(a->quads) != "obj")
+            throw CLI::ValidationError("--quads", "must end in .obj, got '" + a->quads + "'");
         if (lowerExtensionOf(a->output) != "obj")
             throw CLI::ValidationError("--output", "must end in .obj, got '" + a->output + "'");
         ctx.run = [&ctx, a] {
             // === Stage 1, as `quadcrust field` runs it.
             io::RawGeometry geom = ctx.readGeometry(a->input);
             if (geom.sourcePath.empty()) geom.sourcePath = a->input;
-            Stage1 stage1 = runStage1(ctx, geom, a->field, [&geom] { requireCleanClosedMesh(geom); });
-            const layout::TriangleMeshDomain* domain = stage1.domain.get();
+            Stage1 stage1 = runLayoutStage1(ctx, geom, a->field, a->domain);
+            const layout::TriangleMeshDomain* domain = &stage1.mesh();
             const layout::CrossField& field = stage1.field;
             const layout::SingularityReport& sing = stage1.singularities;
             ctx.note(a->input + ": " + std::to_string(domain->sampleCount()) + " faces, " +
@@ -340,8 +365,20 @@ void addLayoutCommand(CLI::App& app, Context& ctx)
                 ctx.addSeconds("node_optimisation", emb.secondsNodes);
                 ctx.addSeconds("fold_free", emb.secondsFoldFree);
             }
+            layout::LayoutQuadMesh quads;
+            if (!a->quads.empty() && g.validity.valid) {
+                ctx.note("building the quad mesh");
+                auto t = ctx.phase("extraction");
+                layout::QuadMeshOptions qo;
+                qo.quadSize = a->quadSize;
+                static const std::vector<std::uint32_t> noCells;
+                static const std::vector<std::vector<std::uint32_t>> noChains;
+                quads = layout::extractQuadMesh(ld, g, L.loops, embed ? emb.nodeCell : noCells,
+                                                embed ? emb.arcChain : noChains, embed ? &emb.param : nullptr, qo);
+            }
             {
                 auto t = ctx.phase("write");
+                if (!a->quads.empty() && !quads.mesh.quads.empty()) writeQuadObj(a->quads, a->input, quads.mesh);
                 writeLayoutObj(a->output, a->input, ld, L, embed ? &emb : nullptr);
                 if (embed && !a->param.empty()) writeParamObj(a->param, a->input, ld, emb.param);
             }
@@ -358,7 +395,9 @@ void addLayoutCommand(CLI::App& app, Context& ctx)
             ctx.result["input"] = a->input;
             ctx.result["output"] = a->output;
             ctx.result["stage"] = a->stage;
-            ctx.result["domain"] = "mesh";
+            ctx.result["domain"] = stage1.points ? "points" : "mesh";
+            ctx.result["samples"] = domain->cellCount();
+            ctx.result["bridge_cells"] = 0; // no crust restricts the point domain yet
             ctx.result["faces"] = domain->sampleCount();
             ctx.result["singularities"] = sing.nodes.size();
             ctx.result["loops"] = L.loops.size();
@@ -374,6 +413,15 @@ void addLayoutCommand(CLI::App& app, Context& ctx)
             ctx.result["refinements"] = st.refinements;
             ctx.result["removed_loops"] = st.removedLoops;
             ctx.result["layout_faces"] = ld.sampleCount();
+            if (!a->quads.empty()) {
+                ctx.result["quads"] = quads.mesh.quads.size();
+                ctx.result["quad_size"] = quads.quadSize;
+                ctx.result["flipped_quads"] = quads.flippedQuads;
+                ctx.result["degenerate_quads"] = quads.degenerateQuads;
+                ctx.result["patches_from_parameterisation"] = quads.patchesFromParameterisation;
+                if (!quads.failure.empty()) ctx.result["quads_failure"] = quads.failure;
+                else ctx.result["quad_mesh"] = a->quads;
+            }
             if (embed) {
                 // Energies per unit area (dimensionless) besides the raw (6.1) values.
                 const double A = emb.surfaceArea;
@@ -448,7 +496,17 @@ void addLayoutCommand(CLI::App& app, Context& ctx)
                               g.arcs.size());
                 ctx.say(line);
             }
+            if (!a->quads.empty()) {
+                if (quads.mesh.quads.empty())
+                    ctx.say("  no quad mesh: " + (quads.failure.empty() ? std::string("the layout is not valid") : quads.failure));
+                else {
+                    std::snprintf(line, sizeof line, "  quad mesh: %zu quads (edge %.4g), %zu facing against the surface",
+                                  quads.mesh.quads.size(), quads.quadSize, quads.flippedQuads);
+                    ctx.say(line);
+                }
+            }
             ctx.say("  layout written to " + a->output);
+            if (!a->quads.empty() && !quads.mesh.quads.empty()) ctx.say("  quad mesh written to " + a->quads);
             if (embed && !a->param.empty()) ctx.say("  parameterisation written to " + a->param);
         };
     });

@@ -35,12 +35,20 @@ void addFieldOptions(CLI::App* cmd, FieldArgs& a)
 Stage1 runStage1(Context& ctx, const io::RawGeometry& geom, const FieldArgs& a,
                  const std::function<void()>& checkInput)
 {
+    return runStage1(ctx, a, [&](Stage1& s) {
+        if (checkInput) checkInput();
+        s.domain = std::make_unique<layout::TriangleMeshDomain>(geom);
+    });
+}
+
+Stage1 runStage1(Context& ctx, const FieldArgs& a, const std::function<void(Stage1&)>& buildDomain)
+{
     Stage1 s;
     {
         auto t = ctx.phase("domain");
-        if (checkInput) checkInput();
-        s.domain = std::make_unique<layout::TriangleMeshDomain>(geom);
+        buildDomain(s);
     }
+    const layout::TriangleMeshDomain& mesh = s.mesh();
     layout::CrossFieldOptions fo;
     fo.featureAngleDeg = a.featureDeg;
     fo.alignmentWeight = a.weight;
@@ -50,11 +58,11 @@ Stage1 runStage1(Context& ctx, const io::RawGeometry& geom, const FieldArgs& a,
     fo.curvature.progress = fo.progress = ctx.progress();
     {
         auto t = ctx.phase("cross_field");
-        s.field = layout::computeCrossField(*s.domain, fo);
+        s.field = layout::computeCrossField(mesh, fo);
     }
     {
         auto t = ctx.phase("singularities");
-        s.singularities = layout::findSingularities(*s.domain, s.field, fo);
+        s.singularities = layout::findSingularities(mesh, s.field, fo);
     }
     return s;
 }

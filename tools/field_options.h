@@ -5,6 +5,7 @@
 #pragma once
 
 #include "layout/cross_field.h"
+#include "layout/point_domain.h"
 #include "layout/singularities.h"
 #include "layout/triangle_mesh_domain.h"
 
@@ -38,9 +39,13 @@ void addFieldOptions(CLI::App* cmd, FieldArgs& a);
 
 /// @brief What stage 1 produced.
 struct Stage1 {
-    std::unique_ptr<layout::TriangleMeshDomain> domain;
+    std::unique_ptr<layout::TriangleMeshDomain> domain; ///< the mesh domain (null when `points` is set)
+    std::unique_ptr<layout::PointDomain> points;        ///< the point domain, when stage 1 ran on one
     layout::CrossField field;
     layout::SingularityReport singularities;
+
+    /// @brief The triangles stage 1 ran on: the mesh domain, or the point domain's complex.
+    const layout::TriangleMeshDomain& mesh() const { return domain ? *domain : points->triangleDomain(); }
 };
 
 /// @brief Builds the mesh domain of @p geom and its cross field and singularities, timed as the
@@ -48,5 +53,10 @@ struct Stage1 {
 /// the "domain" phase and may throw InputError for input the caller does not take.
 Stage1 runStage1(Context& ctx, const io::RawGeometry& geom, const FieldArgs& a,
                  const std::function<void()>& checkInput = {});
+
+/// @brief The general version: @p buildDomain sets `domain` or `points` of the Stage1 it is
+/// given, inside the "domain" phase (and may throw InputError); the cross field and the
+/// singularities are then computed on Stage1::mesh().
+Stage1 runStage1(Context& ctx, const FieldArgs& a, const std::function<void(Stage1&)>& buildDomain);
 
 } // namespace quadcrust::tools

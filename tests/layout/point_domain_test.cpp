@@ -466,6 +466,12 @@ TEST(PointDomain, RejectsBadInput)
     io::RawGeometry line;
     for (int i = 0; i < 50; ++i) line.positions.push_back({double(i), 0, 0});
     EXPECT_THROW(PointDomain{line}, InputError);
+    // Outside the range of model units the triangle operators take: an input error, not a
+    // refusal of the complex (a RuntimeError).
+    for (double scale : {1e40, 1e-40}) {
+        io::RawGeometry far = fibonacciSphere(100, scale);
+        EXPECT_THROW(PointDomain{far}, InputError) << scale;
+    }
 }
 
 /// The vertices of every clean shared model as a point cloud without normals or faces. Mesh
@@ -494,8 +500,11 @@ TEST(PointDomain, VerticesOfSharedCleanModels)
         EXPECT_NEAR(defectSum(d), 2 * M_PI * double(d.eulerCharacteristic()), 1e-6);
         EXPECT_GE(double(d.cellCount()), 0.95 * double(mesh.vertexCount()));
         // The models whose vertex sets come out closed with the mesh's topology (measured; the
-        // others keep 1–7 small holes, casting and fandisk many along their sharp creases).
-        for (const char* exact : {"clean/3holes.off", "clean/spot.obj", "clean/bob_small.ply", "clean/joint_42k.off"})
+        // others keep 1–5 holes, casting and fandisk many along their sharp creases). Block and
+        // eight need the folded ears of the hole filling (a sliver hole of three edges on block,
+        // two four-edge holes on eight whose convex ear leaves a folded last triangle).
+        for (const char* exact : {"clean/3holes.off", "clean/spot.obj", "clean/bob_small.ply", "clean/joint_42k.off",
+                                  "clean/fertility.off", "clean/block.off", "clean/eight.off"})
             if (name == exact) {
                 EXPECT_EQ(d.eulerCharacteristic(), chi);
                 EXPECT_EQ(d.boundaryLoops(), 0u);

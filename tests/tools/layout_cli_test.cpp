@@ -216,14 +216,20 @@ TEST(LayoutCli, UnknownStageAndParamWithoutEmbeddingExitTwo)
     }
 }
 
+/// Tiny point sets, soups and open meshes: with --domain mesh each is refused for what it is;
+/// on the point domain (auto) each is too small or open to be a closed surface. Both ways:
+/// exit 3, one line naming the file, no output.
 TEST(LayoutCli, PointsSoupsAndOpenMeshesExitThreeWithOneLineAndNoOutput)
 {
     const std::string dir = test::tempDir();
     struct Case {
-        std::string name, content, mentions;
+        std::string name, content, mentions; // `mentions`: the --domain mesh refusal
     };
     const std::vector<Case> cases = {
         {"cloud.xyz", "0 0 0\n1 0 0\n0 1 0\n0 0 1\n1 1 1\n", "point set"},
+        // Degenerate point sets: collinear, and five copies of one point.
+        {"line.xyz", "0 0 0\n1 0 0\n2 0 0\n3 0 0\n4 0 0\n", "point set"},
+        {"same.xyz", "1 2 3\n1 2 3\n1 2 3\n1 2 3\n1 2 3\n", "point set"},
         // Two triangles that do not share their common corners' vertices.
         {"soup.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\nf 1 2 3\nf 4 6 5\n", "soup"},
         // Three triangles on one edge.
@@ -235,18 +241,23 @@ TEST(LayoutCli, PointsSoupsAndOpenMeshesExitThreeWithOneLineAndNoOutput)
         SCOPED_TRACE(c.name);
         const std::string in = test::writeTempFile(c.name, c.content);
         const std::string out = dir + "/" + c.name + ".layout.obj";
-        const auto before = test::listDir(dir);
-        const auto r = test::runCliTimed({"layout", in, "--stage", "connectivity", "-o", out, "--preview", out + ".png"},
-                                         60, dir);
-        EXPECT_TRUE(r.status.exited && r.status.exitCode == 3) << test::describe(r.status) << ": " << r.err;
-        EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
-        EXPECT_NE(r.err.find(in), std::string::npos) << r.err;
-        EXPECT_NE(r.err.find(c.mentions), std::string::npos) << r.err;
-        EXPECT_EQ(test::listDir(dir), before); // neither the OBJ nor the PNG nor a temporary file
+        for (const char* domain : {"mesh", "auto"}) {
+            SCOPED_TRACE(domain);
+            const auto before = test::listDir(dir);
+            const auto r = test::runCliTimed(
+                {"layout", in, "--stage", "connectivity", "--domain", domain, "-o", out, "--preview", out + ".png"}, 60,
+                dir);
+            EXPECT_TRUE(r.status.exited && r.status.exitCode == 3) << test::describe(r.status) << ": " << r.err;
+            EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+            EXPECT_NE(r.err.find(in), std::string::npos) << r.err;
+            EXPECT_NE(r.err.find(std::string(domain) == "mesh" ? c.mentions : "point domain"), std::string::npos)
+                << r.err;
+            EXPECT_EQ(test::listDir(dir), before); // neither the OBJ nor the PNG nor a temporary file
+        }
     }
 }
 
-TEST(LayoutCli, OneAndTwoThreadsGiveByteIdenticalLayoutAndParameterisation)
+TEST(LayoutCli, OneAndTwoThreadsGiveByteIdenticalLayoutParameterisationAndQuads)
 {
     const std::string dir = test::tempDir();
     const std::string cube = dir + "/cube.obj";
@@ -257,23 +268,54 @@ TEST(LayoutCli, OneAndTwoThreadsGiveByteIdenticalLayoutAndParameterisation)
     if (!data.empty()) inputs.push_back({data + "/clean/joint.off"}); // refined, many parallel propagations
     for (const auto& input : inputs) {
         SCOPED_TRACE(input[0]);
-        std::string first, firstParam;
+        std::string first, firstParam, firstQuads;
         for (const char* threads : {"1", "2"}) {
             const std::string obj = dir + "/threads" + threads + ".obj", param = dir + "/param" + threads + ".obj";
             std::vector<std::string> args = {"--threads", threads, "layout"};
             args.insert(args.end(), input.begin(), input.end());
-            for (const char* a : {"--param", param.c_str(), "--quiet", "-o"}) args.push_back(a);
+            const std::string quads = dir + "/quads" + threads + ".obj";
+            for (const char* a : {"--param", param.c_str(), "--quads", quads.c_str(), "--quiet", "-o"}) args.push_back(a);
             args.push_back(obj);
             const auto r = test::runCliTimed(args, 300, dir);
             ASSERT_TRUE(r.status.exited && r.status.exitCode == 0) << test::describe(r.status) << ": " << r.err;
-            const std::string bytes = test::readFile(obj), paramBytes = test::readFile(param);
+            const std::string bytes = test::readFile(obj), paramBytes = test::readFile(param), quadBytes = test::readFile(quads);
             ASSERT_FALSE(bytes.empty());
             ASSERT_FALSE(paramBytes.empty());
-            if (first.empty()) first = bytes, firstParam = paramBytes;
+            ASSERT_FALSE(quadBytes.empty());
+            if (first.empty()) first = bytes, firstParam = paramBytes, firstQuads = quadBytes;
             else {
                 EXPECT_TRUE(bytes == first) << "--threads " << threads << " changed the layout";
                 EXPECT_TRUE(paramBytes == firstParam) << "--threads " << threads << " changed the parameterisation";
+                EXPECT_TRUE(quadBytes == firstQuads) << "--threads " << threads << " changed the quad mesh";
             }
         }
     }
+}
+
+/// `--quads`: the cube's 6 patches as 8 × 8 quads each (edge 1/4 of the side 2), an OBJ of
+/// quads only that reopens with χ = 2 and one group per patch; other extensions exit 2.
+TEST(LayoutCli, QuadsWritesAConformingQuadMesh)
+{
+    const std::string dir = test::tempDir();
+    const std::string cube = dir + "/cubeq.obj", obj = dir + "/cubeq_layout.obj", quads = dir + "/cubeq_quads.obj";
+    io::writeObj(cube, test::makeCube(8));
+    const auto r = test::runCliTimed({"layout", cube, "--align-features", "45", "-o", obj, "--quads", quads,
+                                      "--quad-size", "0.25", "--json", "--quiet"},
+                                     120, dir);
+    const nlohmann::json j = expectValidLayout(cube, obj, r);
+    EXPECT_EQ(j["quads"], 6 * 64);
+    EXPECT_EQ(j["flipped_quads"], 0);
+    EXPECT_EQ(j["degenerate_quads"], 0);
+    EXPECT_EQ(j["patches_from_parameterisation"], 6);
+    EXPECT_DOUBLE_EQ(j["quad_size"].get<double>(), 0.25);
+    EXPECT_EQ(j["quad_mesh"], quads);
+    EXPECT_TRUE(j["seconds"].contains("extraction"));
+    const io::RawGeometry g = io::read(quads);
+    ASSERT_EQ(g.faceCount(), 6u * 64);
+    for (std::size_t f = 0; f < g.faceCount(); ++f) ASSERT_EQ(g.faceDegree(f), 4u);
+    EXPECT_EQ(eulerOf(g), 2);
+    EXPECT_EQ(countLines(test::readFile(quads), "g patch_"), 6u);
+
+    const auto bad = test::runCliTimed({"layout", cube, "-o", obj, "--quads", dir + "/q.ply"}, 60, dir);
+    EXPECT_TRUE(bad.status.exited && bad.status.exitCode == 2) << test::describe(bad.status);
 }
