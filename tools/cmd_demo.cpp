@@ -6,7 +6,8 @@
 /// patch, duplicated faces, a loose patch). The demo writes it in two formats, reads it back
 /// through the readers users' files go through, reports its statistics and draws previews.
 /// It then builds the crust with gap bridging and computes geodesic distances on it across the
-/// defects, a geodesic path and a decal. Later stages (layout) extend this job as they land.
+/// defects, a geodesic path and a decal, and finally the quad layout and quad mesh of the
+/// broken model on its point domain.
 #include "geodesy/crust_distance.h"
 #include "geodesy/crust_path.h"
 #include "geodesy/parameterization.h"
@@ -19,6 +20,7 @@
 #include "io/write.h"
 #include "tools/cli_context.h"
 #include "tools/crust_options.h"
+#include "tools/layout_job.h"
 #include "tools/render.h"
 #include "voxel/crust_io.h"
 #include "voxel/node_complex.h"
@@ -241,9 +243,33 @@ void addDemoCommand(CLI::App& app, Context& ctx)
             ctx.say("decal of side 0.9 around vertex 0: " +
                     std::to_string(decal.coveredVertices) + " vertices inside it");
 
-            ctx.result["outputs"] = {ply, obj, infoPath, png, vdb, distPly, distPng, pathObj, decalImg, decalObj, decalPng};
+            // === Quad layout and quad mesh of the broken model, through the point domain (the
+            // mesh is a soup), exactly as `quadcrust layout broken_torus.obj --quads ...` runs it.
+            const std::string layoutObj = dir + "broken_torus_layout.obj", quadsObj = dir + "broken_torus_quads.obj",
+                              layoutPng = dir + "broken_torus_layout.png";
+            {
+                ctx.note("quad layout of the broken torus (point domain)");
+                LayoutArgs la;
+                la.input = obj;
+                la.output = layoutObj;
+                la.quads = quadsObj;
+                la.preview = layoutPng;
+                nlohmann::json demoResult = std::move(ctx.result);
+                ctx.result = nlohmann::json::object();
+                runLayoutJob(ctx, la);
+                nlohmann::json layoutResult = std::move(ctx.result);
+                ctx.result = std::move(demoResult);
+                ctx.result["layout"] = {{"domain", layoutResult["domain"]},     {"valid", layoutResult["valid"]},
+                                        {"nodes", layoutResult["nodes"]},       {"patches", layoutResult["patches"]},
+                                        {"quads", layoutResult.value("quads", 0)},
+                                        {"flipped_quads", layoutResult.value("flipped_quads", 0)}};
+            }
+
+            ctx.result["outputs"] = {ply,     obj,      infoPath, png,       vdb,      distPly,  distPng,
+                                     pathObj, decalImg, decalObj, decalPng, layoutObj, quadsObj, layoutPng};
             ctx.result["model"] = info;
-            ctx.result["ran"] = {"generate", "write", "read", "statistics", "preview", "voxelize", "distance", "path", "decal"};
+            ctx.result["ran"] = {"generate", "write", "read", "statistics", "preview", "voxelize", "distance", "path", "decal",
+                                 "layout"};
             ctx.say("read back: " + std::string(io::kindName(stats.kind)) + ", " +
                     std::to_string(stats.components) + " components, " +
                     std::to_string(stats.boundaryLoops) + " boundary loops, " +
@@ -258,6 +284,8 @@ void addDemoCommand(CLI::App& app, Context& ctx)
             ctx.say("  broken_torus_distance.ply, .png     geodesic distances on the crust (property `distance`)");
             ctx.say("  broken_torus_path.obj               geodesic path to the farthest vertex on top (in the .png)");
             ctx.say("  broken_torus_decal.obj, .png        a decal (decal.png): texture coordinates + picture");
+            ctx.say("  broken_torus_layout.obj, .png       quad layout (nodes, arcs, loops) on the point domain");
+            ctx.say("  broken_torus_quads.obj              its semi-regular quad mesh (in the layout .png)");
         };
     });
 }

@@ -19,6 +19,7 @@
 #include "tools/cli_context.h"
 #include "tools/field_options.h"
 #include "tools/layout_domain.h"
+#include "tools/layout_job.h"
 #include "tools/render.h"
 
 #include <CLI/CLI.hpp>
@@ -261,6 +262,202 @@ void writeParamObj(const std::string& path, const std::string& input, const layo
 
 } // namespace
 
+void runLayoutJob(Context& ctx, const LayoutArgs& a)
+{
+    // === Stage 1, as `quadcrust field` runs it.
+    io::RawGeometry geom = ctx.readGeometry(a.input);
+    if (geom.sourcePath.empty()) geom.sourcePath = a.input;
+    Stage1 stage1 = runLayoutStage1(ctx, geom, a.field, a.domain);
+    const layout::TriangleMeshDomain* domain = &stage1.mesh();
+    const layout::CrossField& field = stage1.field;
+    const layout::SingularityReport& sing = stage1.singularities;
+    ctx.note(a.input + ": " + std::to_string(domain->sampleCount()) + " faces, " +
+             std::to_string(sing.nodes.size()) + " singularities; building dual loops");
+
+    // === Stage 2.
+    layout::DualLoopLayoutOptions lo;
+    lo.loops.alpha = a.alpha;
+    lo.maxRefinements = a.refinements;
+    lo.progress = ctx.progress();
+    const layout::DualLoopLayout L = layout::buildDualLoopLayout(*domain, field, sing.nodes, lo);
+    const layout::DualLoopLayoutStats& st = L.stats;
+    ctx.addSeconds("coverings", st.secondsCoverings);
+    ctx.addSeconds("indicators", st.secondsIndicators);
+    ctx.addSeconds("loops", st.secondsLoops);
+    ctx.addSeconds("primalise", st.secondsPrimalise);
+    const layout::TriangleMeshDomain& ld = L.domain(*domain);
+    const layout::QuadLayoutGraph& g = L.graph;
+
+    // === Stage 3: guiding field and the constrained parameterisation.
+    const bool embed = a.stage == "embedding" && g.validity.valid;
+    layout::LayoutEmbedding emb;
+    if (embed) {
+        ctx.note("parameterising the layout");
+        layout::LayoutEmbeddingOptions eo;
+        eo.maxNodeSteps = a.nodeSteps;
+        emb = layout::embedLayout(*domain, field, sing.nodes, L, eo);
+        ctx.addSeconds("guiding_field", emb.secondsField);
+        ctx.addSeconds("embedding", emb.secondsParam);
+        ctx.addSeconds("node_optimisation", emb.secondsNodes);
+        ctx.addSeconds("fold_free", emb.secondsFoldFree);
+    }
+    layout::LayoutQuadMesh quads;
+    if (!a.quads.empty() && g.validity.valid) {
+        ctx.note("building the quad mesh");
+        auto t = ctx.phase("extraction");
+        layout::QuadMeshOptions qo;
+        qo.quadSize = a.quadSize;
+        static const std::vector<std::uint32_t> noCells;
+        static const std::vector<std::vector<std::uint32_t>> noChains;
+        quads = layout::extractQuadMesh(ld, g, L.loops, embed ? emb.nodeCell : noCells,
+                                        embed ? emb.arcChain : noChains, embed ? &emb.param : nullptr, qo);
+    }
+    {
+        auto t = ctx.phase("write");
+        if (!a.quads.empty() && !quads.mesh.quads.empty()) writeQuadObj(a.quads, a.input, quads.mesh);
+        writeLayoutObj(a.output, a.input, ld, L, embed ? &emb : nullptr);
+        if (embed && !a.param.empty()) writeParamObj(a.param, a.input, ld, emb.param);
+    }
+
+    // === Summary.
+    nlohmann::json irregular = nlohmann::json::object();
+    irregular["3"] = g.valenceHistogram[3];
+    irregular["5"] = g.valenceHistogram[5];
+    for (int v = 0; v < 8; ++v)
+        if (v != 3 && v != 4 && v != 5 && g.valenceHistogram[std::size_t(v)] > 0)
+            irregular[v == 7 ? "7+" : std::to_string(v)] = g.valenceHistogram[std::size_t(v)];
+    int irregularCount = 0;
+    for (int v = 0; v < 8; ++v) irregularCount += v == 4 ? 0 : g.valenceHistogram[std::size_t(v)];
+    ctx.result["input"] = a.input;
+    ctx.result["output"] = a.output;
+    ctx.result["stage"] = a.stage;
+    ctx.result["domain"] = stage1.points ? "points" : "mesh";
+    ctx.result["samples"] = domain->cellCount();
+    ctx.result["bridge_cells"] = 0; // no crust restricts the point domain yet
+    ctx.result["faces"] = domain->sampleCount();
+    ctx.result["singularities"] = sing.nodes.size();
+    ctx.result["loops"] = L.loops.size();
+    ctx.result["nodes"] = g.nodes.size();
+    ctx.result["irregular_nodes"] = irregular;
+    ctx.result["arcs"] = g.arcs.size();
+    ctx.result["patches"] = g.patches.size();
+    ctx.result["merged_singularities"] = g.mergedSingularities;
+    ctx.result["valid"] = g.validity.valid;
+    if (!g.validity.valid) ctx.result["invalid_reason"] = g.validity.failure;
+    ctx.result["separated"] = L.separated;
+    ctx.result["euler_characteristic"] = g.validity.expectedEuler;
+    ctx.result["refinements"] = st.refinements;
+    ctx.result["removed_loops"] = st.removedLoops;
+    ctx.result["layout_faces"] = ld.sampleCount();
+    if (!a.quads.empty()) {
+        ctx.result["quads"] = quads.mesh.quads.size();
+        ctx.result["quad_size"] = quads.quadSize;
+        ctx.result["flipped_quads"] = quads.flippedQuads;
+        ctx.result["degenerate_quads"] = quads.degenerateQuads;
+        ctx.result["patches_from_parameterisation"] = quads.patchesFromParameterisation;
+        if (!quads.failure.empty()) ctx.result["quads_failure"] = quads.failure;
+        else ctx.result["quad_mesh"] = a.quads;
+    }
+    if (embed) {
+        // Energies per unit area (dimensionless) besides the raw (6.1) values.
+        const double A = emb.surfaceArea;
+        ctx.result["E_init"] = emb.initialEnergy;
+        ctx.result["E_final"] = emb.param.energy;
+        ctx.result["E_seamless"] = emb.unconstrainedEnergy;
+        ctx.result["E_final_per_area"] = A > 0 ? emb.param.energy / A : 0.0;
+        if (std::isfinite(emb.quality.conformal)) ctx.result["E_confor"] = emb.quality.conformal;
+        if (std::isfinite(emb.quality.angleDeg)) ctx.result["E_angle_deg"] = emb.quality.angleDeg;
+        if (std::isfinite(emb.quality.planar)) ctx.result["E_planar"] = emb.quality.planar;
+        ctx.result["folds"] = emb.quality.folds;
+        ctx.result["folds_without_constraints"] = emb.foldsWithoutConstraints;
+        ctx.result["node_steps"] = emb.nodeSteps;
+        ctx.result["node_moves"] = emb.nodeMoves;
+        ctx.result["constrained_arcs"] = emb.constrainedArcs;
+        ctx.result["unconstrained_arcs"] = emb.unconstrainedArcs;
+        ctx.result["label_disagreements"] = emb.labelDisagreements;
+        ctx.result["guiding_field_mismatches"] = emb.topologyMismatches;
+        ctx.result["surface_area"] = A;
+        if (!a.param.empty()) ctx.result["param"] = a.param;
+    }
+
+    if (!a.preview.empty()) {
+        auto t = ctx.phase("preview");
+        RenderOptions ro;
+        // The quad mesh's edges (each once), under the arcs.
+        for (const auto& f : quads.mesh.quads)
+            for (int k = 0; k < 4; ++k) {
+                const std::uint32_t u = f[std::size_t(k)], v = f[std::size_t((k + 1) % 4)];
+                if (u > v) continue; // the quad on the other side draws it
+                RenderOptions::Segment sg;
+                for (int c = 0; c < 3; ++c)
+                    sg.a[c] = quads.mesh.positions[u][std::size_t(c)], sg.b[c] = quads.mesh.positions[v][std::size_t(c)];
+                sg.rgb = {0.15, 0.15, 0.2};
+                sg.widthPx = 1;
+                ro.segments.push_back(sg);
+            }
+        for (std::size_t arc = 0; arc < g.arcs.size(); ++arc) {
+            const std::vector<layout::Vec3> pts = arcPolyline(ld, g, arc, embed ? &emb : nullptr);
+            for (std::size_t k = 0; k + 1 < pts.size(); ++k) {
+                RenderOptions::Segment sg;
+                for (int q = 0; q < 3; ++q) sg.a[q] = pts[k][q], sg.b[q] = pts[k + 1][q];
+                sg.rgb = {0.95, 0.55, 0.05};
+                sg.widthPx = 2;
+                ro.segments.push_back(sg);
+            }
+        }
+        if (embed && quads.mesh.quads.empty()) {
+            // About 40 iso-lines across the model's extent.
+            double lo[3] = {1e300, 1e300, 1e300}, hi[3] = {-1e300, -1e300, -1e300};
+            for (std::uint32_t c = 0; c < ld.cellCount(); ++c)
+                for (int q = 0; q < 3; ++q) {
+                    lo[q] = std::min(lo[q], ld.cell(c).position[std::size_t(q)]);
+                    hi[q] = std::max(hi[q], ld.cell(c).position[std::size_t(q)]);
+                }
+            const double diag = std::sqrt((hi[0] - lo[0]) * (hi[0] - lo[0]) + (hi[1] - lo[1]) * (hi[1] - lo[1]) +
+                                          (hi[2] - lo[2]) * (hi[2] - lo[2]));
+            addIsoSegments(ld, emb.param, diag / 40, ro.segments);
+        }
+        for (std::uint32_t i = 0; i < g.nodes.size(); ++i)
+            ro.dots.push_back({nodePosition(ld, g, i, embed ? &emb : nullptr), valenceColor(g.nodes[i].valence),
+                               g.nodes[i].valence == 4 ? 3.0 : 5.0});
+        renderToPng(a.preview, geom, ro);
+        ctx.result["preview"] = a.preview;
+    }
+
+    char line[256];
+    std::snprintf(line, sizeof line,
+                  "%s: %zu loops, %zu nodes (%d irregular), %zu arcs, %zu patches, %d merged singularities",
+                  a.input.c_str(), L.loops.size(), g.nodes.size(), irregularCount, g.arcs.size(),
+                  g.patches.size(), g.mergedSingularities);
+    ctx.say(line);
+    ctx.say(g.validity.valid ? std::string("  valid quad layout (D1-D4, all patches quads)")
+                             : "  not a valid layout: " + g.validity.failure);
+    if (st.refinements > 0)
+        ctx.say("  built on the mesh refined " + std::to_string(st.refinements) + "x (1-to-4 splits)");
+    if (embed) {
+        std::snprintf(line, sizeof line,
+                      "  parameterised: E %.4g -> %.4g per unit area in %d node steps (seamless %.4g), conformal %.3f, "
+                      "angle %.2f deg, %zu folds, %zu of %zu arcs constrained",
+                      emb.initialEnergy / emb.surfaceArea, emb.param.energy / emb.surfaceArea, emb.nodeSteps,
+                      emb.unconstrainedEnergy / emb.surfaceArea,
+                      emb.quality.conformal, emb.quality.angleDeg, emb.quality.folds, emb.constrainedArcs,
+                      g.arcs.size());
+        ctx.say(line);
+    }
+    if (!a.quads.empty()) {
+        if (quads.mesh.quads.empty())
+            ctx.say("  no quad mesh: " + (quads.failure.empty() ? std::string("the layout is not valid") : quads.failure));
+        else {
+            std::snprintf(line, sizeof line, "  quad mesh: %zu quads (edge %.4g), %zu facing against the surface",
+                          quads.mesh.quads.size(), quads.quadSize, quads.flippedQuads);
+            ctx.say(line);
+        }
+    }
+    ctx.say("  layout written to " + a.output);
+    if (!a.quads.empty() && !quads.mesh.quads.empty()) ctx.say("  quad mesh written to " + a.quads);
+    if (embed && !a.param.empty()) ctx.say("  parameterisation written to " + a.param);
+}
+
 void addLayoutCommand(CLI::App& app, Context& ctx)
 {
     auto* cmd = app.add_subcommand(
@@ -273,15 +470,7 @@ void addLayoutCommand(CLI::App& app, Context& ctx)
                   "Output: OBJ with object `nodes` (points, groups valence_V), `arcs` (polylines along\n"
                   "their face chains, groups arc_I) and `loops` (closed polylines, groups loop_I).\n\n"
                   "Example:\n  quadcrust layout fertility.off -o layout.obj --param param.obj --json");
-    struct Args {
-        std::string input, output, preview, stage = "embedding", param, domain = "auto", quads;
-        double quadSize = 0;
-        FieldArgs field;
-        double alpha = layout::DualLoopOptions{}.alpha;
-        int refinements = layout::DualLoopLayoutOptions{}.maxRefinements;
-        int nodeSteps = layout::LayoutEmbeddingOptions{}.maxNodeSteps;
-    };
-    auto a = std::make_shared<Args>();
+    auto a = std::make_shared<LayoutArgs>();
     cmd->add_option("INPUT", a->input, "Closed surface: mesh, polygon soup or point cloud (any format `info` reads)")
         ->required();
     cmd->add_option("-o,--output", a->output, "Layout file (.obj): nodes, arcs and loops")->required();
@@ -314,7 +503,9 @@ void addLayoutCommand(CLI::App& app, Context& ctx)
                     "Stage 3: node optimisation steps at most (0 = nodes stay where stage 2 put them)")
         ->capture_default_str()
         ->check(CLI::Range(0, 1000));
-    cmd->add_option("--preview", a->preview, "Also write a PNG: the mesh with the layout arcs and nodes");
+    cmd->add_option("--preview", a->preview,
+                    "Also write a PNG: the mesh with the layout arcs and nodes, and the quad mesh's edges\n"
+                    "(with --quads) or else the parameterisation's iso-lines (stage 3)");
     cmd->callback([&ctx, a] {
         if (a->stage != "connectivity" && a->stage != "embedding")
             throw CLI::ValidationError("--stage", "unknown stage '" + a->stage +
@@ -327,188 +518,7 @@ void addLayoutCommand(CLI::App& app, Context& ctx)
             throw CLI::ValidationError("--quads", "must end in .obj, got '" + a->quads + "'");
         if (lowerExtensionOf(a->output) != "obj")
             throw CLI::ValidationError("--output", "must end in .obj, got '" + a->output + "'");
-        ctx.run = [&ctx, a] {
-            // === Stage 1, as `quadcrust field` runs it.
-            io::RawGeometry geom = ctx.readGeometry(a->input);
-            if (geom.sourcePath.empty()) geom.sourcePath = a->input;
-            Stage1 stage1 = runLayoutStage1(ctx, geom, a->field, a->domain);
-            const layout::TriangleMeshDomain* domain = &stage1.mesh();
-            const layout::CrossField& field = stage1.field;
-            const layout::SingularityReport& sing = stage1.singularities;
-            ctx.note(a->input + ": " + std::to_string(domain->sampleCount()) + " faces, " +
-                     std::to_string(sing.nodes.size()) + " singularities; building dual loops");
-
-            // === Stage 2.
-            layout::DualLoopLayoutOptions lo;
-            lo.loops.alpha = a->alpha;
-            lo.maxRefinements = a->refinements;
-            lo.progress = ctx.progress();
-            const layout::DualLoopLayout L = layout::buildDualLoopLayout(*domain, field, sing.nodes, lo);
-            const layout::DualLoopLayoutStats& st = L.stats;
-            ctx.addSeconds("coverings", st.secondsCoverings);
-            ctx.addSeconds("indicators", st.secondsIndicators);
-            ctx.addSeconds("loops", st.secondsLoops);
-            ctx.addSeconds("primalise", st.secondsPrimalise);
-            const layout::TriangleMeshDomain& ld = L.domain(*domain);
-            const layout::QuadLayoutGraph& g = L.graph;
-
-            // === Stage 3: guiding field and the constrained parameterisation.
-            const bool embed = a->stage == "embedding" && g.validity.valid;
-            layout::LayoutEmbedding emb;
-            if (embed) {
-                ctx.note("parameterising the layout");
-                layout::LayoutEmbeddingOptions eo;
-                eo.maxNodeSteps = a->nodeSteps;
-                emb = layout::embedLayout(*domain, field, sing.nodes, L, eo);
-                ctx.addSeconds("guiding_field", emb.secondsField);
-                ctx.addSeconds("embedding", emb.secondsParam);
-                ctx.addSeconds("node_optimisation", emb.secondsNodes);
-                ctx.addSeconds("fold_free", emb.secondsFoldFree);
-            }
-            layout::LayoutQuadMesh quads;
-            if (!a->quads.empty() && g.validity.valid) {
-                ctx.note("building the quad mesh");
-                auto t = ctx.phase("extraction");
-                layout::QuadMeshOptions qo;
-                qo.quadSize = a->quadSize;
-                static const std::vector<std::uint32_t> noCells;
-                static const std::vector<std::vector<std::uint32_t>> noChains;
-                quads = layout::extractQuadMesh(ld, g, L.loops, embed ? emb.nodeCell : noCells,
-                                                embed ? emb.arcChain : noChains, embed ? &emb.param : nullptr, qo);
-            }
-            {
-                auto t = ctx.phase("write");
-                if (!a->quads.empty() && !quads.mesh.quads.empty()) writeQuadObj(a->quads, a->input, quads.mesh);
-                writeLayoutObj(a->output, a->input, ld, L, embed ? &emb : nullptr);
-                if (embed && !a->param.empty()) writeParamObj(a->param, a->input, ld, emb.param);
-            }
-
-            // === Summary.
-            nlohmann::json irregular = nlohmann::json::object();
-            irregular["3"] = g.valenceHistogram[3];
-            irregular["5"] = g.valenceHistogram[5];
-            for (int v = 0; v < 8; ++v)
-                if (v != 3 && v != 4 && v != 5 && g.valenceHistogram[std::size_t(v)] > 0)
-                    irregular[v == 7 ? "7+" : std::to_string(v)] = g.valenceHistogram[std::size_t(v)];
-            int irregularCount = 0;
-            for (int v = 0; v < 8; ++v) irregularCount += v == 4 ? 0 : g.valenceHistogram[std::size_t(v)];
-            ctx.result["input"] = a->input;
-            ctx.result["output"] = a->output;
-            ctx.result["stage"] = a->stage;
-            ctx.result["domain"] = stage1.points ? "points" : "mesh";
-            ctx.result["samples"] = domain->cellCount();
-            ctx.result["bridge_cells"] = 0; // no crust restricts the point domain yet
-            ctx.result["faces"] = domain->sampleCount();
-            ctx.result["singularities"] = sing.nodes.size();
-            ctx.result["loops"] = L.loops.size();
-            ctx.result["nodes"] = g.nodes.size();
-            ctx.result["irregular_nodes"] = irregular;
-            ctx.result["arcs"] = g.arcs.size();
-            ctx.result["patches"] = g.patches.size();
-            ctx.result["merged_singularities"] = g.mergedSingularities;
-            ctx.result["valid"] = g.validity.valid;
-            if (!g.validity.valid) ctx.result["invalid_reason"] = g.validity.failure;
-            ctx.result["separated"] = L.separated;
-            ctx.result["euler_characteristic"] = g.validity.expectedEuler;
-            ctx.result["refinements"] = st.refinements;
-            ctx.result["removed_loops"] = st.removedLoops;
-            ctx.result["layout_faces"] = ld.sampleCount();
-            if (!a->quads.empty()) {
-                ctx.result["quads"] = quads.mesh.quads.size();
-                ctx.result["quad_size"] = quads.quadSize;
-                ctx.result["flipped_quads"] = quads.flippedQuads;
-                ctx.result["degenerate_quads"] = quads.degenerateQuads;
-                ctx.result["patches_from_parameterisation"] = quads.patchesFromParameterisation;
-                if (!quads.failure.empty()) ctx.result["quads_failure"] = quads.failure;
-                else ctx.result["quad_mesh"] = a->quads;
-            }
-            if (embed) {
-                // Energies per unit area (dimensionless) besides the raw (6.1) values.
-                const double A = emb.surfaceArea;
-                ctx.result["E_init"] = emb.initialEnergy;
-                ctx.result["E_final"] = emb.param.energy;
-                ctx.result["E_seamless"] = emb.unconstrainedEnergy;
-                ctx.result["E_final_per_area"] = A > 0 ? emb.param.energy / A : 0.0;
-                if (std::isfinite(emb.quality.conformal)) ctx.result["E_confor"] = emb.quality.conformal;
-                if (std::isfinite(emb.quality.angleDeg)) ctx.result["E_angle_deg"] = emb.quality.angleDeg;
-                if (std::isfinite(emb.quality.planar)) ctx.result["E_planar"] = emb.quality.planar;
-                ctx.result["folds"] = emb.quality.folds;
-                ctx.result["folds_without_constraints"] = emb.foldsWithoutConstraints;
-                ctx.result["node_steps"] = emb.nodeSteps;
-                ctx.result["node_moves"] = emb.nodeMoves;
-                ctx.result["constrained_arcs"] = emb.constrainedArcs;
-                ctx.result["unconstrained_arcs"] = emb.unconstrainedArcs;
-                ctx.result["label_disagreements"] = emb.labelDisagreements;
-                ctx.result["guiding_field_mismatches"] = emb.topologyMismatches;
-                ctx.result["surface_area"] = A;
-                if (!a->param.empty()) ctx.result["param"] = a->param;
-            }
-
-            if (!a->preview.empty()) {
-                auto t = ctx.phase("preview");
-                RenderOptions ro;
-                for (std::size_t arc = 0; arc < g.arcs.size(); ++arc) {
-                    const std::vector<layout::Vec3> pts = arcPolyline(ld, g, arc, embed ? &emb : nullptr);
-                    for (std::size_t k = 0; k + 1 < pts.size(); ++k) {
-                        RenderOptions::Segment sg;
-                        for (int q = 0; q < 3; ++q) sg.a[q] = pts[k][q], sg.b[q] = pts[k + 1][q];
-                        sg.rgb = {0.95, 0.55, 0.05};
-                        sg.widthPx = 2;
-                        ro.segments.push_back(sg);
-                    }
-                }
-                if (embed) {
-                    // About 40 iso-lines across the model's extent.
-                    double lo[3] = {1e300, 1e300, 1e300}, hi[3] = {-1e300, -1e300, -1e300};
-                    for (std::uint32_t c = 0; c < ld.cellCount(); ++c)
-                        for (int q = 0; q < 3; ++q) {
-                            lo[q] = std::min(lo[q], ld.cell(c).position[std::size_t(q)]);
-                            hi[q] = std::max(hi[q], ld.cell(c).position[std::size_t(q)]);
-                        }
-                    const double diag = std::sqrt((hi[0] - lo[0]) * (hi[0] - lo[0]) + (hi[1] - lo[1]) * (hi[1] - lo[1]) +
-                                                  (hi[2] - lo[2]) * (hi[2] - lo[2]));
-                    addIsoSegments(ld, emb.param, diag / 40, ro.segments);
-                }
-                for (std::uint32_t i = 0; i < g.nodes.size(); ++i)
-                    ro.dots.push_back({nodePosition(ld, g, i, embed ? &emb : nullptr), valenceColor(g.nodes[i].valence),
-                                       g.nodes[i].valence == 4 ? 3.0 : 5.0});
-                renderToPng(a->preview, geom, ro);
-                ctx.result["preview"] = a->preview;
-            }
-
-            char line[256];
-            std::snprintf(line, sizeof line,
-                          "%s: %zu loops, %zu nodes (%d irregular), %zu arcs, %zu patches, %d merged singularities",
-                          a->input.c_str(), L.loops.size(), g.nodes.size(), irregularCount, g.arcs.size(),
-                          g.patches.size(), g.mergedSingularities);
-            ctx.say(line);
-            ctx.say(g.validity.valid ? std::string("  valid quad layout (D1-D4, all patches quads)")
-                                     : "  not a valid layout: " + g.validity.failure);
-            if (st.refinements > 0)
-                ctx.say("  built on the mesh refined " + std::to_string(st.refinements) + "x (1-to-4 splits)");
-            if (embed) {
-                std::snprintf(line, sizeof line,
-                              "  parameterised: E %.4g -> %.4g per unit area in %d node steps (seamless %.4g), conformal %.3f, "
-                              "angle %.2f deg, %zu folds, %zu of %zu arcs constrained",
-                              emb.initialEnergy / emb.surfaceArea, emb.param.energy / emb.surfaceArea, emb.nodeSteps,
-                              emb.unconstrainedEnergy / emb.surfaceArea,
-                              emb.quality.conformal, emb.quality.angleDeg, emb.quality.folds, emb.constrainedArcs,
-                              g.arcs.size());
-                ctx.say(line);
-            }
-            if (!a->quads.empty()) {
-                if (quads.mesh.quads.empty())
-                    ctx.say("  no quad mesh: " + (quads.failure.empty() ? std::string("the layout is not valid") : quads.failure));
-                else {
-                    std::snprintf(line, sizeof line, "  quad mesh: %zu quads (edge %.4g), %zu facing against the surface",
-                                  quads.mesh.quads.size(), quads.quadSize, quads.flippedQuads);
-                    ctx.say(line);
-                }
-            }
-            ctx.say("  layout written to " + a->output);
-            if (!a->quads.empty() && !quads.mesh.quads.empty()) ctx.say("  quad mesh written to " + a->quads);
-            if (embed && !a->param.empty()) ctx.say("  parameterisation written to " + a->param);
-        };
+        ctx.run = [&ctx, a] { runLayoutJob(ctx, *a); };
     });
 }
 

@@ -1,0 +1,32 @@
+// SPDX-License-Identifier: MPL-2.0
+/// @file layout_job.h
+/// @brief The `layout` job (stages 1–3 and the quad mesh) as a function, for the `layout`
+/// command and the demo.
+#pragma once
+
+#include "layout/dual_loop_layout.h"
+#include "layout/layout_embedding.h"
+#include "tools/field_options.h"
+
+#include <string>
+
+namespace quadcrust::tools {
+
+class Context;
+
+/// @brief What `quadcrust layout` was asked (the command line's options, defaults as there).
+struct LayoutArgs {
+    std::string input, output, preview, stage = "embedding", param, domain = "auto", quads;
+    double quadSize = 0;
+    FieldArgs field;
+    double alpha = layout::DualLoopOptions{}.alpha;
+    int refinements = layout::DualLoopLayoutOptions{}.maxRefinements;
+    int nodeSteps = layout::LayoutEmbeddingOptions{}.maxNodeSteps;
+};
+
+/// @brief Runs the layout job: reads a.input, writes a.output (and a.param, a.quads, a.preview
+/// where given), fills ctx.result and prints the summary lines.
+/// @throw InputError on input the layout cannot take (one line, as the CLI reports it)
+void runLayoutJob(Context& ctx, const LayoutArgs& a);
+
+} // namespace quadcrust::tools
