@@ -22,13 +22,7 @@ using namespace quadcrust::layout;
 
 namespace {
 
-/// Stages 1 and 2 on a mesh.
-struct LayoutRun : test::Stage1 {
-    explicit LayoutRun(const io::RawGeometry& g, double featureAngle = 0)
-        : test::Stage1(g, featureAngle), layout(buildDualLoopLayout(domain, field, report.nodes))
-    {}
-    DualLoopLayout layout;
-};
+using test::LayoutRun;
 
 } // namespace
 

@@ -25,12 +25,7 @@ using namespace quadcrust::layout;
 
 namespace {
 
-struct LayoutRun : test::Stage1 {
-    explicit LayoutRun(const io::RawGeometry& g, double featureAngle = 0)
-        : test::Stage1(g, featureAngle), layout(buildDualLoopLayout(domain, field, report.nodes))
-    {}
-    DualLoopLayout layout;
-};
+using test::LayoutRun;
 
 /// V − E + F of a quad mesh, and whether every edge has exactly two quads, once each way
 /// (closed, conforming, consistently oriented).
