@@ -369,17 +369,32 @@ LayoutQuadMesh extractQuadMesh(const TriangleMeshDomain& d, const QuadLayoutGrap
         for (std::uint32_t f = 0; f < S; ++f) meanEdge += norm(surf.at(surf.tri[f][1]) - surf.at(surf.tri[f][0]));
         meanEdge /= double(std::max<std::size_t>(S, 1));
         std::vector<char> barrier(S, 0);
-        const auto markAround = [&](std::uint32_t f0, std::uint32_t f1) { // a passage through a shared vertex
+        // Consecutive samples in faces that share only a vertex: the arc passed the faces
+        // between them on the shorter way round that vertex; faces that share nothing had one
+        // skipped between them: close that gap generously.
+        const auto markAround = [&](std::uint32_t f0, std::uint32_t f1) {
             int shared = 0;
             std::uint32_t v = kNoIndex;
             for (std::uint32_t c : surf.tri[f0])
                 if (std::find(surf.tri[f1].begin(), surf.tri[f1].end(), c) != surf.tri[f1].end()) ++shared, v = c;
-            if (shared == 1)
-                for (std::uint32_t h : surf.vertexFaces[v]) barrier[h] = 1;
-            if (shared == 0) // a face skipped between the samples: close the gap generously
-                for (std::uint32_t f : {f0, f1})
-                    for (std::uint32_t c : surf.tri[f])
-                        for (std::uint32_t h : surf.vertexFaces[c]) barrier[h] = 1;
+            if (shared == 2) return;
+            if (shared == 1) {
+                std::array<std::vector<std::uint32_t>, 2> fan;
+                for (int dir = 0; dir < 2; ++dir)
+                    for (std::uint32_t f = f0; fan[std::size_t(dir)].size() <= surf.vertexFaces[v].size();) {
+                        int j = 0;
+                        while (surf.tri[f][std::size_t(j)] != v) ++j;
+                        // Edge (v, next) turns one way round v, edge (prev, v) the other.
+                        f = surf.across(f, dir == 0 ? j : (j + 2) % 3);
+                        if (f == kNoIndex || f == f1) break;
+                        fan[std::size_t(dir)].push_back(f);
+                    }
+                for (std::uint32_t h : fan[fan[0].size() <= fan[1].size() ? 0 : 1]) barrier[h] = 1;
+                return;
+            }
+            for (std::uint32_t f : {f0, f1})
+                for (std::uint32_t c : surf.tri[f])
+                    for (std::uint32_t h : surf.vertexFaces[c]) barrier[h] = 1;
         };
         for (std::uint32_t a = 0; a < A; ++a) {
             const std::vector<Placed>& L = line[a];
