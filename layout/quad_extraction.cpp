@@ -428,8 +428,10 @@ LayoutQuadMesh extractQuadMesh(const TriangleMeshDomain& d, const QuadLayoutGrap
             // The barrier faces beside the patch and two rings beyond: the parameterisation's
             // iso-lines run near the straightened arcs, not on them.
             const std::size_t interior = flood.size();
+            std::size_t firstRing = interior; // end of the barrier faces beside the patch
             for (int ring = 0, from = 0; ring < 3; ++ring) {
                 const std::size_t to = flood.size();
+                if (ring == 1) firstRing = to;
                 for (std::size_t h = std::size_t(from); h < to; ++h)
                     for (int i = 0; i < 3; ++i) {
                         const std::uint32_t n = surf.across(flood[h], i);
@@ -477,9 +479,12 @@ LayoutQuadMesh extractQuadMesh(const TriangleMeshDomain& d, const QuadLayoutGrap
                 // the chart: a node met at two corners (round a handle) then gets both copies.
                 const std::vector<Placed>& L = line[P.arcs[std::size_t(k)]];
                 const std::uint32_t near = L[P.forward[std::size_t(k)] ? 1 : L.size() - 2].face;
-                std::vector<char> seen(in);
-                std::vector<std::uint32_t> front(queue);
-                if (slot[near] >= 0) front = {near};
+                // Only from the patch and the faces beside it: the outer rings can reach round
+                // another node, where their charts differ by that node's rotation.
+                std::vector<std::uint32_t> front(flood.begin(), flood.begin() + std::ptrdiff_t(firstRing));
+                if (std::find(front.begin(), front.end(), near) != front.end()) front = {near};
+                std::vector<char> seen(S, 0);
+                for (std::uint32_t f : front) seen[f] = 1;
                 std::vector<Rigid> fmap(S);
                 for (std::uint32_t f : queue) fmap[f] = map[f];
                 for (int depth = 0; depth < 6 && !corners; ++depth) {
