@@ -12,6 +12,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <unordered_map>
 
 namespace quadcrust::layout {
 
@@ -177,10 +178,32 @@ Rigid compose(const Rigid& f, const Rigid& g)
 /// found by flood fill on the mesh) with their corners' (u, v) in the chart, and its corners.
 struct PatchChart {
     bool ok = false;
+    std::vector<std::uint32_t> interiorFaces; ///< the flood fill's faces (inside the arc barriers)
     std::vector<std::uint32_t> faces;
     std::vector<std::array<Vec2, 3>> uv;
     std::array<Vec2, 4> corner{};
 };
+
+/// (s, t) ∈ [0, 1]² of @p x in the bilinear quadrilateral @p c (Newton steps from the centre,
+/// clamped), the inverse of the grid's bilinear map.
+Vec2 inverseBilinear(const std::array<Vec2, 4>& c, const Vec2& x)
+{
+    double s = 0.5, t = 0.5;
+    for (int it = 0; it < 8; ++it) {
+        Vec2 b, ds, dt;
+        for (int k = 0; k < 2; ++k) {
+            const std::size_t q = std::size_t(k);
+            b[q] = (1 - s) * (1 - t) * c[0][q] + s * (1 - t) * c[1][q] + s * t * c[2][q] + (1 - s) * t * c[3][q] - x[q];
+            ds[q] = (1 - t) * (c[1][q] - c[0][q]) + t * (c[2][q] - c[3][q]);
+            dt[q] = (1 - s) * (c[3][q] - c[0][q]) + s * (c[2][q] - c[1][q]);
+        }
+        const double det = ds[0] * dt[1] - ds[1] * dt[0];
+        if (!(std::abs(det) > 0)) break;
+        s -= (b[0] * dt[1] - b[1] * dt[0]) / det;
+        t -= (ds[0] * b[1] - ds[1] * b[0]) / det;
+    }
+    return {std::clamp(s, 0.0, 1.0), std::clamp(t, 0.0, 1.0)};
+}
 
 /// The surface point of chart coordinates @p x (the face holding it, or none).
 bool locateInChart(const Surface& surf, const PatchChart& c, const Vec2& x, Placed& out)
@@ -364,7 +387,8 @@ LayoutQuadMesh extractQuadMesh(const TriangleMeshDomain& d, const QuadLayoutGrap
     // used where the chart is injective and its corners form a convex quadrilateral.
     const std::size_t S = d.sampleCount();
     std::vector<PatchChart> charts(g.patches.size());
-    if (param && param->cornerUV.size() == S) {
+    const bool haveParam = param && param->cornerUV.size() == S;
+    {
         double meanEdge = 0;
         for (std::uint32_t f = 0; f < S; ++f) meanEdge += norm(surf.at(surf.tri[f][1]) - surf.at(surf.tri[f][0]));
         meanEdge /= double(std::max<std::size_t>(S, 1));
@@ -443,6 +467,8 @@ LayoutQuadMesh extractQuadMesh(const TriangleMeshDomain& d, const QuadLayoutGrap
             for (std::size_t h = 0; h < interior; ++h) patchArea += d.sampleArea(flood[h]);
             const double expected = double(count[P.arcs[0]]) * count[P.arcs[1]] * out.quadSize * out.quadSize;
             if (patchArea > 3 * expected + 1e-300) continue; // leaked through a gap in the barrier
+            C.interiorFaces.assign(flood.begin(), flood.begin() + std::ptrdiff_t(interior));
+            if (!haveParam) continue;
             // Breadth-first transfer of the charts into the first face's.
             std::vector<std::int64_t> slot(S, -1);
             std::vector<Rigid> map(S);
@@ -564,6 +590,8 @@ LayoutQuadMesh extractQuadMesh(const TriangleMeshDomain& d, const QuadLayoutGrap
         arcPoints[a].push_back(nodeId[g.arcs[a].nodes[1]]);
     }
 
+    std::vector<char> usedChart(g.patches.size(), 0);
+
     // === Patches: m × n grids, Coons interiors projected and smoothed
     for (std::uint32_t pi = 0; pi < g.patches.size(); ++pi) {
         const LayoutPatch& P = g.patches[pi];
@@ -600,6 +628,7 @@ LayoutQuadMesh extractQuadMesh(const TriangleMeshDomain& d, const QuadLayoutGrap
                 for (int j = 1; j < n; ++j)
                     for (int i = 1; i < m; ++i) at(i, j) = add(inside[k++]);
                 ++out.patchesFromParameterisation;
+                usedChart[pi] = 1;
                 for (int j = 0; j < n; ++j)
                     for (int i = 0; i < m; ++i) {
                         qm.quads.push_back({at(i, j), at(i + 1, j), at(i + 1, j + 1), at(i, j + 1)});
@@ -637,6 +666,35 @@ LayoutQuadMesh extractQuadMesh(const TriangleMeshDomain& d, const QuadLayoutGrap
                 qm.quads.push_back({at(i, j), at(i + 1, j), at(i + 1, j + 1), at(i, j + 1)});
                 qm.quadPatch.push_back(pi);
             }
+    }
+
+    // === Per vertex of the mesh: its patch (the flood fill that reached it first, else the
+    // nearest such vertex's) and, where the patch came from its chart, (u, v) in [0, 1]².
+    out.vertexPatch.assign(d.cellCount(), kNoIndex);
+    out.vertexUV.assign(d.cellCount(), {-1, -1});
+    for (std::uint32_t pi = 0; pi < g.patches.size(); ++pi) {
+        const PatchChart& C = charts[pi];
+        std::unordered_map<std::uint32_t, std::size_t> chartSlot;
+        if (usedChart[pi])
+            for (std::size_t i = 0; i < C.faces.size(); ++i) chartSlot.emplace(C.faces[i], i);
+        for (std::uint32_t f : C.interiorFaces)
+            for (int j = 0; j < 3; ++j) {
+                const std::uint32_t c = surf.tri[f][std::size_t(j)];
+                if (out.vertexPatch[c] != kNoIndex) continue;
+                out.vertexPatch[c] = pi;
+                const auto it = chartSlot.find(f);
+                if (it == chartSlot.end()) continue;
+                out.vertexUV[c] = inverseBilinear(C.corner, C.uv[it->second][std::size_t(j)]);
+            }
+    }
+    {
+        std::vector<std::uint32_t> queue;
+        for (std::uint32_t c = 0; c < d.cellCount(); ++c)
+            if (out.vertexPatch[c] != kNoIndex) queue.push_back(c);
+        for (std::size_t h = 0; h < queue.size(); ++h)
+            for (std::uint32_t f : surf.vertexFaces[queue[h]])
+                for (std::uint32_t c : surf.tri[f])
+                    if (out.vertexPatch[c] == kNoIndex) out.vertexPatch[c] = out.vertexPatch[queue[h]], queue.push_back(c);
     }
 
     // === Checks against the surface beneath

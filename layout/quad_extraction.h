@@ -71,6 +71,12 @@ struct LayoutQuadMesh {
     std::size_t arcsWithoutChain = 0;
     std::size_t patchesFromParameterisation = 0; ///< patches whose interior came from their chart
     std::size_t arcsFromParameterisation = 0;    ///< arcs whose points came from a patch chart
+    /// Per mesh vertex: its patch (the patch whose faces between the arcs hold it, else the
+    /// nearest such vertex's; kNoIndex only on a mesh without patches).
+    std::vector<std::uint32_t> vertexPatch;
+    /// Per mesh vertex: (u, v) ∈ [0, 1]² in its patch (u along the patch's first arc) where the
+    /// patch's grid came from its chart, else (−1, −1).
+    std::vector<std::array<double, 2>> vertexUV;
 };
 
 /// @brief Builds the quad mesh of a valid layout.

@@ -10,6 +10,7 @@
 #include "io/detail/atomic_file.h"
 #include "io/errors.h"
 #include "io/read.h"
+#include "io/write.h"
 #include "layout/cross_field.h"
 #include "layout/dual_loop_layout.h"
 #include "layout/layout_embedding.h"
@@ -53,6 +54,27 @@ std::vector<layout::Vec3> arcPolyline(const layout::TriangleMeshDomain& d, const
     static const std::vector<std::uint32_t> noCells;
     static const std::vector<std::vector<std::uint32_t>> noChains;
     return layout::arcPolyline(d, g, arc, moved ? moved->nodeCell : noCells, moved ? moved->arcChain : noChains);
+}
+
+/// The mesh the layout was built on with, per vertex, its patch (`patch`) and (u, v) ∈ [0, 1]²
+/// in it (`u`, `v`; −1 where the patch's grid did not come from its chart).
+void writeParamPly(const std::string& path, const layout::TriangleMeshDomain& d, const layout::LayoutQuadMesh& q)
+{
+    io::RawGeometry m;
+    for (std::uint32_t c = 0; c < d.cellCount(); ++c) m.positions.push_back(d.cell(c).position);
+    for (std::uint32_t s = 0; s < d.sampleCount(); ++s) {
+        const auto t = d.sampleCells(s);
+        m.addTriangle(t[0], t[1], t[2]);
+    }
+    io::PlyWriteOptions o;
+    o.properties = {{"patch", {}}, {"u", {}}, {"v", {}}};
+    for (std::uint32_t c = 0; c < d.cellCount(); ++c) {
+        const bool known = c < q.vertexPatch.size() && q.vertexPatch[c] != layout::kNoIndex;
+        o.properties[0].values.push_back(known ? float(q.vertexPatch[c]) : -1.0f);
+        o.properties[1].values.push_back(c < q.vertexUV.size() ? float(q.vertexUV[c][0]) : -1.0f);
+        o.properties[2].values.push_back(c < q.vertexUV.size() ? float(q.vertexUV[c][1]) : -1.0f);
+    }
+    io::writePly(path, m, o);
 }
 
 /// The quad mesh as OBJ: one group per patch (patch_P), faces counter-clockwise from outside.
@@ -302,7 +324,8 @@ void runLayoutJob(Context& ctx, const LayoutArgs& a)
         ctx.addSeconds("fold_free", emb.secondsFoldFree);
     }
     layout::LayoutQuadMesh quads;
-    if (!a.quads.empty() && g.validity.valid) {
+    const bool paramPly = embed && !a.param.empty() && lowerExtensionOf(a.param) == "ply";
+    if ((!a.quads.empty() || paramPly) && g.validity.valid) {
         ctx.note("building the quad mesh");
         auto t = ctx.phase("extraction");
         layout::QuadMeshOptions qo;
@@ -316,7 +339,8 @@ void runLayoutJob(Context& ctx, const LayoutArgs& a)
         auto t = ctx.phase("write");
         if (!a.quads.empty() && !quads.mesh.quads.empty()) writeQuadObj(a.quads, a.input, quads.mesh);
         writeLayoutObj(a.output, a.input, ld, L, embed ? &emb : nullptr);
-        if (embed && !a.param.empty()) writeParamObj(a.param, a.input, ld, emb.param);
+        if (paramPly) writeParamPly(a.param, ld, quads);
+        else if (embed && !a.param.empty()) writeParamObj(a.param, a.input, ld, emb.param);
     }
 
     // === Summary.
@@ -482,7 +506,8 @@ void addLayoutCommand(CLI::App& app, Context& ctx)
         ->capture_default_str()
         ->check(CLI::IsMember({"auto", "mesh", "points"}));
     cmd->add_option("--param", a->param,
-                    "Stage 3: write the mesh with the parameterisation as per-corner texture coordinates (.obj)");
+                    "Stage 3: write the mesh with the parameterisation: .obj = per-corner texture coordinates\n"
+                    "of the global map; .ply = per vertex its patch (`patch`) and (u, v) in [0,1]^2 in it");
     cmd->add_option("--quads", a->quads,
                     "Also write the semi-regular quad mesh (.obj, one group per patch): m x n quads per\n"
                     "patch, conforming between patches");
@@ -512,8 +537,8 @@ void addLayoutCommand(CLI::App& app, Context& ctx)
                                                       "'; use 'connectivity' (stage 2) or 'embedding' (stage 3)");
         if (!a->param.empty() && a->stage != "embedding")
             throw CLI::ValidationError("--param", "needs --stage embedding (the parameterisation is stage 3)");
-        if (!a->param.empty() && lowerExtensionOf(a->param) != "obj")
-            throw CLI::ValidationError("--param", "must end in .obj, got '" + a->param + "'");
+        if (!a->param.empty() && lowerExtensionOf(a->param) != "obj" && lowerExtensionOf(a->param) != "ply")
+            throw CLI::ValidationError("--param", "must end in .obj or .ply, got '" + a->param + "'");
         if (!a->quads.empty() && lowerExtensionOf(a->quads) != "obj")
             throw CLI::ValidationError("--quads", "must end in .obj, got '" + a->quads + "'");
         if (lowerExtensionOf(a->output) != "obj")

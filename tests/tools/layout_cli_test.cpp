@@ -17,6 +17,7 @@
 #include <cstdio>
 #include <set>
 #include <sstream>
+#include <map>
 #include <utility>
 
 using namespace quadcrust;
@@ -206,7 +207,7 @@ TEST(LayoutCli, UnknownStageAndParamWithoutEmbeddingExitTwo)
     for (const std::vector<std::string>& extra :
          {std::vector<std::string>{"--stage", "quads"},
           std::vector<std::string>{"--stage", "connectivity", "--param", dir + "/p.obj"},
-          std::vector<std::string>{"--param", dir + "/p.ply"}}) {
+          std::vector<std::string>{"--param", dir + "/p.vtk"}, std::vector<std::string>{"--quads", dir + "/q.ply"}}) {
         std::vector<std::string> args{"layout", cube, "-o", obj};
         args.insert(args.end(), extra.begin(), extra.end());
         const auto r = test::runCliTimed(args, 60, dir);
@@ -318,4 +319,44 @@ TEST(LayoutCli, QuadsWritesAConformingQuadMesh)
 
     const auto bad = test::runCliTimed({"layout", cube, "-o", obj, "--quads", dir + "/q.ply"}, 60, dir);
     EXPECT_TRUE(bad.status.exited && bad.status.exitCode == 2) << test::describe(bad.status);
+}
+
+/// `--param P.ply`: per vertex its patch and (u, v) ∈ [0, 1]² in it. On the cube every vertex
+/// gets one of the 6 patches; the vertices of a patch lie on one side (one coordinate ±1), and
+/// (u, v) are its other two coordinates mapped affinely onto [0, 1]² (lattice multiples of 1/8).
+TEST(LayoutCli, ParamPlyGivesEveryVertexItsPatchAndCoordinates)
+{
+    const std::string dir = test::tempDir();
+    const std::string cube = dir + "/cubep.obj", obj = dir + "/cubep_layout.obj", ply = dir + "/cubep_param.ply";
+    io::writeObj(cube, test::makeCube(8));
+    const auto r = test::runCliTimed({"layout", cube, "--align-features", "45", "-o", obj, "--param", ply, "--quiet"}, 120, dir);
+    ASSERT_TRUE(r.status.exited && r.status.exitCode == 0) << test::describe(r.status) << ": " << r.err;
+    const io::RawGeometry g = io::read(ply);
+    const auto patch = io::readPlyVertexScalar(ply, "patch"), u = io::readPlyVertexScalar(ply, "u"),
+               v = io::readPlyVertexScalar(ply, "v");
+    ASSERT_EQ(patch.values.size(), g.vertexCount());
+    std::map<int, std::vector<std::size_t>> byPatch;
+    std::size_t withUV = 0;
+    for (std::size_t i = 0; i < g.vertexCount(); ++i) {
+        ASSERT_GE(patch.values[i], 0.0) << "vertex " << i;
+        byPatch[int(patch.values[i])].push_back(i);
+        if (u.values[i] < 0) continue;
+        ++withUV;
+        EXPECT_LE(u.values[i], 1.0);
+        EXPECT_LE(v.values[i], 1.0);
+        EXPECT_NEAR(u.values[i] * 8, std::round(u.values[i] * 8), 1e-4);
+        EXPECT_NEAR(v.values[i] * 8, std::round(v.values[i] * 8), 1e-4);
+    }
+    EXPECT_EQ(byPatch.size(), 6u);
+    EXPECT_GT(withUV, g.vertexCount() / 2);
+    for (const auto& [p, vs] : byPatch) {
+        int axis = -1;
+        for (int k = 0; k < 3 && axis < 0; ++k) {
+            bool all = true;
+            for (std::size_t i : vs) all = all && std::abs(std::abs(g.positions[i][std::size_t(k)]) - 1) < 1e-9 &&
+                                           g.positions[i][std::size_t(k)] * g.positions[vs[0]][std::size_t(k)] > 0;
+            if (all) axis = k;
+        }
+        EXPECT_GE(axis, 0) << "patch " << p << " is not on one side";
+    }
 }
