@@ -10,6 +10,9 @@
 #include "layout/primalize.h"
 #include "layout/triangle_mesh_domain.h"
 
+#include <Eigen/SparseCore>
+#include <Eigen/SparseLU>
+
 #include <algorithm>
 #include <cmath>
 #include <unordered_map>
@@ -179,6 +182,7 @@ Rigid compose(const Rigid& f, const Rigid& g)
 struct PatchChart {
     bool ok = false;
     std::vector<std::uint32_t> interiorFaces; ///< the flood fill's faces (inside the arc barriers)
+    std::vector<std::uint32_t> sideFaces;     ///< the barrier faces beside them
     std::vector<std::uint32_t> faces;
     std::vector<std::array<Vec2, 3>> uv;
     std::array<Vec2, 4> corner{};
@@ -223,6 +227,183 @@ bool locateInChart(const Surface& surf, const PatchChart& c, const Vec2& x, Plac
     if (best < -1e-6) return false;
     const std::uint32_t f = c.faces[bf];
     out = {bb[0] * surf.at(surf.tri[f][0]) + bb[1] * surf.at(surf.tri[f][1]) + bb[2] * surf.at(surf.tri[f][2]), f};
+    return true;
+}
+
+/// A patch's grid from a Tutte map (mean-value weights, Floater 2003: a bijection onto a
+/// convex boundary) of its faces onto the unit square: boundary vertices placed at their
+/// nearest point's position along the four sides (arc polylines from corner k to k + 1). The
+/// interior points (row-major, j then i) are found in the mapped triangles. False where the
+/// faces are not a disc, the boundary does not run once round the sides in order, or the map
+/// folds.
+bool tutteGrid(const Surface& surf, const std::vector<std::uint32_t>& faces, const std::array<std::vector<Vec3>, 4>& sides,
+               int m, int n, std::vector<Placed>& out)
+{
+    if (faces.empty() || m < 2 || n < 2) return false;
+    std::unordered_map<std::uint32_t, std::uint32_t> local;
+    std::vector<std::uint32_t> cell;
+    std::vector<std::array<std::uint32_t, 3>> tri;
+    for (std::uint32_t f : faces) {
+        std::array<std::uint32_t, 3> t;
+        for (int j = 0; j < 3; ++j) {
+            const std::uint32_t c = surf.tri[f][std::size_t(j)];
+            const auto [it, fresh] = local.emplace(c, std::uint32_t(cell.size()));
+            if (fresh) cell.push_back(c);
+            t[std::size_t(j)] = it->second;
+        }
+        tri.push_back(t);
+    }
+    const std::size_t V = cell.size();
+    std::unordered_map<std::uint64_t, int> uses;
+    const auto key = [](std::uint32_t a, std::uint32_t b) { return (std::uint64_t(std::min(a, b)) << 32) | std::max(a, b); };
+    for (const auto& t : tri)
+        for (int j = 0; j < 3; ++j) ++uses[key(t[std::size_t(j)], t[std::size_t((j + 1) % 3)])];
+    std::vector<std::uint32_t> next(V, kNoIndex);
+    std::size_t boundaryEdges = 0;
+    for (const auto& t : tri)
+        for (int j = 0; j < 3; ++j) {
+            const std::uint32_t a = t[std::size_t(j)], b = t[std::size_t((j + 1) % 3)];
+            if (uses[key(a, b)] != 1) continue;
+            if (next[a] != kNoIndex) return false; // pinched
+            next[a] = b;
+            ++boundaryEdges;
+        }
+    if (long(V) - long((3 * tri.size() + boundaryEdges) / 2) + long(tri.size()) != 1) return false;
+    std::vector<std::uint32_t> cycle;
+    for (std::uint32_t v = 0; v < V && cycle.empty(); ++v)
+        if (next[v] != kNoIndex)
+            for (std::uint32_t w = v; cycle.size() <= boundaryEdges; w = next[w]) {
+                cycle.push_back(w);
+                if (next[w] == v) break;
+            }
+    if (cycle.size() != boundaryEdges) return false;
+    // Position along the sides (0..4) of every boundary vertex's nearest side point.
+    std::array<std::vector<double>, 4> cum;
+    for (int k = 0; k < 4; ++k) {
+        cum[std::size_t(k)].push_back(0);
+        for (std::size_t i = 0; i + 1 < sides[std::size_t(k)].size(); ++i)
+            cum[std::size_t(k)].push_back(cum[std::size_t(k)].back() + norm(sides[std::size_t(k)][i + 1] - sides[std::size_t(k)][i]));
+        if (!(cum[std::size_t(k)].back() > 0)) return false;
+    }
+    std::vector<double> tau(cycle.size());
+    for (std::size_t i = 0; i < cycle.size(); ++i) {
+        const Vec3& x = surf.at(cell[cycle[i]]);
+        double best = 1e300;
+        for (int k = 0; k < 4; ++k) {
+            const auto& L = sides[std::size_t(k)];
+            for (std::size_t j = 0; j + 1 < L.size(); ++j) {
+                const Vec3 q = geodesy::detail::closestOnSegment(x, L[j], L[j + 1]);
+                const double dd = dot(x - q, x - q);
+                if (dd < best) {
+                    best = dd;
+                    tau[i] = k + (cum[std::size_t(k)][j] + norm(q - L[j])) / cum[std::size_t(k)].back();
+                }
+            }
+        }
+    }
+    // Once round in order, from the vertex nearest the first corner: steps back (vertices a
+    // little off the arcs, whose nearest side point runs back) are held at the furthest
+    // position reached, which keeps the boundary weakly convex.
+    const std::size_t B = cycle.size();
+    std::size_t i0 = 0;
+    for (std::size_t i = 1; i < B; ++i)
+        if (tau[i] < tau[i0]) i0 = i;
+    std::vector<double> unwrapped(B);
+    double pos = 0, reach = 0;
+    for (std::size_t r = 0; r < B; ++r) {
+        const std::size_t i = (i0 + r) % B;
+        if (r > 0) {
+            double step = tau[i] - tau[(i + B - 1) % B];
+            if (step > 2) step -= 4;
+            if (step < -2) step += 4;
+            pos += step;
+        }
+        reach = std::max(reach, pos);
+        unwrapped[i] = tau[i0] + reach;
+    }
+    {
+        double step = tau[i0] - tau[(i0 + B - 1) % B];
+        if (step > 2) step -= 4;
+        if (step < -2) step += 4;
+        if (std::abs(pos + step - 4) > 0.1 || reach > 4.05) return false;
+    }
+    for (std::size_t i = 0; i < B; ++i) tau[i] = std::min(unwrapped[i], tau[i0] + 4) - (unwrapped[i] >= 4 ? 4 : 0);
+    std::vector<Vec2> uv(V, {0, 0});
+    std::vector<char> fixed(V, 0);
+    for (std::size_t i = 0; i < cycle.size(); ++i) {
+        const double t = tau[i];
+        const int k = std::min(3, int(t));
+        const double f = t - k;
+        uv[cycle[i]] = k == 0 ? Vec2{f, 0} : k == 1 ? Vec2{1, f} : k == 2 ? Vec2{1 - f, 1} : Vec2{0, 1 - f};
+        fixed[cycle[i]] = 1;
+    }
+    // Mean-value weights on the surface's angles.
+    std::vector<std::int64_t> col(V, -1);
+    std::int64_t unknowns = 0;
+    for (std::uint32_t v = 0; v < V; ++v)
+        if (!fixed[v]) col[v] = unknowns++;
+    if (unknowns > 0) {
+        std::vector<std::unordered_map<std::uint32_t, double>> w(V);
+        for (const auto& t : tri)
+            for (int k = 0; k < 3; ++k) {
+                const std::uint32_t i = t[std::size_t(k)], j = t[std::size_t((k + 1) % 3)], l = t[std::size_t((k + 2) % 3)];
+                if (col[i] < 0) continue;
+                const Vec3 a = surf.at(cell[j]) - surf.at(cell[i]), b = surf.at(cell[l]) - surf.at(cell[i]);
+                const double la = norm(a), lb = norm(b);
+                if (!(la > 0) || !(lb > 0)) continue;
+                const double h = std::tan(0.5 * std::acos(std::clamp(dot(a, b) / (la * lb), -1.0, 1.0)));
+                w[i][j] += h / la;
+                w[i][l] += h / lb;
+            }
+        std::vector<Eigen::Triplet<double>> T;
+        Eigen::MatrixXd rhs = Eigen::MatrixXd::Zero(unknowns, 2);
+        for (std::uint32_t i = 0; i < V; ++i) {
+            if (col[i] < 0) continue;
+            // Sorted neighbours: the same sums in the same order on every run.
+            std::vector<std::pair<std::uint32_t, double>> nb(w[i].begin(), w[i].end());
+            std::sort(nb.begin(), nb.end());
+            double sum = 0;
+            for (const auto& [j, wij] : nb) {
+                sum += wij;
+                if (col[j] >= 0) T.emplace_back(col[i], col[j], -wij);
+                else rhs(col[i], 0) += wij * uv[j][0], rhs(col[i], 1) += wij * uv[j][1];
+            }
+            T.emplace_back(col[i], col[i], sum > 0 ? sum : 1.0);
+        }
+        Eigen::SparseMatrix<double> L(unknowns, unknowns);
+        L.setFromTriplets(T.begin(), T.end());
+        Eigen::SparseLU<Eigen::SparseMatrix<double>> lu;
+        lu.compute(L);
+        if (lu.info() != Eigen::Success) return false;
+        const Eigen::MatrixXd x = lu.solve(rhs);
+        for (std::uint32_t v = 0; v < V; ++v)
+            if (col[v] >= 0) uv[v] = {x(col[v], 0), x(col[v], 1)};
+    }
+    for (const auto& t : tri)
+        if (cross2(uv[t[0]], uv[t[1]], uv[t[2]]) < -1e-12) return false;
+    out.clear();
+    for (int j = 1; j < n; ++j)
+        for (int i = 1; i < m; ++i) {
+            const Vec2 x{double(i) / m, double(j) / n};
+            double best = -1e300;
+            std::size_t bf = 0;
+            std::array<double, 3> bb{};
+            for (std::size_t f = 0; f < tri.size(); ++f) {
+                const Vec2 &a = uv[tri[f][0]], &b = uv[tri[f][1]], &c = uv[tri[f][2]];
+                const double area = cross2(a, b, c);
+                if (!(area > 0)) continue;
+                const double l0 = cross2(x, b, c) / area, l1 = cross2(a, x, c) / area, l2 = 1 - l0 - l1;
+                const double mn = std::min({l0, l1, l2});
+                if (mn > best) best = mn, bf = f, bb = {l0, l1, l2};
+                if (mn >= 0) break;
+            }
+            if (best < -0.5) return false;
+            for (double& b : bb) b = std::max(0.0, b);
+            const double sum = bb[0] + bb[1] + bb[2];
+            const Vec3 p = (bb[0] / sum) * surf.at(cell[tri[bf][0]]) + (bb[1] / sum) * surf.at(cell[tri[bf][1]]) +
+                           (bb[2] / sum) * surf.at(cell[tri[bf][2]]);
+            out.push_back({p, faces[bf]});
+        }
     return true;
 }
 
@@ -468,6 +649,7 @@ LayoutQuadMesh extractQuadMesh(const TriangleMeshDomain& d, const QuadLayoutGrap
             const double expected = double(count[P.arcs[0]]) * count[P.arcs[1]] * out.quadSize * out.quadSize;
             if (patchArea > 3 * expected + 1e-300) continue; // leaked through a gap in the barrier
             C.interiorFaces.assign(flood.begin(), flood.begin() + std::ptrdiff_t(interior));
+            C.sideFaces.assign(flood.begin() + std::ptrdiff_t(interior), flood.begin() + std::ptrdiff_t(firstRing));
             if (!haveParam) continue;
             // Breadth-first transfer of the charts into the first face's.
             std::vector<std::int64_t> slot(S, -1);
@@ -591,6 +773,14 @@ LayoutQuadMesh extractQuadMesh(const TriangleMeshDomain& d, const QuadLayoutGrap
     }
 
     std::vector<char> usedChart(g.patches.size(), 0);
+    // A quad faces against the surface beneath when its diagonals' normal points away from
+    // the normals of the faces its corners lie on.
+    const auto facesAgainst = [&](const std::array<std::uint32_t, 4>& q) {
+        const Vec3 nq = cross(qm.positions[q[2]] - qm.positions[q[0]], qm.positions[q[3]] - qm.positions[q[1]]);
+        Vec3 ns{0, 0, 0};
+        for (std::uint32_t v : q) ns = ns + surf.faceNormal[pointFace[v]];
+        return norm(nq) > 1e-12 * out.quadSize * out.quadSize && dot(nq, ns) < 0;
+    };
 
     // === Patches: m × n grids, Coons interiors projected and smoothed
     for (std::uint32_t pi = 0; pi < g.patches.size(); ++pi) {
@@ -661,6 +851,37 @@ LayoutQuadMesh extractQuadMesh(const TriangleMeshDomain& d, const QuadLayoutGrap
                     pointFace[at(i, j)] = next[k].face;
                 }
         }
+        // Where that leaves quads facing against the surface, a Tutte map of the patch's faces
+        // (those between its arcs and beside them) onto the square, if it does better.
+        const auto flipped = [&] {
+            std::size_t count = 0;
+            for (int j = 0; j < n; ++j)
+                for (int i = 0; i < m; ++i) count += facesAgainst({at(i, j), at(i + 1, j), at(i + 1, j + 1), at(i, j + 1)});
+            return count;
+        };
+        if (const std::size_t coonsFlipped = flipped(); coonsFlipped > 0) {
+            std::vector<std::uint32_t> faces = charts[pi].interiorFaces;
+            faces.insert(faces.end(), charts[pi].sideFaces.begin(), charts[pi].sideFaces.end());
+            std::array<std::vector<Vec3>, 4> sides;
+            for (int k = 0; k < 4; ++k) {
+                for (const Placed& q : line[P.arcs[std::size_t(k)]]) sides[std::size_t(k)].push_back(q.x);
+                if (!forward[std::size_t(k)]) std::reverse(sides[std::size_t(k)].begin(), sides[std::size_t(k)].end());
+            }
+            std::vector<Placed> inside;
+            if (tutteGrid(surf, faces, sides, m, n, inside)) {
+                std::vector<Placed> coons;
+                for (int j = 1; j < n; ++j)
+                    for (int i = 1; i < m; ++i) coons.push_back({qm.positions[at(i, j)], pointFace[at(i, j)]});
+                const auto place = [&](const std::vector<Placed>& pts) {
+                    std::size_t k = 0;
+                    for (int j = 1; j < n; ++j)
+                        for (int i = 1; i < m; ++i, ++k) qm.positions[at(i, j)] = pts[k].x, pointFace[at(i, j)] = pts[k].face;
+                };
+                place(inside);
+                if (flipped() < coonsFlipped) ++out.patchesFromTutte;
+                else place(coons);
+            }
+        }
         for (int j = 0; j < n; ++j)
             for (int i = 0; i < m; ++i) {
                 qm.quads.push_back({at(i, j), at(i + 1, j), at(i + 1, j + 1), at(i, j + 1)});
@@ -700,10 +921,8 @@ LayoutQuadMesh extractQuadMesh(const TriangleMeshDomain& d, const QuadLayoutGrap
     // === Checks against the surface beneath
     for (const auto& q : qm.quads) {
         const Vec3 nq = cross(qm.positions[q[2]] - qm.positions[q[0]], qm.positions[q[3]] - qm.positions[q[1]]);
-        Vec3 ns{0, 0, 0};
-        for (std::uint32_t v : q) ns = ns + surf.faceNormal[pointFace[v]];
         if (norm(nq) <= 1e-12 * out.quadSize * out.quadSize) ++out.degenerateQuads;
-        else if (dot(nq, ns) < 0) ++out.flippedQuads;
+        else out.flippedQuads += facesAgainst(q);
     }
     return out;
 }

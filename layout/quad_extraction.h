@@ -70,6 +70,9 @@ struct LayoutQuadMesh {
     /// crossing edge of their loop found here.
     std::size_t arcsWithoutChain = 0;
     std::size_t patchesFromParameterisation = 0; ///< patches whose interior came from their chart
+    /// Patches whose transfinite grid left quads facing against the surface and a Tutte map of
+    /// their faces onto the square left fewer.
+    std::size_t patchesFromTutte = 0;
     std::size_t arcsFromParameterisation = 0;    ///< arcs whose points came from a patch chart
     /// Per mesh vertex: its patch (the patch whose faces between the arcs hold it, else the
     /// nearest such vertex's; kNoIndex only on a mesh without patches).

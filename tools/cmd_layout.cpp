@@ -379,6 +379,7 @@ void runLayoutJob(Context& ctx, const LayoutArgs& a)
         ctx.result["flipped_quads"] = quads.flippedQuads;
         ctx.result["degenerate_quads"] = quads.degenerateQuads;
         ctx.result["patches_from_parameterisation"] = quads.patchesFromParameterisation;
+        ctx.result["patches_from_tutte"] = quads.patchesFromTutte;
         if (!quads.failure.empty()) ctx.result["quads_failure"] = quads.failure;
         else ctx.result["quad_mesh"] = a.quads;
     }
