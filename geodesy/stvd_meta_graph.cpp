@@ -138,7 +138,7 @@ std::size_t StvdMetaGraph::forbidMeshEdges(const std::vector<char>& meshEdgeMask
         if (mForbidden[e]) continue;
         for (const std::uint32_t* s = chainBegin(e); s != chainEnd(e); ++s)
             if (meshEdgeMask[mMesh->slotEdge(*s)]) {
-                mForbidden[e] = 1;
+                setForbidden(e, true);
                 ++count;
                 break;
             }
@@ -146,7 +146,24 @@ std::size_t StvdMetaGraph::forbidMeshEdges(const std::vector<char>& meshEdgeMask
     return count;
 }
 
-void StvdMetaGraph::clearForbidden() { std::fill(mForbidden.begin(), mForbidden.end(), 0); }
+void StvdMetaGraph::clearForbidden()
+{
+    std::fill(mForbidden.begin(), mForbidden.end(), 0);
+    mAllowedValid = false;
+}
+
+void StvdMetaGraph::listAllowed()
+{
+    const std::size_t nv = mOffsets.size() - 1;
+    mAllowedOffsets.assign(nv + 1, 0);
+    mAllowed.clear();
+    for (std::size_t v = 0; v < nv; ++v) {
+        for (std::uint32_t e = mOffsets[v]; e < mOffsets[v + 1]; ++e)
+            if (!mForbidden[e]) mAllowed.push_back(e);
+        mAllowedOffsets[v + 1] = static_cast<std::uint32_t>(mAllowed.size());
+    }
+    mAllowedValid = true;
+}
 
 void StvdMetaGraph::setMeshEdgeCostFactors(const std::vector<double>& meshEdgeFactor)
 {
@@ -166,8 +183,15 @@ void StvdMetaGraph::setMeshEdgeCostFactors(const std::vector<double>& meshEdgeFa
         clearCostFactors();
         return;
     }
+    // Only meta-edges over mesh edges whose factor changed since the last call are recomputed.
+    const bool update = !mFactor.empty() && mMeshEdgeFactor.size() == meshEdgeFactor.size();
     mFactor.resize(mTarget.size());
     for (std::uint32_t e = 0; e < mTarget.size(); ++e) {
+        if (update && std::none_of(chainBegin(e), chainEnd(e), [&](std::uint32_t s) {
+                const std::uint32_t edge = mesh.slotEdge(s);
+                return meshEdgeFactor[edge] != mMeshEdgeFactor[edge];
+            }))
+            continue;
         double len = 0, scaled = 0;
         std::uint32_t x = mOrigin[e];
         for (const std::uint32_t* s = chainBegin(e); s != chainEnd(e); ++s) {
@@ -179,9 +203,14 @@ void StvdMetaGraph::setMeshEdgeCostFactors(const std::vector<double>& meshEdgeFa
         }
         mFactor[e] = float(len > 0 ? scaled / len : 1.0);
     }
+    mMeshEdgeFactor = meshEdgeFactor;
 }
 
-void StvdMetaGraph::clearCostFactors() { std::vector<float>().swap(mFactor); }
+void StvdMetaGraph::clearCostFactors()
+{
+    std::vector<float>().swap(mFactor);
+    std::vector<double>().swap(mMeshEdgeFactor);
+}
 
 MetaGraphResult StvdMetaGraph::distance(const std::vector<std::uint32_t>& sources,
                                         const MetaGraphQuery& query, ProgressSink* progress) const
@@ -197,16 +226,29 @@ MetaGraphResult StvdMetaGraph::distance(const std::vector<std::uint32_t>& source
     if (!query.sourceFlags.empty())
         for (std::size_t i = 0; i < sources.size(); ++i) r.flags[sources[i]] = query.sourceFlags[i];
     detail::LabelSetting search(nv);
+    // A stop drains the queue without relaxing anything more.
+    bool stopped = false;
     search.run(sources, progress, "stvd meta-graph", [&](std::uint32_t v, double d, auto& offer) {
-        for (std::uint32_t e = mOffsets[v]; e < mOffsets[v + 1]; ++e) {
+        if (stopped) return;
+        if (query.settled && query.settled(v, d, r.predecessorMetaEdge[v], r.flags[v])) {
+            stopped = true;
+            return;
+        }
+        auto step = [&](std::uint32_t e) {
             const std::uint32_t w = mTarget[e];
-            if (search.final[w] || mForbidden[e]) continue;
+            if (search.final[w]) return;
             VertexFlags to = r.flags[v];
-            if (query.transition && !query.transition(e, r.flags[v], to)) continue;
+            if (query.transition && !query.transition(e, r.flags[v], to)) return;
             if (offer(w, d + cost(e), v)) {
                 r.predecessorMetaEdge[w] = e;
                 r.flags[w] = to;
             }
+        };
+        if (mAllowedValid) {
+            for (std::uint32_t i = mAllowedOffsets[v]; i < mAllowedOffsets[v + 1]; ++i) step(mAllowed[i]);
+        } else {
+            for (std::uint32_t e = mOffsets[v]; e < mOffsets[v + 1]; ++e)
+                if (!mForbidden[e]) step(e);
         }
     });
     search.moveInto(r);

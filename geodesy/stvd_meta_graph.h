@@ -27,6 +27,12 @@ struct MetaGraphQuery {
     std::function<bool(std::uint32_t metaEdge, VertexFlags from, VertexFlags& to)> transition;
     /// Flags of the sources (empty: all zero; else one per source).
     std::vector<VertexFlags> sourceFlags;
+    /// Called once per vertex as it is settled, in settling order (before its meta-edges are
+    /// relaxed), with its final distance, predecessor meta-edge (kNone for a source) and flags;
+    /// returns true to stop the propagation there, e.g. once the caller has what it searched for.
+    /// After a stop only the vertices settled up to then hold final values in the result.
+    /// Empty: the propagation settles every reachable vertex.
+    std::function<bool(std::uint32_t v, double distance, std::uint32_t predecessorMetaEdge, VertexFlags flags)> settled;
 };
 
 /// @brief Distances plus the meta-graph propagation tree and the flags each vertex ended with.
@@ -68,13 +74,22 @@ public:
 
     /// @name Forbidden meta-edges (persist across queries until cleared).
     /// @{
-    void setForbidden(std::uint32_t e, bool forbidden) { mForbidden[e] = forbidden ? 1 : 0; }
+    void setForbidden(std::uint32_t e, bool forbidden)
+    {
+        mAllowedValid = mAllowedValid && (mForbidden[e] != 0) == forbidden;
+        mForbidden[e] = forbidden ? 1 : 0;
+    }
     bool forbidden(std::uint32_t e) const { return mForbidden[e] != 0; }
     /// @brief Forbids every meta-edge whose chain uses a mesh edge with a non-zero mask entry.
     /// @param meshEdgeMask one entry per mesh edge (SurfaceMesh edge ids)
     /// @return number of meta-edges newly forbidden
     std::size_t forbidMeshEdges(const std::vector<char>& meshEdgeMask);
     void clearForbidden();
+    /// @brief Lists the meta-edges not forbidden, so that propagations scan only those (the
+    /// same steps in the same order, hence the same results). Any later change of the
+    /// forbidden set drops the list, and propagations scan every meta-edge again until the
+    /// next call. Worth it when most meta-edges are forbidden and many propagations follow.
+    void listAllowed();
     /// @}
 
     /// @name Cost factors (persist across queries until cleared): the propagation steps along
@@ -84,6 +99,7 @@ public:
     /// @brief Sets every meta-edge's factor to the length-weighted mean of @p meshEdgeFactor
     /// over the mesh edges of its chain (Euclidean edge lengths), so a chain that runs along
     /// marked edges for half its length gets half the extra cost.
+    /// Repeated calls recompute only the meta-edges over mesh edges whose factor changed.
     /// @param meshEdgeFactor one positive finite entry per mesh edge (SurfaceMesh edge ids);
     ///        1 leaves an edge as it is
     /// @throw InputError for a wrong size or an entry that is not positive and finite
@@ -106,7 +122,10 @@ private:
     std::vector<std::uint32_t> mOffsets, mOrigin, mTarget, mChainOffsets, mChain;
     std::vector<double> mWeight;
     std::vector<char> mForbidden;
+    std::vector<std::uint32_t> mAllowedOffsets, mAllowed; ///< CSR by origin, see listAllowed()
+    bool mAllowedValid = false;
     std::vector<float> mFactor; ///< empty: all 1 (no memory for graphs that never set factors)
+    std::vector<double> mMeshEdgeFactor; ///< what mFactor was computed from
 };
 
 } // namespace quadcrust::geodesy

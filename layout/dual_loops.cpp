@@ -16,6 +16,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <queue>
 #include <string>
 #include <unordered_map>
 #include <unordered_set>
@@ -85,6 +86,12 @@ struct DualLoopBuilder::Impl {
     std::vector<std::vector<std::pair<std::uint32_t, std::uint32_t>>> onCurve;
     /// Base mesh edges (cell pairs) accepted loops run along.
     std::unordered_set<std::uint64_t> loopEdges;
+    /// Per meta-edge: whether a vertex of its chain lies on a curve (else walk() has nothing to do).
+    std::vector<char> nearCurve;
+    /// Per curve and position: where in sideTable the curveSide() of each neighbour of the
+    /// vertex starts (one entry per slot); sideOfCurve() is dear and the curves are fixed.
+    std::vector<std::vector<std::uint32_t>> sideOffset;
+    std::vector<std::int8_t> sideTable;
 
     static std::uint64_t cellKey(std::uint32_t a, std::uint32_t b)
     {
@@ -110,6 +117,13 @@ struct DualLoopBuilder::Impl {
         return detail::sideOfCurve(*sm4, x, curveNeighbour(c, pos, -1), curveNeighbour(c, pos, 1), y);
     }
 
+    /// curveSide(c, pos, slotTarget(slot)) for a slot leaving curves[c][pos], from the table
+    /// accept() fills.
+    int curveSideBySlot(std::uint32_t c, std::uint32_t pos, std::uint32_t slot) const
+    {
+        return sideTable[sideOffset[c][pos] + (slot - sm4->slotBegin(curves[c][pos]))];
+    }
+
     /// Runs the whisker state machine along meta-edge @p e's chain: false if the chain crosses
     /// a curve; @p to gets the states at the target.
     bool walk(std::uint32_t e, VertexFlags from, VertexFlags& to) const
@@ -118,18 +132,19 @@ struct DualLoopBuilder::Impl {
             std::uint32_t curve, pos;
             std::uint8_t st;
         };
-        std::uint32_t x = graph->origin(e);
-        bool touches = !onCurve[x].empty();
-        for (const std::uint32_t* s = graph->chainBegin(e); s != graph->chainEnd(e) && !touches; ++s)
-            touches = !onCurve[sm4->slotTarget(*s)].empty();
         to = 0;
-        if (!touches) return true;
-        std::array<State, kMaxCurvesPerVertex> cur{}, next{};
+        if (!nearCurve[e]) return true;
+        std::uint32_t x = graph->origin(e);
+        std::array<State, kMaxCurvesPerVertex> bufA{}, bufB{};
+        State* cur = bufA.data();
+        State* next = bufB.data();
         std::size_t nc = 0;
         for (std::size_t j = 0; j < onCurve[x].size(); ++j)
             cur[nc++] = {onCurve[x][j].first, onCurve[x][j].second, std::uint8_t((from >> (2 * j)) & 3)};
         for (const std::uint32_t* s = graph->chainBegin(e); s != graph->chainEnd(e); ++s) {
             const std::uint32_t y = sm4->slotTarget(*s);
+            const std::uint32_t back = sm4->slotTwin(*s); // y → x
+            const bool backOk = back >= sm4->slotBegin(y) && back < sm4->slotEnd(y) && sm4->slotTarget(back) == x;
             std::size_t nn = 0;
             for (const auto& [c, py] : onCurve[y]) {
                 std::uint8_t st = kFree;
@@ -139,7 +154,8 @@ struct DualLoopBuilder::Impl {
                 if (at && (curveNeighbour(c, at->pos, 1) == y || curveNeighbour(c, at->pos, -1) == y)) {
                     st = at->st; // running along the curve
                 } else {
-                    st = sideState(curveSide(c, py, x)); // arriving from one side
+                    // arriving from one side
+                    st = sideState(backOk ? curveSideBySlot(c, py, back) : curveSide(c, py, x));
                 }
                 next[nn++] = {c, py, st};
             }
@@ -147,10 +163,10 @@ struct DualLoopBuilder::Impl {
             for (std::size_t j = 0; j < nc; ++j) {
                 const State& a = cur[j];
                 if (curveNeighbour(a.curve, a.pos, 1) == y || curveNeighbour(a.curve, a.pos, -1) == y) continue;
-                const std::uint8_t leave = sideState(curveSide(a.curve, a.pos, y));
+                const std::uint8_t leave = sideState(curveSideBySlot(a.curve, a.pos, *s));
                 if (a.st != kFree && a.st != leave) return false;
             }
-            cur = next;
+            std::swap(cur, next);
             nc = nn;
             x = y;
         }
@@ -444,6 +460,8 @@ DualLoopBuilder::DualLoopBuilder(const TriangleMeshDomain& d, const CrossField& 
         }
         if (bad) g.setForbidden(e, true);
     }
+    g.listAllowed();
+    m.nearCurve.assign(g.metaEdgeCount(), 0);
 }
 
 DualLoopBuilder::~DualLoopBuilder() = default;
@@ -482,43 +500,21 @@ DualLoop DualLoopBuilder::build(std::uint32_t start) const
     if (m.branch[start]) return {};
     const bool constrained = m.opts.forbidCrossings && !m.curves.empty();
 
-    // === Front propagation on M4 from the start.
-    geodesy::MetaGraphQuery q;
-    if (constrained)
-        q.transition = [&m](std::uint32_t e, VertexFlags from, VertexFlags& to) { return m.walk(e, from, to); };
-    const geodesy::MetaGraphResult r = g.distance({start}, q, m.opts.progress);
+    std::vector<std::vector<std::uint32_t>> acceptedM2;
+    for (const DualLoop& a : m.accepted) acceptedM2.push_back(m.m2Sequence(a));
+    std::vector<std::uint32_t> predecessor(m.sm4->vertexCount(), kNoIndex);
 
-    // === Closing meta-edges back into the start, cheapest first.
+    // === One closing meta-edge (u → start) expanded into a cycle of M4 vertices, repaired
+    // locally (lassos on M4, self-crossings on M2) and validated: simple on M4, no
+    // self-crossing on M2, no crossing of accepted loops. Not found if it fails.
     struct Closing {
         double cost;
         std::uint32_t edge;
     };
-    std::vector<Closing> closing;
-    for (std::uint32_t u = 0; u < r.distance.size(); ++u) {
-        if (u == start || !std::isfinite(r.distance[u])) continue;
-        std::uint32_t lo = g.edgeBegin(u), hi = g.edgeEnd(u);
-        while (lo < hi) {
-            const std::uint32_t mid = lo + (hi - lo) / 2;
-            if (g.target(mid) < start) lo = mid + 1;
-            else hi = mid;
-        }
-        if (lo == g.edgeEnd(u) || g.target(lo) != start || g.forbidden(lo)) continue;
-        VertexFlags to = 0;
-        if (constrained && !m.walk(lo, r.flags[u], to)) continue;
-        closing.push_back({r.distance[u] + g.cost(lo), lo});
-    }
-    std::sort(closing.begin(), closing.end(), [](const Closing& a, const Closing& b) {
-        return a.cost < b.cost || (a.cost == b.cost && a.edge < b.edge);
-    });
-
-    std::vector<std::vector<std::uint32_t>> acceptedM2;
-    for (const DualLoop& a : m.accepted) acceptedM2.push_back(m.m2Sequence(a));
-    const std::size_t tries = std::min<std::size_t>(closing.size(), std::size_t(std::max(1, m.opts.maxClosingCandidates)));
-    for (std::size_t c = 0; c < tries; ++c) {
-        // === Expand the meta-edges into a cycle of M4 vertices.
-        std::vector<std::uint32_t> metas{closing[c].edge};
-        for (std::uint32_t v = g.origin(closing[c].edge); v != start;) {
-            const std::uint32_t e = r.predecessorMetaEdge[v];
+    auto attempt = [&](const Closing& closing) -> DualLoop {
+        std::vector<std::uint32_t> metas{closing.edge};
+        for (std::uint32_t v = g.origin(closing.edge); v != start;) {
+            const std::uint32_t e = predecessor[v];
             metas.push_back(e);
             v = g.origin(e);
         }
@@ -530,35 +526,97 @@ DualLoop DualLoopBuilder::build(std::uint32_t start) const
         }
         seq.pop_back(); // the start again
 
-        // === Local repairs: lassos on M4, self-crossings on M2.
         int lassos = m.removeLassos(seq), reconnections = 0;
         while (reconnections < 16 && m.reconnectOnce(seq, start)) {
             ++reconnections;
             lassos += m.removeLassos(seq);
         }
-        if (seq.empty() || seq.front() != start || !m.adjacentCycle(seq)) continue;
-
-        // === Validate: simple on M4, no self-crossing on M2, no crossing of accepted loops.
+        if (seq.empty() || seq.front() != start || !m.adjacentCycle(seq)) return {};
         std::vector<std::uint32_t> sorted = seq;
         std::sort(sorted.begin(), sorted.end());
-        if (std::adjacent_find(sorted.begin(), sorted.end()) != sorted.end()) continue;
+        if (std::adjacent_find(sorted.begin(), sorted.end()) != sorted.end()) return {};
         bool ok = true;
         const std::vector<std::uint32_t> m2 = m.m2Sequence(seq);
         m.forEachSelfMeeting(m2, [&](std::size_t, std::size_t, bool crossing) { return !(ok = !crossing); });
         if (m.opts.forbidCrossings)
             for (const auto& a : acceptedM2) ok = ok && m.crossings(a, m2) == 0;
-        if (!ok) continue;
+        if (!ok) return {};
         DualLoop loop = m.makeLoop(seq);
-        loop.cost = closing[c].cost;
+        loop.cost = closing.cost;
         loop.alphaCost = 0;
         for (std::uint32_t e : metas) loop.alphaCost += g.weight(e);
         loop.sharedEdges = m.sharedEdges(seq);
         loop.reconnections = reconnections;
         loop.lassosRemoved = lassos;
-        loop.closingsTried = int(c + 1);
         return loop;
+    };
+
+    // === Front propagation on M4 from the start, closing meta-edges back into it tried
+    // cheapest first (ties: smaller meta-edge id). Once a vertex settles at distance d, every
+    // closing not yet known costs at least d, so those cheaper than d can be tried already:
+    // the propagation stops at the first valid one instead of covering all of M4, and tries
+    // the same closings in the same order as a full propagation would.
+    auto later = [](const Closing& a, const Closing& b) { return a.cost > b.cost || (a.cost == b.cost && a.edge > b.edge); };
+    std::priority_queue<Closing, std::vector<Closing>, decltype(later)> closings(later);
+    const std::size_t maxTries = std::size_t(std::max(1, m.opts.maxClosingCandidates));
+    std::size_t tried = 0;
+    DualLoop result;
+    auto tryCheaperThan = [&](double bound) {
+        while (!result.found && tried < maxTries && !closings.empty() && closings.top().cost < bound) {
+            const Closing c = closings.top();
+            closings.pop();
+            ++tried;
+            result = attempt(c);
+        }
+        return result.found || tried >= maxTries;
+    };
+    // Meta-edges into the start come from its k-ring (the graph's chains are hop-shortest).
+    std::vector<std::uint32_t> closingEdge(m.sm4->vertexCount(), kNoIndex);
+    {
+        std::vector<std::uint32_t> ring{start}, frontier{start}, nextFrontier;
+        std::vector<char> seen(m.sm4->vertexCount(), 0);
+        seen[start] = 1;
+        for (int hop = 1; hop <= g.k() && !frontier.empty(); ++hop) {
+            nextFrontier.clear();
+            for (std::uint32_t x : frontier)
+                for (std::uint32_t s = m.sm4->slotBegin(x); s < m.sm4->slotEnd(x); ++s) {
+                    const std::uint32_t y = m.sm4->slotTarget(s);
+                    if (seen[y]) continue;
+                    seen[y] = 1;
+                    ring.push_back(y);
+                    nextFrontier.push_back(y);
+                }
+            frontier.swap(nextFrontier);
+        }
+        for (std::uint32_t u : ring) {
+            if (u == start) continue;
+            std::uint32_t lo = g.edgeBegin(u), hi = g.edgeEnd(u);
+            while (lo < hi) {
+                const std::uint32_t mid = lo + (hi - lo) / 2;
+                if (g.target(mid) < start) lo = mid + 1;
+                else hi = mid;
+            }
+            if (lo != g.edgeEnd(u) && g.target(lo) == start) closingEdge[u] = lo;
+        }
     }
-    return {};
+    geodesy::MetaGraphQuery q;
+    if (constrained)
+        q.transition = [&m](std::uint32_t e, VertexFlags from, VertexFlags& to) { return m.walk(e, from, to); };
+    q.settled = [&](std::uint32_t u, double d, std::uint32_t pred, VertexFlags flags) {
+        predecessor[u] = pred;
+        if (tryCheaperThan(d)) return true;
+        const std::uint32_t lo = closingEdge[u];
+        if (lo == kNoIndex || g.forbidden(lo)) return false;
+        VertexFlags to = 0;
+        if (constrained && !m.walk(lo, flags, to)) return false;
+        closings.push({d + g.cost(lo), lo});
+        return false;
+    };
+    g.distance({start}, q, m.opts.progress);
+    tryCheaperThan(std::numeric_limits<double>::infinity());
+    if (!result.found) return {};
+    result.closingsTried = int(tried);
+    return result;
 }
 
 DualLoop DualLoopBuilder::liftCycle(std::uint32_t start, const std::vector<std::uint32_t>& cells) const
@@ -614,26 +672,33 @@ void DualLoopBuilder::accept(const DualLoop& loop)
     for (std::size_t i = 0; i < seq.size(); ++i) reversed[i] = m.deck2[seq[i]];
     for (const std::vector<std::uint32_t>* cv : {&seq, static_cast<const std::vector<std::uint32_t>*>(&reversed)}) {
         const std::uint32_t id = std::uint32_t(m.curves.size());
-        m.curves.push_back(*cv);
-        for (std::uint32_t p = 0; p < cv->size(); ++p) {
-            auto& list = m.onCurve[(*cv)[p]];
-            if (list.size() >= kMaxCurvesPerVertex)
+        for (std::uint32_t p = 0; p < cv->size(); ++p)
+            if (m.onCurve[(*cv)[p]].size() >= kMaxCurvesPerVertex)
                 throw RuntimeError("", "dual loops: more than 32 loops through one vertex");
-            list.emplace_back(id, p);
-            touched[(*cv)[p]] = 1;
+        m.curves.push_back(*cv);
+        std::vector<std::uint32_t>& offsets = m.sideOffset.emplace_back(cv->size());
+        for (std::uint32_t p = 0; p < cv->size(); ++p) {
+            const std::uint32_t x = (*cv)[p];
+            m.onCurve[x].emplace_back(id, p);
+            touched[x] = 1;
+            offsets[p] = std::uint32_t(m.sideTable.size());
+            for (std::uint32_t s = m.sm4->slotBegin(x); s < m.sm4->slotEnd(x); ++s)
+                m.sideTable.push_back(std::int8_t(m.curveSide(id, p, m.sm4->slotTarget(s))));
         }
     }
     // === Static whiskers: meta-edges that cross a curve inside their chain are never allowed.
     geodesy::StvdMetaGraph& g = *m.graph;
     for (std::uint32_t e = 0; e < g.metaEdgeCount(); ++e) {
-        if (g.forbidden(e)) continue;
         bool near = touched[g.origin(e)] != 0;
         for (const std::uint32_t* s = g.chainBegin(e); s != g.chainEnd(e) && !near; ++s)
             near = touched[m.sm4->slotTarget(*s)] != 0;
         if (!near) continue;
+        m.nearCurve[e] = 1;
+        if (g.forbidden(e)) continue;
         VertexFlags to = 0;
         if (!m.walk(e, 0, to)) g.setForbidden(e, true);
     }
+    g.listAllowed();
 }
 
 DualLoop DualLoopBuilder::repairOnM2(const DualLoop& loop) const

@@ -54,9 +54,11 @@ struct DualLoopOptions {
     /// Measured with 2 on the shared models (table test of layout_stage2_test, against 1):
     /// rocker-arm 195 → 132 patches and 50 → 4 faceless nodes, fertility 3 → 0 faceless at 97
     /// patches, joint 49 → 20 patches, 3holes, block, joint_42k unchanged, casting 456 → 348;
-    /// but 10–95% more propagations (candidates along a newly accepted loop are rebuilt) and
-    /// on casting.off 9.6x the CPU time (the whisker walk of the propagation dominates), so it
-    /// is not the default yet. 3 gave more patches on fertility (119).
+    /// but 10–95% more propagations (candidates along a newly accepted loop are rebuilt), and
+    /// casting.off needs a refinement with it (1355 propagations on 40K faces against 693 on
+    /// 10K): stage 2 took 0.1–1.5x the time of factor 1 on joint, fandisk, fertility,
+    /// rocker-arm, but 7–9x on casting, so it is not the default yet. 3 gave more patches on
+    /// fertility (119).
     double alongLoopCostFactor = 1;
     /// Closing meta-edges tried, cheapest first, until one gives a valid loop.
     int maxClosingCandidates = 256;

@@ -134,8 +134,11 @@ CutEstimate SeparationIndicators::estimateCut(const DualLoopBuilder& builder, co
 
     // === Lifts of the path's inner vertices to M4: which of the four pre-images an M4
     // vertex belongs to (the inner part avoids branch points, so the four are disjoint).
+    // Only needed at a crossing, and most loops never meet most paths.
     std::unordered_map<std::uint32_t, int> preimage;
-    {
+    bool lifted = false;
+    auto liftPath = [&] {
+        lifted = true;
         const std::uint32_t t0 = m.edgeSample(path[0], path[1]);
         for (int j = 0; j < 4 && t0 != kNoIndex; ++j) {
             std::uint32_t v = builder.m4Vertex(path[1], t0, j);
@@ -149,7 +152,7 @@ CutEstimate SeparationIndicators::estimateCut(const DualLoopBuilder& builder, co
                 v = next;
             }
         }
-    }
+    };
 
     // === Transversal crossings: runs of the loop along the path, entered and left on
     // different sides.
@@ -171,6 +174,7 @@ CutEstimate SeparationIndicators::estimateCut(const DualLoopBuilder& builder, co
         const int outSide = m.side(path, std::size_t(posOf(cellAt(i1))), cellAt(i1 + 1));
         if (in != 0 && outSide != 0 && in != outSide) {
             ++out.crossings;
+            if (!lifted) liftPath();
             const auto it = preimage.find(loop.vertices[i0].m4Vertex);
             if (it != preimage.end()) crossed.insert(it->second);
         }

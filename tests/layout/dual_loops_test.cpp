@@ -707,3 +707,50 @@ TEST(DualLoops, MetaGraphCostFactorsScaleSteps)
     bad[7] = std::numeric_limits<double>::infinity();
     EXPECT_THROW(graph.setMeshEdgeCostFactors(bad), InputError);
 }
+
+TEST(DualLoops, MetaGraphShortcutsKeepTheResults)
+{
+    // What the loop builder relies on for speed: the list of allowed meta-edges, a propagation
+    // stopped by its settle hook, and cost factors updated only where they changed all give
+    // exactly what the plain full computation gives.
+    const std::uint32_t nu = 32, nh = 8;
+    const io::RawGeometry g = test::makeCylinder(1.0, 1.0, nu, nh);
+    const geodesy::SurfaceMesh mesh(g);
+    const geodesy::StandardNorm norm(mesh);
+    geodesy::StvdMetaGraph graph(norm, 3);
+    const std::uint32_t src = 4 * nu;
+    for (std::uint32_t e = 0; e < graph.metaEdgeCount(); e += 3) graph.setForbidden(e, true);
+    const geodesy::MetaGraphResult scanned = graph.distance({src});
+    graph.listAllowed();
+    const geodesy::MetaGraphResult listed = graph.distance({src});
+    EXPECT_EQ(listed.distance, scanned.distance);
+    EXPECT_EQ(listed.predecessorMetaEdge, scanned.predecessorMetaEdge);
+    graph.setForbidden(1, true); // drops the list: back to scanning, and the new edge counts
+    const geodesy::MetaGraphResult again = graph.distance({src});
+    graph.listAllowed();
+    EXPECT_EQ(graph.distance({src}).distance, again.distance);
+
+    // === Stopped after 40 vertices: those settled first, with their final values.
+    geodesy::MetaGraphQuery q;
+    std::vector<std::uint32_t> order;
+    q.settled = [&](std::uint32_t v, double d, std::uint32_t pred, geodesy::VertexFlags) {
+        EXPECT_EQ(d, again.distance[v]);
+        EXPECT_EQ(pred, again.predecessorMetaEdge[v]);
+        order.push_back(v);
+        return order.size() == 40;
+    };
+    graph.distance({src}, q);
+    ASSERT_EQ(order.size(), 40u);
+    for (std::size_t i = 1; i < order.size(); ++i) EXPECT_LE(again.distance[order[i - 1]], again.distance[order[i]]);
+
+    // === Factors changed on a few edges after a first set: as if set on a fresh graph.
+    std::vector<double> first(mesh.edgeCount(), 1.0), second;
+    for (std::uint32_t i = 0; i < mesh.edgeCount(); i += 5) first[i] = 3.0;
+    second = first;
+    for (std::uint32_t i = 0; i < mesh.edgeCount(); i += 7) second[i] = 2.0;
+    graph.setMeshEdgeCostFactors(first);
+    graph.setMeshEdgeCostFactors(second);
+    geodesy::StvdMetaGraph fresh(norm, 3);
+    fresh.setMeshEdgeCostFactors(second);
+    for (std::uint32_t e = 0; e < graph.metaEdgeCount(); ++e) ASSERT_EQ(graph.costFactor(e), fresh.costFactor(e));
+}
