@@ -3,6 +3,10 @@
 # seconds each, seeded from ../shared/data (the .vdb seeds are small crusts written by the CLI).
 # Findings (crash-*, leak-*, timeout-*, oom-*) are left in $FUZZ_BUILD/findings/<format>/.
 #   scripts/fuzz.sh [SECONDS] [FORMAT...]     e.g. scripts/fuzz.sh 300 vdb ply
+# Format vdb-payload (not in the default list): crafted crusts, i.e. mutations given a valid
+# trailer so that they reach OpenVDB's stream parser (see tests/fuzz/fuzz_vdb.cpp). OpenVDB's
+# parser trusts the file, so this run keeps going after a finding (-fork=1 -ignore_*) and
+# collects them all; known leaks inside OpenVDB are suppressed (tests/fuzz/lsan_openvdb.supp).
 # FUZZ_BUILD (default build-fuzz) is the build folder; QUADCRUST_DATA the shared data folder;
 # QUADCRUST_CLI an already built quadcrust for writing the .vdb seeds (default: build it in FUZZ_BUILD).
 set -euo pipefail
@@ -17,7 +21,7 @@ CC=clang CXX=clang++ cmake -S . -B "$B" -DCMAKE_BUILD_TYPE=RelWithDebInfo \
   -DQUADCRUST_BUILD_TESTS=OFF -DQUADCRUST_BUILD_FUZZERS=ON -DQUADCRUST_SANITIZE=address,undefined >/dev/null
 targets=()
 for fmt in $FORMATS; do
-  case $fmt in vdb) targets+=(fuzz_vdb); [ -n "${QUADCRUST_CLI:-}" ] || targets+=(quadcrust) ;;
+  case $fmt in vdb|vdb-payload) targets+=(fuzz_vdb); [ -n "${QUADCRUST_CLI:-}" ] || targets+=(quadcrust) ;;
                *) targets+=("fuzz_read_$fmt") ;; esac
 done
 cmake --build "$B" -j "$JOBS" --target "${targets[@]}"
@@ -25,7 +29,8 @@ status=0
 for fmt in $FORMATS; do
   corpus=$B/corpus/$fmt; findings=$B/findings/$fmt
   mkdir -p "$corpus" "$findings"
-  if [ "$fmt" = vdb ]; then
+  extra=()
+  if [ "$fmt" = vdb ] || [ "$fmt" = vdb-payload ]; then
     # Seeds: crusts of small shared models, with and without node normals and bridge cells,
     # written by QUADCRUST_CLI or the fuzz build's own (sanitized) CLI.
     i=0
@@ -39,6 +44,12 @@ for fmt in $FORMATS; do
       i=$((i + 1))
     done
     runner=$B/fuzz/fuzz_vdb
+    if [ "$fmt" = vdb-payload ]; then
+      export QUADCRUST_FUZZ_VDB=payload LSAN_OPTIONS=suppressions=$PWD/tests/fuzz/lsan_openvdb.supp:print_suppressions=0
+      extra=(-fork=1 -ignore_crashes=1 -ignore_ooms=1 -ignore_timeouts=1)
+    else
+      unset QUADCRUST_FUZZ_VDB LSAN_OPTIONS
+    fi
   else
     case $fmt in xyz) pat='*.xyz' ;; *) pat="*.$fmt" ;; esac
     # Seeds: shared models up to 256 KiB (larger ones slow every iteration down).
@@ -47,8 +58,8 @@ for fmt in $FORMATS; do
   fi
   echo "fuzz: $fmt for ${SECONDS_EACH}s"
   if ! "$runner" "$corpus" -max_total_time="$SECONDS_EACH" -max_len=65536 \
-       -rss_limit_mb=2048 -timeout=10 -artifact_prefix="$findings/" -print_final_stats=1 \
-       >"$B/fuzz_$fmt.log" 2>&1; then
+       -rss_limit_mb=2048 -timeout=10 -artifact_prefix="$findings/" -print_final_stats=1 "${extra[@]}" \
+       >"$B/fuzz_$fmt.log" 2>&1 || [ -n "$(ls -A "$findings")" ]; then
     echo "fuzz: $fmt FOUND A PROBLEM, see $B/fuzz_$fmt.log and $findings/"; status=1
   fi
   grep -E "stat::number_of_executed_units|stat::peak_rss_mb" "$B/fuzz_$fmt.log" | tr '\n' ' '; echo

@@ -5,6 +5,13 @@
 /// else — a crash, a sanitizer report, another exception type, running out of the fuzzer's
 /// memory limit, or an accepted crust whose counts disagree with its cells — is a finding.
 /// Seeds: small crusts written by `quadcrust voxelize` (scripts/fuzz.sh makes them).
+///
+/// Two modes. By default each input is read as it is: damaged files, which the trailer check
+/// (magic, payload length, FNV-1a checksum; see voxel/crust_io.cpp) must reject before OpenVDB
+/// parses anything. With QUADCRUST_FUZZ_VDB=payload each input is the payload and gets a valid
+/// trailer appended, so mutations get past the checksum to OpenVDB's stream parser and the
+/// metadata checks: crafted files, which only someone recomputing the checksum can make
+/// (`scripts/fuzz.sh N vdb-payload`).
 #include "io/errors.h"
 #include "voxel/crust_io.h"
 
@@ -29,20 +36,54 @@ void checkInvariants(const quadcrust::voxel::CrustFile& f)
     if (c.bridgeCells().size() != c.bridgeCount()) std::abort();
 }
 
-} // namespace
+void appendLE64(std::string& s, std::uint64_t v)
+{
+    for (int i = 0; i < 8; ++i) s.push_back(char((v >> (8 * i)) & 0xff));
+}
 
-extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size)
+/// @p payload followed by the trailer writeCrustVdb would give it.
+std::string withTrailer(const std::uint8_t* data, std::size_t size)
+{
+    std::string s(reinterpret_cast<const char*>(data), size);
+    std::uint64_t h = 0xcbf29ce484222325ull; // FNV-1a, 64 bit
+    for (std::size_t i = 0; i < size; ++i) {
+        h ^= data[i];
+        h *= 0x100000001b3ull;
+    }
+    s += "QCRUST01";
+    appendLE64(s, size);
+    appendLE64(s, h);
+    return s;
+}
+
+void readOne(const std::string& path, const char* data, std::size_t size)
 {
     // readCrustVdb reads from a path (OpenVDB streams a file).
-    static const std::string path = "/tmp/quadcrust-fuzz-" + std::to_string(::getpid()) + ".vdb";
     std::FILE* f = std::fopen(path.c_str(), "wb");
-    if (!f) return 0;
+    if (!f) return;
     std::fwrite(data, 1, size, f);
     std::fclose(f);
     try {
         checkInvariants(quadcrust::voxel::readCrustVdb(path));
     } catch (const quadcrust::InputError&) {
         // rejecting a damaged crust file with a clear message is the expected outcome
+    }
+}
+
+} // namespace
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size)
+{
+    static const std::string path = "/tmp/quadcrust-fuzz-" + std::to_string(::getpid()) + ".vdb";
+    static const bool payload = [] {
+        const char* m = std::getenv("QUADCRUST_FUZZ_VDB");
+        return m && std::string(m) == "payload";
+    }();
+    if (payload) {
+        const std::string fixed = withTrailer(data, size);
+        readOne(path, fixed.data(), fixed.size());
+    } else {
+        readOne(path, reinterpret_cast<const char*>(data), size);
     }
     return 0;
 }

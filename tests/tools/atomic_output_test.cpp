@@ -182,7 +182,8 @@ Interrupted runAndInterrupt(const std::vector<std::string>& args, const std::str
 /// A command that writes a large output and a check that its output is complete.
 struct BigCommand {
     std::string name;
-    std::vector<std::string> args; ///< "{in}", "{small}", "{png}", "{out}" substituted
+    std::vector<std::string> args; ///< "{in}", "{small}", "{png}", "{out}", "{side}" (a second output,
+                                   ///< in a folder of its own) substituted
     std::string outName;
     std::function<bool(const std::string& path)> complete;
     bool fewRuns = false;         ///< fewRuns() instead of allRuns()
@@ -218,6 +219,26 @@ bool completeLayoutObj(const std::string& path)
 {
     const std::string t = readFile(path);
     return t.rfind("# quadcrust layout", 0) == 0 && t.find("\no loops\n") != std::string::npos && t.back() == '\n';
+}
+
+/// `layout --param` OBJ: the header line first, `vt` lines, then the `f v/vt` lines that end the
+/// file — one per three `vt` (one `vt` per face corner) — and a whole last line.
+bool completeParamObj(const std::string& path)
+{
+    const std::string t = readFile(path);
+    if (t.rfind("# quadcrust layout: layout-constrained aligned parameterisation", 0) != 0 || t.back() != '\n')
+        return false;
+    std::size_t vt = 0, f = 0;
+    char lastKind = 0;
+    for (std::size_t at = 0; at < t.size();) {
+        const std::size_t end = t.find('\n', at);
+        const std::string line = t.substr(at, end - at);
+        if (line.rfind("vt ", 0) == 0) ++vt, lastKind = 't';
+        else if (line.rfind("f ", 0) == 0) ++f, lastKind = 'f';
+        else if (line.rfind("v ", 0) == 0) lastKind = 'v';
+        at = end + 1;
+    }
+    return f > 0 && vt == 3 * f && lastKind == 'f';
 }
 
 /// `path` OBJ: vertex lines, then the one `l` element that ends the file.
@@ -259,6 +280,10 @@ const std::vector<BigCommand> kBigCommands = {
      "path.obj", completePathObj, true, false},
     {"layout_obj", {"layout", "{small}", "--stage", "connectivity", "-o", "{out}"}, "layout.obj",
      completeLayoutObj, true, false},
+    // Stage 3 (the default) with --param: the parameterisation OBJ is the output watched here;
+    // the layout OBJ goes to a folder of its own ("{side}") so that only one file is expected.
+    {"layout_param_obj", {"layout", "{small}", "-o", "{side}", "--param", "{out}"}, "param.obj", completeParamObj,
+     true, false},
 };
 
 /// Test names and failure messages show the command's name, not its bytes.
@@ -274,12 +299,15 @@ TEST_P(AtomicOutput, InterruptedRunsLeaveTheOldFileOrNothing)
     fs::create_directories(outDir);
     fs::create_directories(capDir);
     const std::string out = outDir + "/" + cmd.outName;
+    const std::string sideDir = root + "/side";
+    fs::create_directories(sideDir);
     std::vector<std::string> args = {"--quiet", "--threads", "1"};
     for (const auto& a : cmd.args)
         args.push_back(a == "{in}"      ? bigInput()
                        : a == "{small}" ? smallInput()
                        : a == "{png}"   ? decalImage()
                        : a == "{out}"   ? out
+                       : a == "{side}"  ? sideDir + "/side_" + cmd.outName
                                         : a);
     const std::string previous = "the previous output, which an interrupted run must leave alone\n";
 

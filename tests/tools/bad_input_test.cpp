@@ -454,17 +454,21 @@ std::vector<Case> makeCorpus()
 // === The commands, one row each
 
 /// How to check the output a successful run wrote.
-enum class Output { None, Vdb, Txt, Ply };
+/// LayoutParam: `layout` stage 3 run with --json; the layout OBJ reads back, and the --param OBJ
+/// ("{out2}") is there and reads back exactly when the JSON says the layout is valid (stage 3
+/// parameterises valid layouts only).
+enum class Output { None, Vdb, Txt, Ply, LayoutParam };
 
 struct Command {
     std::string name;
-    std::vector<std::string> args; ///< "{in}" and "{out}" are substituted
+    std::vector<std::string> args; ///< "{in}", "{out}" and "{out2}" are substituted
     std::string outputName;        ///< file written in the run's own folder ("" = none)
     Output output;
     bool takesPointClouds;         ///< must accept the valid point clouds of the corpus
     /// Largest distance allowed at the source vertex, as a fraction of the longest bbox side:
     /// 0 on the mesh; on the crust two voxels, since values are interpolated from the nodes.
     double sourceTolerance = 0;
+    std::string secondOutputName = {}; ///< "{out2}": a second file in the same folder ("" = none)
 };
 
 // Every command that exists; a new command is one more row.
@@ -484,6 +488,10 @@ const std::vector<Command> kCommands = {
     {"decal", {"decal", "{in}", "--image", "{png}", "--resolution", "32", "--center", "1,0,0", "-o", "{out}"}, "x.ply", Output::Ply, false},
     // Stage 2 takes clean closed manifold meshes only; everything else is exit 3.
     {"layout", {"layout", "{in}", "--stage", "connectivity", "-o", "{out}"}, "x.obj", Output::Ply, false},
+    // Stage 3 (the default), also writing the parameterisation. The point clouds of the corpus
+    // take the point domain; what it cannot mesh is exit 3.
+    {"layout_embedding", {"layout", "{in}", "-o", "{out}", "--param", "{out2}", "--json"}, "x.obj",
+     Output::LayoutParam, false, 0, "p.obj"},
 };
 
 /// A valid 4×4 RGBA PNG for the decal row, written once.
@@ -524,9 +532,45 @@ std::optional<std::size_t> vertexCountOf(const std::string& path, double* longes
     }
 }
 
+/// "" if @p path reads back as geometry with vertices, all finite; else what is wrong.
+std::string checkGeometryFile(const std::string& path)
+{
+    try {
+        const auto g = quadcrust::io::read(path);
+        if (g.vertexCount() == 0) return "empty output";
+        for (const auto& p : g.positions)
+            for (int c = 0; c < 3; ++c)
+                if (!std::isfinite(p[c])) return "non-finite position in the output";
+    } catch (const std::exception& e) {
+        return std::string("output does not read back: ") + e.what();
+    }
+    return {};
+}
+
+/// The files a successful run of @p cmd must leave in its output folder, sorted; @p stdoutText
+/// says (for LayoutParam) whether the parameterisation was written.
+std::vector<std::string> expectedOutputs(const Command& cmd, const std::string& stdoutText)
+{
+    std::vector<std::string> names;
+    if (!cmd.outputName.empty()) names.push_back(cmd.outputName);
+    if (!cmd.secondOutputName.empty()) {
+        bool written = true;
+        if (cmd.output == Output::LayoutParam) {
+            try {
+                written = nlohmann::json::parse(stdoutText).value("valid", false);
+            } catch (const std::exception&) {
+                written = false; // checkOutput reports the unparsable JSON
+            }
+        }
+        if (written) names.push_back(cmd.secondOutputName);
+    }
+    std::sort(names.begin(), names.end());
+    return names;
+}
+
 /// Checks that a successful run's output is complete and valid; "" if so, else what is wrong.
 std::string checkOutput(const Command& cmd, const std::string& out, const std::string& stdoutText,
-                        const std::string& input)
+                        const std::string& input, const std::string& out2 = {})
 {
     switch (cmd.output) {
     case Output::None:
@@ -569,16 +613,29 @@ std::string checkOutput(const Command& cmd, const std::string& out, const std::s
         return {};
     }
     case Output::Ply:
+        return checkGeometryFile(out);
+    case Output::LayoutParam: {
+        nlohmann::json j;
         try {
-            const auto g = quadcrust::io::read(out);
-            if (g.vertexCount() == 0) return "empty field";
-            for (const auto& p : g.positions)
-                for (int c = 0; c < 3; ++c)
-                    if (!std::isfinite(p[c])) return "non-finite position in the output";
+            j = nlohmann::json::parse(stdoutText);
         } catch (const std::exception& e) {
-            return std::string("output does not read back: ") + e.what();
+            return std::string("--json output does not parse: ") + e.what();
         }
+        if (!j.is_object() || !j.contains("valid")) return "--json printed no 'valid'";
+        if (const std::string e = checkGeometryFile(out); !e.empty()) return "layout: " + e;
+        const bool valid = j["valid"].get<bool>();
+        if (valid != fs::exists(out2))
+            return valid ? "valid layout but no --param output" : "--param output for an invalid layout";
+        if (!valid) return {};
+        if (j.value("param", std::string()) != out2) return "--json names no param output";
+        if (const std::string e = checkGeometryFile(out2); !e.empty()) return "param: " + e;
+        const std::string text = readFile(out2);
+        if (text.rfind("# quadcrust layout", 0) != 0) return "param output without its header line";
+        if (text.find("\nvt ") == std::string::npos || text.find("\nf ") == std::string::npos)
+            return "param output without vt or f lines";
+        if (text.back() != '\n') return "param output: last line unterminated";
         return {};
+    }
     }
     return "unknown output kind";
 }
@@ -642,7 +699,7 @@ TEST_P(BadInput, EveryCaseKeepsTheErrorContract)
     const std::string outDir = root + "/out", capDir = root + "/cap";
     for (const auto& d : {outDir, capDir}) fs::create_directories(d);
 
-    std::size_t runs = 0, accepted = 0, rejected = 0;
+    std::size_t runs = 0, accepted = 0, rejected = 0, secondOutputs = 0;
     for (const Prepared& p : corpusOnDisk()) {
         if (!p.runThroughCli) continue;
         ++runs;
@@ -650,8 +707,14 @@ TEST_P(BadInput, EveryCaseKeepsTheErrorContract)
         SCOPED_TRACE(cmd.name + " on " + c.name);
         const std::string& input = p.input;
         const std::string out = cmd.outputName.empty() ? "" : outDir + "/" + cmd.outputName;
+        const std::string out2 = cmd.secondOutputName.empty() ? "" : outDir + "/" + cmd.secondOutputName;
         std::vector<std::string> args = {"--quiet", "--threads", "1"};
-        for (const auto& a : cmd.args) args.push_back(a == "{in}" ? input : a == "{out}" ? out : a == "{png}" ? decalImage() : a);
+        for (const auto& a : cmd.args)
+            args.push_back(a == "{in}"     ? input
+                           : a == "{out}"  ? out
+                           : a == "{out2}" ? out2
+                           : a == "{png}"  ? decalImage()
+                                           : a);
 
         const auto r = runCliTimed(args, kTimeoutSeconds, capDir);
         const std::string what = cmd.name + " " + c.name + ": " + describe(r.status) + ", stderr: " + r.err;
@@ -673,10 +736,11 @@ TEST_P(BadInput, EveryCaseKeepsTheErrorContract)
         if (code == 0) {
             ++accepted;
             EXPECT_TRUE(r.err.empty()) << what; // --quiet: nothing on stderr when all went well
-            if (!out.empty()) {
-                EXPECT_EQ(left, std::vector<std::string>{cmd.outputName}) << what;
-            }
-            EXPECT_EQ(checkOutput(cmd, out, r.out, input), "") << what;
+            const auto expected = expectedOutputs(cmd, r.out);
+            EXPECT_EQ(left, expected) << what;
+            if (!cmd.secondOutputName.empty())
+                secondOutputs += std::count(expected.begin(), expected.end(), cmd.secondOutputName);
+            EXPECT_EQ(checkOutput(cmd, out, r.out, input, out2), "") << what;
         } else {
             ++rejected;
             EXPECT_EQ(lineCount(r.err), 1u) << what;
@@ -697,8 +761,12 @@ TEST_P(BadInput, EveryCaseKeepsTheErrorContract)
     // Both outcomes occur: the corpus is not all accepted or all rejected by accident.
     EXPECT_GE(accepted, 5u);
     EXPECT_GE(rejected, 20u);
-    std::printf("[ bad input ] %s: %zu of %zu cases run, %zu accepted, %zu rejected\n", cmd.name.c_str(), runs,
-                corpusOnDisk().size(), accepted, rejected);
+    // A row with a second output checked it at least once (the valid inputs give valid layouts).
+    if (!cmd.secondOutputName.empty()) {
+        EXPECT_GE(secondOutputs, 1u);
+    }
+    std::printf("[ bad input ] %s: %zu of %zu cases run, %zu accepted, %zu rejected, %zu second outputs checked\n",
+                cmd.name.c_str(), runs, corpusOnDisk().size(), accepted, rejected, secondOutputs);
 }
 
 INSTANTIATE_TEST_SUITE_P(AllCommands, BadInput, ::testing::ValuesIn(kCommands),

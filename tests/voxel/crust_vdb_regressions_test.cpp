@@ -141,3 +141,34 @@ TEST(CrustVdbRegressions, FuzzerFindingsStayFixed)
     ::getrusage(RUSAGE_SELF, &ru);
     EXPECT_LT(ru.ru_maxrss / 1024, 1024) << "MiB peak resident: a damaged file made the reader allocate";
 }
+
+// Crafted files: fuzzer mutations given a valid trailer (`scripts/fuzz.sh N vdb-payload`), kept
+// in regressions/crafted/. They get past the checksum, so OpenVDB 10's stream parser sees them,
+// and it trusts their counts and lengths: root_child_leaked.vdb makes RootNode::readTopology
+// leak a child node, blosc_length_94tb.vdb made bloscFromStream ask for 94 TB (a length read
+// past the end of the stream, so the size varies). readCrustVdb turns what OpenVDB throws
+// (std::bad_alloc included) into one InputError line. Under AddressSanitizer the leak and the
+// oversized allocation are reports in OpenVDB itself (operator new aborts instead of throwing),
+// so the test runs in unsanitized builds only.
+#if defined(__SANITIZE_ADDRESS__)
+#define QUADCRUST_TEST_ASAN 1
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define QUADCRUST_TEST_ASAN 1
+#endif
+#endif
+TEST(CrustVdbRegressions, CraftedFilesAreRejected)
+{
+#ifdef QUADCRUST_TEST_ASAN
+    GTEST_SKIP() << "OpenVDB's own leak and allocation reports on crafted files (see the comment above)";
+#endif
+    std::size_t n = 0;
+    for (const auto& e : fs::directory_iterator(kDir + "crafted")) {
+        if (e.path().extension() != ".vdb") continue;
+        ++n;
+        bool accepted = true;
+        EXPECT_EQ(readOutcome(test::readFile(e.path().string()), &accepted), "") << e.path().filename();
+        EXPECT_FALSE(accepted) << e.path().filename();
+    }
+    EXPECT_GT(n, 0u) << "no crafted inputs in " << kDir << "crafted";
+}
