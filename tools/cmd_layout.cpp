@@ -481,6 +481,8 @@ void runLayoutJob(Context& ctx, const LayoutArgs& a)
     ctx.say("  layout written to " + a.output);
     if (!a.quads.empty() && !quads.mesh.quads.empty()) ctx.say("  quad mesh written to " + a.quads);
     if (embed && !a.param.empty()) ctx.say("  parameterisation written to " + a.param);
+    else if (!a.param.empty())
+        ctx.say("  no parameterisation written to " + a.param + ": stage 3 needs a valid layout");
 }
 
 void addLayoutCommand(CLI::App& app, Context& ctx)
