@@ -27,6 +27,7 @@
 #include <functional>
 #include <ostream>
 #include <stdexcept>
+#include <algorithm>
 #include <string>
 #include <thread>
 #include <vector>
@@ -223,6 +224,29 @@ bool completeLayoutObj(const std::string& path)
 
 /// `layout --param` OBJ: the header line first, `vt` lines, then the `f v/vt` lines that end the
 /// file — one per three `vt` (one `vt` per face corner) — and a whole last line.
+/// `layout --quads` OBJ: its header, as many `f` lines with four indices as the header's quad
+/// count, `f` last, a final newline.
+bool completeQuadObj(const std::string& path)
+{
+    const std::string t = readFile(path);
+    if (t.rfind("# quadcrust layout: semi-regular quad mesh", 0) != 0 || t.back() != '\n') return false;
+    const std::size_t at = t.find(" vertices, ");
+    if (at == std::string::npos) return false;
+    const std::size_t claimed = std::stoul(t.substr(at + 11));
+    std::size_t f = 0;
+    char lastKind = 0;
+    for (std::size_t pos = 0; pos < t.size();) {
+        const std::size_t end = t.find('\n', pos);
+        const std::string line = t.substr(pos, end - pos);
+        if (line.rfind("f ", 0) == 0) {
+            if (std::count(line.begin(), line.end(), ' ') != 4) return false;
+            ++f, lastKind = 'f';
+        } else if (line.rfind("v ", 0) == 0) lastKind = 'v';
+        pos = end + 1;
+    }
+    return f > 0 && f == claimed && lastKind == 'f';
+}
+
 bool completeParamObj(const std::string& path)
 {
     const std::string t = readFile(path);
@@ -283,6 +307,9 @@ const std::vector<BigCommand> kBigCommands = {
     // Stage 3 (the default) with --param: the parameterisation OBJ is the output watched here;
     // the layout OBJ goes to a folder of its own ("{side}") so that only one file is expected.
     {"layout_param_obj", {"layout", "{small}", "-o", "{side}", "--param", "{out}"}, "param.obj", completeParamObj,
+     true, false},
+    // The quad mesh, likewise with the layout OBJ beside.
+    {"layout_quads_obj", {"layout", "{small}", "-o", "{side}", "--quads", "{out}"}, "quads.obj", completeQuadObj,
      true, false},
 };
 
