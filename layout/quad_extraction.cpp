@@ -210,22 +210,37 @@ Vec2 inverseBilinear(const std::array<Vec2, 4>& c, const Vec2& x)
 }
 
 /// The surface point of chart coordinates @p x (the face holding it, or none).
-bool locateInChart(const Surface& surf, const PatchChart& c, const Vec2& x, Placed& out)
+/// Where a point lies among parametric triangles: the first that holds it, else the one it is
+/// least outside of (largest smallest barycentric coordinate); triangles of non-positive area
+/// are skipped.
+struct Location {
+    std::size_t triangle = 0;
+    std::array<double, 3> bary{};
+    double minBary = -1e300; ///< ≥ 0 inside
+};
+
+/// @param corners(i) the (u, v) of triangle i's corners, for i < count
+template <class Corners> Location locateAmong(std::size_t count, Corners&& corners, const Vec2& x)
 {
-    double best = -1e300;
-    std::size_t bf = 0;
-    std::array<double, 3> bb{};
-    for (std::size_t i = 0; i < c.faces.size(); ++i) {
-        const auto& t = c.uv[i];
+    Location at;
+    for (std::size_t i = 0; i < count; ++i) {
+        const std::array<Vec2, 3> t = corners(i);
         const double a = cross2(t[0], t[1], t[2]);
         if (!(a > 0)) continue;
         const double l0 = cross2(x, t[1], t[2]) / a, l1 = cross2(t[0], x, t[2]) / a, l2 = 1 - l0 - l1;
         const double mn = std::min({l0, l1, l2});
-        if (mn > best) best = mn, bf = i, bb = {l0, l1, l2};
+        if (mn > at.minBary) at = {i, {l0, l1, l2}, mn};
         if (mn >= 0) break;
     }
-    if (best < -1e-6) return false;
-    const std::uint32_t f = c.faces[bf];
+    return at;
+}
+
+bool locateInChart(const Surface& surf, const PatchChart& c, const Vec2& x, Placed& out)
+{
+    const Location at = locateAmong(c.faces.size(), [&](std::size_t i) { return c.uv[i]; }, x);
+    if (at.minBary < -1e-6) return false;
+    const std::uint32_t f = c.faces[at.triangle];
+    const auto& bb = at.bary;
     out = {bb[0] * surf.at(surf.tri[f][0]) + bb[1] * surf.at(surf.tri[f][1]) + bb[2] * surf.at(surf.tri[f][2]), f};
     return true;
 }
@@ -384,20 +399,12 @@ bool tutteGrid(const Surface& surf, const std::vector<std::uint32_t>& faces, con
     out.clear();
     for (int j = 1; j < n; ++j)
         for (int i = 1; i < m; ++i) {
-            const Vec2 x{double(i) / m, double(j) / n};
-            double best = -1e300;
-            std::size_t bf = 0;
-            std::array<double, 3> bb{};
-            for (std::size_t f = 0; f < tri.size(); ++f) {
-                const Vec2 &a = uv[tri[f][0]], &b = uv[tri[f][1]], &c = uv[tri[f][2]];
-                const double area = cross2(a, b, c);
-                if (!(area > 0)) continue;
-                const double l0 = cross2(x, b, c) / area, l1 = cross2(a, x, c) / area, l2 = 1 - l0 - l1;
-                const double mn = std::min({l0, l1, l2});
-                if (mn > best) best = mn, bf = f, bb = {l0, l1, l2};
-                if (mn >= 0) break;
-            }
-            if (best < -0.5) return false;
+            const Location at = locateAmong(
+                tri.size(), [&](std::size_t f) { return std::array<Vec2, 3>{uv[tri[f][0]], uv[tri[f][1]], uv[tri[f][2]]}; },
+                {double(i) / m, double(j) / n});
+            if (at.minBary < -0.5) return false;
+            const std::size_t bf = at.triangle;
+            std::array<double, 3> bb = at.bary;
             for (double& b : bb) b = std::max(0.0, b);
             const double sum = bb[0] + bb[1] + bb[2];
             const Vec3 p = (bb[0] / sum) * surf.at(cell[tri[bf][0]]) + (bb[1] / sum) * surf.at(cell[tri[bf][1]]) +
