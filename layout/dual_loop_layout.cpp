@@ -12,11 +12,13 @@
 #include "layout/separation.h"
 #include "layout/triangle_mesh_domain.h"
 
+#include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <deque>
 #include <functional>
 #include <limits>
 #include <numeric>
@@ -38,10 +40,10 @@ std::uint64_t key(std::uint32_t a, std::uint32_t b) { return (std::uint64_t(std:
 /// A separation indicator of either kind (see the header).
 struct Indicator {
     bool cycle = false;
-    SeparationIndicator path;                  ///< pair SI
+    const SeparationIndicator* path = nullptr; ///< pair SI (held by SeparationIndicators or Greedy::extra)
     std::unordered_set<std::uint64_t> crossed; ///< cycle SI: the mesh edges its face chain crosses
-    std::vector<std::uint32_t> cells;          ///< vertices a candidate loop may start from
-    std::vector<std::uint32_t> samples;        ///< a face at each of them (to pick M4 pre-images)
+    std::vector<std::uint32_t> cells;          ///< cycle SI: vertices a candidate loop may start from
+    std::vector<std::uint32_t> samples;        ///< cycle SI: a face at each of them (to pick M4 pre-images)
     bool alive = true;
     bool hopeless = false;                     ///< no cutting loop exists in the arrangement any more
 };
@@ -89,6 +91,11 @@ struct Greedy {
     Base base;
     DualLoopLayoutStats& stats;
     std::vector<Indicator> ind;
+    std::deque<SeparationIndicator> extra; ///< pair SIs from post-validation (stable addresses)
+    /// Per mesh vertex the pair SIs through it (inner vertices; a loop that cuts an SI meets it
+    /// there), in increasing order, and every cycle SI: what cutsOf() has to check.
+    std::vector<std::vector<std::uint32_t>> byCell = std::vector<std::vector<std::uint32_t>>(base.nv);
+    std::vector<std::uint32_t> cycles;
     std::vector<Candidate> cand;
     quadcrust::detail::ProgressPhase* phase = nullptr; ///< reports indicators no longer alive
     /// Propagations by start M4 vertex (found or not), kept across accepted loops while they
@@ -103,17 +110,34 @@ struct Greedy {
         phase->update(dead);
     }
 
+    /// @p si must outlive the greedy run (an element of `pairs` or of `extra`).
     void addPair(const SeparationIndicator& si)
     {
         Indicator in;
-        in.path = si;
-        for (std::size_t p = 1; p + 1 < si.cells.size(); ++p) {
-            const std::uint32_t f = base.faceLeft(si.cells[p], si.cells[p + 1]);
-            if (f == kNoIndex) continue;
-            in.cells.push_back(si.cells[p]);
-            in.samples.push_back(f);
-        }
+        in.path = &si;
+        const std::uint32_t id = std::uint32_t(ind.size());
+        for (std::size_t p = 1; p + 1 < si.cells.size(); ++p)
+            if (byCell[si.cells[p]].empty() || byCell[si.cells[p]].back() != id) byCell[si.cells[p]].push_back(id);
         ind.push_back(std::move(in));
+    }
+
+    /// Vertices a candidate loop of @p in may start from, each with a face to pick M4 pre-images.
+    void startCells(const Indicator& in, std::vector<std::uint32_t>& cells, std::vector<std::uint32_t>& samples) const
+    {
+        if (in.cycle) {
+            cells = in.cells;
+            samples = in.samples;
+            return;
+        }
+        const std::vector<std::uint32_t>& path = in.path->cells;
+        cells.clear();
+        samples.clear();
+        for (std::size_t p = 1; p + 1 < path.size(); ++p) {
+            const std::uint32_t f = base.faceLeft(path[p], path[p + 1]);
+            if (f == kNoIndex || std::find(cells.begin(), cells.end(), path[p]) != cells.end()) continue;
+            cells.push_back(path[p]);
+            samples.push_back(f);
+        }
     }
 
     void addCycle(const std::vector<std::array<std::uint32_t, 2>>& edges)
@@ -129,30 +153,56 @@ struct Greedy {
                     in.samples.push_back(base.faceLeft(e[0], e[1]));
                 }
         }
+        cycles.push_back(std::uint32_t(ind.size()));
         ind.push_back(std::move(in));
     }
 
-    bool cuts(const Indicator& in, const DualLoop& loop) const
+    /// Heuristic I (pair SI) or the Z/2 intersection number (cycle SI); @p lc indexes the loop.
+    bool cuts(const Indicator& in, const LoopCells& lc) const
     {
-        if (!in.cycle) return pairs.estimateCut(builder, loop, in.path).cut;
+        if (!in.cycle) return pairs.touches(lc, *in.path) && pairs.estimateCut(builder, lc, *in.path).cut;
         // Z/2 intersection number of the loop with the face cycle: traversals of crossed edges.
         std::size_t n = 0;
-        const auto& vs = loop.vertices;
+        const auto& vs = lc.loop().vertices;
         for (std::size_t i = 0; i < vs.size(); ++i) n += in.crossed.count(key(vs[i].cell, vs[(i + 1) % vs.size()].cell));
         return n % 2 == 1;
+    }
+    bool cuts(const Indicator& in, const DualLoop& loop) const { return cuts(in, LoopCells(loop, base.nv)); }
+
+    /// The live indicators @p loop cuts, in index order: the pair SIs it meets (byCell) and
+    /// the cycle SIs, checked in parallel.
+    std::vector<std::uint32_t> cutsOf(const DualLoop& loop) const
+    {
+        const LoopCells lc(loop, base.nv);
+        std::vector<char> meets(ind.size(), 0);
+        for (std::uint32_t i : cycles) meets[i] = 1;
+        for (const LoopVertex& v : loop.vertices)
+            for (std::uint32_t i : byCell[v.cell]) meets[i] = 1;
+        std::vector<std::uint32_t> check;
+        for (std::uint32_t i = 0; i < ind.size(); ++i)
+            if (meets[i] && ind[i].alive) check.push_back(i);
+        std::vector<char> hit(check.size(), 0);
+        tbb::parallel_for(tbb::blocked_range<std::size_t>(0, check.size(), 256), [&](const tbb::blocked_range<std::size_t>& r) {
+            for (std::size_t k = r.begin(); k != r.end(); ++k) hit[k] = ind[check[k]].alive && cuts(ind[check[k]], lc);
+        });
+        std::vector<std::uint32_t> out;
+        for (std::size_t k = 0; k < check.size(); ++k)
+            if (hit[k]) out.push_back(check[k]);
+        return out;
     }
 
     /// The candidate of an indicator: the c_α-cheapest loop through one of its vertices that cuts it.
     DualLoop candidateFor(const Indicator& in)
     {
-        std::vector<std::uint32_t> starts;
-        const std::size_t nc = in.cells.size();
+        std::vector<std::uint32_t> starts, cells, samples;
+        startCells(in, cells, samples);
+        const std::size_t nc = cells.size();
         const std::size_t want = opts.maxStartsPerIndicator == 0 ? nc : std::max<std::size_t>(1, opts.maxStartsPerIndicator / 2);
         const std::size_t take = std::min(nc, want);
         for (std::size_t t = 0; t < take; ++t) {
             const std::size_t k = take == nc ? t : (t * nc + nc / 2) / take;
             for (int sheet : {0, 1}) {
-                const std::uint32_t v = builder.m4Vertex(in.cells[k], in.samples[k], sheet);
+                const std::uint32_t v = builder.m4Vertex(cells[k], samples[k], sheet);
                 if (v != kNoIndex && !builder.isBranchPoint(v)) starts.push_back(v);
             }
         }
@@ -271,8 +321,8 @@ struct Greedy {
             }
             Candidate c;
             c.loop = std::move(loop);
-            for (std::uint32_t j = 0; j < ind.size(); ++j)
-                if (ind[j].alive && (j == i || cuts(ind[j], c.loop))) c.cuts.push_back(j);
+            c.cuts = cutsOf(c.loop);
+            if (!std::binary_search(c.cuts.begin(), c.cuts.end(), i)) c.cuts.insert(std::lower_bound(c.cuts.begin(), c.cuts.end(), i), i);
             for (std::uint32_t j : c.cuts) covered[j] = 1;
             cand.push_back(std::move(c));
         }
@@ -298,8 +348,7 @@ struct Greedy {
             invalidateCache(c.loop);
             ++accepted;
             // === 2. SIs it cuts are done.
-            for (std::uint32_t i = 0; i < ind.size(); ++i)
-                if (ind[i].alive && cuts(ind[i], c.loop)) ind[i].alive = false;
+            for (std::uint32_t i : cutsOf(c.loop)) ind[i].alive = false;
             reportProgress();
             // === 3. Candidates that cross it on M2, or cut nothing left, are dropped; so are
             // those that run along it when that costs more now (step 4 builds them afresh, and
@@ -445,9 +494,10 @@ struct Greedy {
                 ok = false;
                 const std::uint32_t a = sing[ss[k]].cell, b = sing[ss[k + 1]].cell;
                 if (!triedPairs.insert({a, b}).second) continue;
-                const SeparationIndicator si = pathInRegion(a, b, r, reg, loopEdges, singular);
+                SeparationIndicator si = pathInRegion(a, b, r, reg, loopEdges, singular);
                 if (si.cells.size() < 3) continue;
-                addPair(si);
+                extra.push_back(std::move(si));
+                addPair(extra.back());
                 ++stats.addedPairIndicators;
                 ++added;
             }
@@ -504,9 +554,13 @@ DualLoopLayout buildOnce(const TriangleMeshDomain& domain, const CrossField& fie
     DualLoopBuilder builder(domain, field, opts.loops);
     st.secondsCoverings = since(t);
     t = Clock::now();
-    const SeparationIndicators pairs(domain, singularities);
+    const SeparationIndicators pairs(domain, singularities, opts.indicators);
     Greedy g(domain, singularities, opts, builder, pairs, st);
-    for (const SeparationIndicator& si : pairs.indicators()) g.addPair(si);
+    for (const SeparationIndicator& si : pairs.indicators()) {
+        g.addPair(si);
+        if (si.a == si.b) ++st.selfPairIndicators;
+        else if (si.homotopyClass > 0) ++st.homotopyIndicators;
+    }
     st.pairIndicators = pairs.indicators().size();
     st.secondsIndicators = since(t);
 
@@ -535,7 +589,7 @@ DualLoopLayout buildOnce(const TriangleMeshDomain& domain, const CrossField& fie
     for (const Indicator& in : g.ind)
         if (in.alive && in.hopeless) {
             ++st.hopelessIndicators;
-            st.adjacentPairIndicators += !in.cycle && in.path.cells.size() < 3;
+            st.adjacentPairIndicators += !in.cycle && in.path->cells.size() < 3;
         }
 
     t = Clock::now();

@@ -5,16 +5,18 @@
 /// primalisation into a layout graph, and removal of loops the valid layout does not need.
 ///
 /// Separation indicators (SIs) are of two kinds here:
-/// - pair SIs: a mesh path between two singularities (SeparationIndicators, heuristic I); the
-///   initial set has one per pair; post-validation adds a path inside a region that still
+/// - pair SIs: a mesh path between two singularities, or from one back to itself
+///   (SeparationIndicators, heuristic I). The initial set has, on genus g, 2g + 1 per pair (the
+///   shortest path and the classes of the adapted homotopy basis [EW05]) and 2g self-pairs
+///   H(A, a, a) per singularity (heuristic II; DualLoopLayoutOptions::indicators), so that
+///   singularities close to each other only through a handle are separated too and regions
+///   become discs in the greedy steps; post-validation adds a path inside a region that still
 ///   holds two singularities;
 /// - cycle SIs: a closed chain of faces inside a region that is not a disc (a generator of the
 ///   region's first homology from a tree–cotree decomposition, after Erickson and Whittlesey
-///   [EW05]); a loop cuts it if it crosses it an odd number of times. They stand in for the
-///   self-pairs H(A, a, a) and the 2g further classes per pair that the thesis builds up front:
-///   those are not built here, so on genus g > 0 the disc condition (D4) is reached through
-///   post-validation only (and on a surface without singularities, e.g. a torus, only so).
-///
+///   [EW05]), added by post-validation; a loop cuts it if it crosses it an odd number of times.
+///   With the self-pairs they are rarely needed; they are what reaches the disc condition (D4)
+///   on a surface without singularities (e.g. a torus).
 /// Singularities that no loop can separate (e.g. two on one mesh edge: their SI has no inner
 /// vertex to start a loop from) end up merged in one node (QuadLayoutGraph::mergedSingularities);
 /// the layout stays valid. The thesis splits such edges first; here the mesh is refined only
@@ -34,6 +36,7 @@
 
 #include "layout/dual_loops.h"
 #include "layout/primalize.h"
+#include "layout/separation.h"
 #include "layout/singularities.h"
 
 #include <cstddef>
@@ -52,6 +55,14 @@ class TriangleMeshDomain;
 /// @brief Options for buildDualLoopLayout().
 struct DualLoopLayoutOptions {
     DualLoopOptions loops;
+    /// The initial pair SIs: with SeparationOptions::homotopyBasis (heuristic II, the default),
+    /// 2g + 1 per pair and 2g self-pairs per singularity on genus g, else one shortest path per
+    /// pair. Measured on the shared models (patches without → with): joint 49 → 29, bob_small
+    /// 11 → 10, casting (genus 9, 120 120 SIs) 456 → 481; block, 3holes, fertility,
+    /// rocker-arm unchanged; eight reaches disc regions without post-validation (no cycle SIs).
+    /// Stage 2 takes up to 1.7x as long (casting), mostly the cut tests of the extra SIs. The
+    /// self-pairs changed no arrangement there (the loops that cut the pair classes cut them).
+    SeparationOptions indicators;
     /// Candidate search: front propagations per SI at most (two M4 pre-images per vertex,
     /// the vertices evenly spaced along the SI). 0 = every vertex. On the shared models 16
     /// gives the same layouts as 48 (3holes, block, fertility, rocker-arm) in about 2/3 of
@@ -86,7 +97,9 @@ struct DualLoopLayoutOptions {
 
 /// @brief Counters and timings of one run (seconds are wall clock).
 struct DualLoopLayoutStats {
-    std::size_t pairIndicators = 0;     ///< initial pair SIs
+    std::size_t pairIndicators = 0;     ///< initial pair SIs (all classes)
+    std::size_t homotopyIndicators = 0; ///< of these: classes 1..2g of pairs a ≠ b
+    std::size_t selfPairIndicators = 0; ///< of these: self-pairs
     std::size_t addedPairIndicators = 0; ///< pair SIs from post-validation
     std::size_t cycleIndicators = 0;    ///< cycle SIs from post-validation
     /// SIs left uncut because no loop cuts them (of these, how many join two singularities
