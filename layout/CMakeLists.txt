@@ -27,6 +27,8 @@ add_library(quadcrust_layout STATIC
   aligned_param.cpp
   layout_embedding.cpp
   quad_extraction.cpp
+  # [P] point domain over the crust
+  crust_samples.cpp
 )
 add_library(quadcrust::layout ALIAS quadcrust_layout)
 target_include_directories(quadcrust_layout PUBLIC ${PROJECT_SOURCE_DIR})

@@ -9,6 +9,7 @@
 #include "io/errors.h"
 #include "layout/detail/vec.h"
 #include "layout/triangle_mesh_domain.h"
+#include "layout/detail/union_find.h"
 #include "voxel/crust.h"
 
 #include <Eigen/Eigenvalues>
@@ -788,9 +789,43 @@ PointDomain::PointDomain(const io::RawGeometry& geom, const PointDomainOptions& 
     // === Manifold: fill small holes, keep one fan per point (twice: dropping opens holes),
     // then once more with folded ears for the holes convex ears cannot close.
     m.normals = nrm;
-    for (int pass = 0; pass < 3; ++pass) {
-        m.stats.filled += m.fillHoles(cx, pos, opts.maxHoleEdges, pass == 2);
-        m.stats.droppedFans += m.dropExtraFans(cx, n);
+    // Further folded passes while they still change something: on resampled crusts (creases of
+    // CAD soups) the last drop opens three-edge holes the next fill closes. A complex that is
+    // closed after the third pass is left as it was.
+    for (int pass = 0; pass < 8; ++pass) {
+        const std::size_t filled = m.fillHoles(cx, pos, opts.maxHoleEdges, pass >= 2);
+        const std::size_t dropped = m.dropExtraFans(cx, n);
+        m.stats.filled += filled;
+        m.stats.droppedFans += dropped;
+        if (pass >= 2 && filled == 0 && dropped == 0) break;
+    }
+
+    // === Open components far smaller than the largest are flaps left where rings disagreed (at
+    // the creases of resampled CAD soups): dropped. Closed components are surfaces and stay, so
+    // a complex without boundary is never changed here.
+    if (opts.minOpenComponentFraction > 0) {
+        detail::UnionFind uf(n);
+        for (std::size_t i = 0; i < cx.tris.size(); ++i)
+            if (cx.alive[i]) uf.unite(cx.tris[i][0], cx.tris[i][1]), uf.unite(cx.tris[i][0], cx.tris[i][2]);
+        std::unordered_map<std::uint32_t, std::size_t> size, open;
+        for (std::size_t i = 0; i < cx.tris.size(); ++i) {
+            if (!cx.alive[i]) continue;
+            const Tri& t = cx.tris[i];
+            const std::uint32_t r = uf.find(t[0]);
+            ++size[r];
+            for (int k = 0; k < 3; ++k)
+                if (!cx.used.count(directed(t[(k + 1) % 3], t[k]))) ++open[r];
+        }
+        std::size_t largest = 0;
+        for (const auto& [r, c] : size) largest = std::max(largest, c);
+        for (std::size_t i = 0; i < cx.tris.size(); ++i) {
+            if (!cx.alive[i]) continue;
+            const std::uint32_t r = uf.find(cx.tris[i][0]);
+            if (open.count(r) && double(size[r]) < opts.minOpenComponentFraction * double(largest)) {
+                cx.drop(i);
+                ++m.stats.droppedFlaps;
+            }
+        }
     }
 
     // === Triangles in breadth-first order over shared edges (OpenMesh inserts a connected

@@ -77,6 +77,9 @@ struct PointDomainOptions {
     /// Neighbours seen more steeply than this above or below a point's tangent plane (degrees)
     /// do not enter its ring (another layer rather than this sheet).
     double maxElevationDeg = 75;
+    /// Open components of the complex with fewer triangles than this fraction of the largest
+    /// component are dropped (flaps at creases where rings disagree); closed components stay.
+    double minOpenComponentFraction = 0.01;
 };
 
 /// @brief What PointDomain built, for reports and tests.
@@ -93,6 +96,7 @@ struct PointDomainStats {
     std::size_t filled = 0;          ///< triangles added by filling small holes
     std::size_t filledHoles = 0;     ///< holes filled
     std::size_t droppedFans = 0;     ///< triangles dropped to make every point one fan
+    std::size_t droppedFlaps = 0;    ///< triangles of small open components dropped
     std::size_t triangles = 0;       ///< triangles of the final complex (= samples)
     std::size_t unusedPoints = 0;    ///< representative points no triangle uses (no cell)
 };

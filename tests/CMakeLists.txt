@@ -47,6 +47,7 @@ quadcrust_add_test(voxel_voxelize_test SOURCES voxel/voxelize_test.cpp LIBS quad
 # --- layout
 quadcrust_add_test(layout_triangle_mesh_domain_test SOURCES layout/triangle_mesh_domain_test.cpp LIBS quadcrust::layout)
 quadcrust_add_test(layout_point_domain_test SOURCES layout/point_domain_test.cpp LIBS quadcrust::layout TBB::tbb)
+quadcrust_add_test(layout_crust_samples_test SOURCES layout/crust_samples_test.cpp LIBS quadcrust::layout)
 quadcrust_add_test(layout_curvature_test     SOURCES layout/curvature_test.cpp     LIBS quadcrust::layout TBB::tbb)
 quadcrust_add_test(layout_cross_field_test   SOURCES layout/cross_field_test.cpp   LIBS quadcrust::layout TBB::tbb)
 quadcrust_add_test(layout_singularities_test SOURCES layout/singularities_test.cpp LIBS quadcrust::layout TBB::tbb nlohmann_json::nlohmann_json)

@@ -20,6 +20,7 @@
 #include "tools/cli_context.h"
 #include "tools/field_options.h"
 #include "tools/layout_domain.h"
+#include "tools/memory_budget.h"
 #include "tools/layout_job.h"
 #include "tools/render.h"
 
@@ -289,7 +290,9 @@ void runLayoutJob(Context& ctx, const LayoutArgs& a)
     // === Stage 1, as `quadcrust field` runs it.
     io::RawGeometry geom = ctx.readGeometry(a.input);
     if (geom.sourcePath.empty()) geom.sourcePath = a.input;
-    Stage1 stage1 = runLayoutStage1(ctx, geom, a.field, a.domain);
+    LayoutDomainArgs da = a.domain;
+    if (!a.memoryBudget.empty()) da.memoryBudget = parseMemorySize(a.memoryBudget);
+    Stage1 stage1 = runLayoutStage1(ctx, geom, a.field, da);
     const layout::TriangleMeshDomain* domain = &stage1.mesh();
     const layout::CrossField& field = stage1.field;
     const layout::SingularityReport& sing = stage1.singularities;
@@ -355,9 +358,9 @@ void runLayoutJob(Context& ctx, const LayoutArgs& a)
     ctx.result["input"] = a.input;
     ctx.result["output"] = a.output;
     ctx.result["stage"] = a.stage;
-    ctx.result["domain"] = stage1.points ? "points" : "mesh";
+    ctx.result["domain"] = stage1.overCrust ? "crust" : stage1.points ? "points" : "mesh";
     ctx.result["samples"] = domain->cellCount();
-    ctx.result["bridge_cells"] = 0; // no crust restricts the point domain yet
+    if (!ctx.result.contains("bridge_cells")) ctx.result["bridge_cells"] = 0; // no crust built
     ctx.result["faces"] = domain->sampleCount();
     ctx.result["singularities"] = sing.nodes.size();
     ctx.result["loops"] = L.loops.size();
@@ -503,11 +506,31 @@ void addLayoutCommand(CLI::App& app, Context& ctx)
     cmd->add_option("-o,--output", a->output, "Layout file (.obj): nodes, arcs and loops")->required();
     cmd->add_option("--stage", a->stage, "Last stage to run: connectivity (stage 2) or embedding (stage 3)")
         ->capture_default_str();
-    cmd->add_option("--domain", a->domain,
+    cmd->add_option("--domain", a->domain.choice,
                     "Surface domain: mesh (clean closed manifold triangle meshes), points (the input's\n"
-                    "vertices, any input), auto (mesh where it applies, else points)")
+                    "vertices where they close, else the crust), crust (the input's crust, whose bridges\n"
+                    "close holes and gaps: a point cloud's points plus bridge samples, else the crust's\n"
+                    "closed hull on the input), auto (mesh where it applies, else points)")
         ->capture_default_str()
-        ->check(CLI::IsMember({"auto", "mesh", "points"}));
+        ->check(CLI::IsMember({"auto", "mesh", "points", "crust"}));
+    cmd->add_option("--samples", a->domain.samples,
+                    "Domain over the crust: about this many samples of a polygon input (sets the voxel\n"
+                    "size; 0 = twice the input's vertices, between 200 and 6000)")
+        ->capture_default_str()
+        ->check(CLI::Range(std::int64_t(0), std::int64_t(10000000)));
+    cmd->add_option("--resolution", a->domain.resolution,
+                    "Domain over the crust: voxels along the longest side (instead of --samples)")
+        ->check(CLI::Range(std::int64_t(1), std::int64_t(1) << 20));
+    cmd->add_option("--voxel-size", a->domain.voxelSize,
+                    "Domain over the crust: voxel size in model units (instead of --samples)")
+        ->check(CLI::PositiveNumber);
+    cmd->add_option("--close-gaps", a->domain.closeGaps,
+                    "Domain over the crust: close gaps and holes up to W (model units), W% of the\n"
+                    "diagonal, or auto (twice the point spacing); default: 3% of the diagonal, for point\n"
+                    "clouds at least twice their spacing");
+    cmd->add_option("--memory-budget", a->memoryBudget,
+                    "Peak memory allowed for the crust (e.g. 4G); refused before the crust is built if\n"
+                    "it cannot be met");
     cmd->add_option("--param", a->param,
                     "Stage 3: write the mesh with the parameterisation: .obj = per-corner texture coordinates\n"
                     "of the global map; .ply = per vertex its patch (`patch`) and (u, v) in [0,1]^2 in it");
@@ -544,6 +567,13 @@ void addLayoutCommand(CLI::App& app, Context& ctx)
             throw CLI::ValidationError("--param", "must end in .obj or .ply, got '" + a->param + "'");
         if (!a->quads.empty() && lowerExtensionOf(a->quads) != "obj")
             throw CLI::ValidationError("--quads", "must end in .obj, got '" + a->quads + "'");
+        if (!a->memoryBudget.empty()) {
+            try {
+                parseMemorySize(a->memoryBudget);
+            } catch (const std::invalid_argument& e) {
+                throw CLI::ValidationError("--memory-budget", e.what());
+            }
+        }
         if (lowerExtensionOf(a->output) != "obj")
             throw CLI::ValidationError("--output", "must end in .obj, got '" + a->output + "'");
         ctx.run = [&ctx, a] { runLayoutJob(ctx, *a); };

@@ -41,6 +41,7 @@ void addFieldOptions(CLI::App* cmd, FieldArgs& a);
 struct Stage1 {
     std::unique_ptr<layout::TriangleMeshDomain> domain; ///< the mesh domain (null when `points` is set)
     std::unique_ptr<layout::PointDomain> points;        ///< the point domain, when stage 1 ran on one
+    bool overCrust = false;                             ///< `points` is over the crust's samples
     layout::CrossField field;
     layout::SingularityReport singularities;
 

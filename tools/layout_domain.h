@@ -8,6 +8,7 @@
 
 #include "tools/field_options.h"
 
+#include <cstdint>
 #include <string>
 
 namespace quadcrust::io {
@@ -16,16 +17,38 @@ struct MeshStats;
 
 namespace quadcrust::tools {
 
+/// @brief How `layout` builds its domain (`--domain`, and the crust options of the point domain).
+struct LayoutDomainArgs {
+    std::string choice = "auto"; ///< auto, mesh, points or crust
+    /// Samples the crust should give the domain (sets the voxel size when neither voxelSize nor
+    /// resolution is given); 0 = twice the input's vertices, between 200 and 6000.
+    std::int64_t samples = 0;
+    double voxelSize = 0;        ///< --voxel-size (0 = from samples or resolution)
+    std::int64_t resolution = 0; ///< --resolution (0 = from samples)
+    std::string closeGaps;       ///< --close-gaps W|W%|auto (empty: the layout default)
+    std::uint64_t memoryBudget = 0; ///< --memory-budget in bytes (0 = none), for the crust
+};
+
 /// @brief Whether @p s describes a clean closed manifold mesh the mesh domain takes: faces,
 /// not a soup, no non-manifold vertex, no boundary edge, consistently oriented, no degenerate face.
 bool isCleanClosedMesh(const io::MeshStats& s);
 
-/// @brief Stage 1 of `layout` on the domain @p choice ("auto", "mesh" or "points") selects for
-/// @p geom; "auto" takes the mesh domain when isCleanClosedMesh(), else the point domain.
+/// @brief Stage 1 of `layout` on the domain @p d.choice selects for @p geom:
+/// - "mesh": the triangle-mesh domain (clean closed manifold meshes only);
+/// - "points": the point domain over the input's vertices; where that complex stays open, the
+///   domain over the crust (see "crust");
+/// - "crust": over the crust (gaps closed by bridges, voxel size for about d.samples samples):
+///   point input the point domain over the crust's samples (layout::sampleCrust: the input
+///   points plus samples on the bridges), polygon input the crust's hull (layout::crustHull),
+///   a closed triangle mesh on the input;
+/// - "auto": "mesh" when isCleanClosedMesh(), else "points".
+/// Adds the JSON keys of the crust where one was built (`bridge_cells`, `crust` {kind,
+/// voxel_size, close_gaps, solid_cells, bridge_cells, and input_points, bridge_samples or
+/// hull_vertices, hull_faces, cavity_cells, held_back}); Stage1::overCrust tells.
 /// @throw InputError (one line naming geom.sourcePath) when "mesh" is forced on input that is
-/// not a clean closed manifold mesh, when the point domain cannot be built (too few or
-/// degenerate points), or when its complex is open (boundary loops and edges are named):
-/// stage 2 needs a closed surface.
-Stage1 runLayoutStage1(Context& ctx, const io::RawGeometry& geom, const FieldArgs& a, const std::string& choice);
+/// not a clean closed manifold mesh, or when the domain cannot be built (too few or degenerate
+/// points, a crust too small or too large for the hull), or a point domain stays open
+/// (boundary loops and edges are named).
+Stage1 runLayoutStage1(Context& ctx, const io::RawGeometry& geom, const FieldArgs& a, const LayoutDomainArgs& d);
 
 } // namespace quadcrust::tools

@@ -7,6 +7,7 @@
 #include "layout/dual_loop_layout.h"
 #include "layout/layout_embedding.h"
 #include "tools/field_options.h"
+#include "tools/layout_domain.h"
 
 #include <string>
 
@@ -16,7 +17,9 @@ class Context;
 
 /// @brief What `quadcrust layout` was asked (the command line's options, defaults as there).
 struct LayoutArgs {
-    std::string input, output, preview, stage = "embedding", param, domain = "auto", quads;
+    std::string input, output, preview, stage = "embedding", param, quads;
+    LayoutDomainArgs domain; ///< --domain and the crust options of the point domain
+    std::string memoryBudget; ///< --memory-budget SIZE (empty: none)
     double quadSize = 0;
     FieldArgs field;
     double alpha = layout::DualLoopOptions{}.alpha;

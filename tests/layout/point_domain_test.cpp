@@ -222,13 +222,15 @@ TEST(PointDomain, WithoutTheCocircularToleranceTheGridTorusFallsApart)
 {
     // The negative of the test above: each corner of a near-cocircular quad then picks the
     // diagonal not through itself, few triangles get three votes and the complex is riddled
-    // with holes (measured χ = 22 instead of 0).
+    // with holes (measured χ = 22 instead of 0 before small open flaps were dropped; now the
+    // flaps go, a quarter of the points keep no triangle and the rest is open).
     PointDomainOptions o;
     o.cocircularTolerance = 0;
     const PointDomain d(pointsOf(io::makeTorus(1.0, 0.35, 64, 24)), o);
     printStats("torus grid, no cocircular tolerance", d);
-    EXPECT_NE(d.eulerCharacteristic(), 0);
+    EXPECT_GT(d.boundaryLoops(), 0u);
     EXPECT_GT(boundaryCells(d), 0u);
+    EXPECT_GT(d.stats().unusedPoints, 64u * 24u / 10u);
 }
 
 TEST(PointDomain, GradientOfALinearFunctionIsItsTangentialPart)

@@ -1,15 +1,18 @@
 // SPDX-License-Identifier: MPL-2.0
 /// @file shapes.h
 /// @brief Analytic test shapes for the layout suites that io/synthetic.h does not provide:
-/// a subdivided cube (8 corners of curvature π/2) and an open cylinder (known rulings).
+/// a subdivided cube (8 corners of curvature π/2), an open cylinder (known rulings) and a
+/// sphere with a hole.
 #pragma once
 
 #include "io/raw_geometry.h"
+#include "io/synthetic.h"
 
 #include <cmath>
 #include <cstdint>
 #include <map>
 #include <tuple>
+#include <vector>
 
 namespace quadcrust::test {
 
@@ -72,6 +75,30 @@ inline io::RawGeometry makeCylinder(double R, double H, std::uint32_t nu, std::u
             g.addTriangle(id(i, j), id(i + 1, j), id(i + 1, j + 1));
             g.addTriangle(id(i, j), id(i + 1, j + 1), id(i, j + 1));
         }
+    g.fileFaces = g.faceCount();
+    return g;
+}
+
+/// @brief The UV sphere of radius 1 (@p nu × @p nv, io::makeSphere) without the faces whose
+/// centroid lies above @p capZ, and without the vertices only those faces used (loose vertices
+/// would still be samples of the surface).
+inline io::RawGeometry makeHoledSphere(std::uint32_t nu, std::uint32_t nv, double capZ)
+{
+    const io::RawGeometry full = io::makeSphere(1.0, nu, nv);
+    io::RawGeometry g;
+    std::vector<std::uint32_t> id(full.vertexCount(), UINT32_MAX);
+    auto vertex = [&](std::uint32_t v) {
+        if (id[v] == UINT32_MAX) {
+            id[v] = std::uint32_t(g.positions.size());
+            g.positions.push_back(full.positions[v]);
+        }
+        return id[v];
+    };
+    for (std::size_t f = 0; f < full.faceCount(); ++f) {
+        const std::uint32_t* v = full.faceBegin(f);
+        if (full.positions[v[0]][2] + full.positions[v[1]][2] + full.positions[v[2]][2] <= 3 * capZ)
+            g.addTriangle(vertex(v[0]), vertex(v[1]), vertex(v[2]));
+    }
     g.fileFaces = g.faceCount();
     return g;
 }

@@ -18,6 +18,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <string>
 #include <vector>
 
@@ -92,7 +93,8 @@ test::TimedResult runLayout(const std::string& input, const std::string& out, co
 /// A successful run with a valid layout on the domain @p domain, whose counts satisfy Euler's
 /// formula for @p chi (as the domain reports it and as the caller knows it), with quad
 /// patches only (4P = 2A); the OBJ holds one point per node.
-nlohmann::json expectValid(const test::TimedResult& r, const std::string& out, const char* domain, long chi)
+nlohmann::json expectValid(const test::TimedResult& r, const std::string& out, const char* domain, long chi,
+                           bool bridges = false)
 {
     EXPECT_TRUE(r.status.exited && r.status.exitCode == 0) << test::describe(r.status) << ": " << r.err;
     if (r.status.exitCode != 0) return {};
@@ -104,7 +106,8 @@ nlohmann::json expectValid(const test::TimedResult& r, const std::string& out, c
     EXPECT_EQ(nodes - arcs + patches, chi);
     EXPECT_GT(patches, 0);
     EXPECT_EQ(4 * patches, 2 * arcs);
-    EXPECT_EQ(j["bridge_cells"], 0);
+    if (bridges) EXPECT_GT(j["bridge_cells"], 0);
+    else EXPECT_EQ(j["bridge_cells"], 0);
     EXPECT_TRUE(j.contains("samples"));
     const io::RawGeometry g = io::read(out);
     EXPECT_EQ(g.report.pointElements, std::uint64_t(nodes));
@@ -239,5 +242,35 @@ TEST(LayoutPointsCli, OneAndTwoThreadsGiveByteIdenticalLayouts)
         ASSERT_FALSE(bytes.empty());
         if (first.empty()) first = bytes;
         else EXPECT_TRUE(bytes == first) << "--threads " << threads << " changed the layout";
+    }
+}
+
+/// The UV sphere with its cap above z = 0.9 cut away (a hole of diameter 0.87, a quarter of
+/// the diagonal). Over the crust with gaps closed up to 1.0 the bridges span the hole and the
+/// layout of the crust's hull is valid with χ = 2; with the default gap width (3% of the
+/// diagonal) no bridge forms.
+TEST(LayoutPointsCli, HoledSphereClosesOverItsCrust)
+{
+    const std::string dir = test::tempDir();
+    const std::string in = dir + "/holed_sphere.obj", out = dir + "/holed_layout.obj";
+    io::writeObj(in, test::makeHoledSphere(48, 24, 0.9));
+    const nlohmann::json j = expectValid(runLayout(in, out,
+                                                   {"--stage", "connectivity", "--domain", "crust", "--close-gaps",
+                                                    "1.0", "--voxel-size", "0.08"},
+                                                   dir),
+                                         out, "crust", 2, true);
+    if (!j.is_null()) {
+        EXPECT_EQ(j["crust"]["kind"], "hull");
+        EXPECT_EQ(j["samples"], j["crust"]["hull_vertices"]);
+        EXPECT_GT(j["crust"]["hull_vertices"], 1000);
+    }
+    // The default gap width leaves the hole to the point domain's own hole filling: no bridge.
+    const auto r = runLayout(in, out, {"--stage", "connectivity", "--domain", "crust", "--voxel-size", "0.08"}, dir);
+    ASSERT_TRUE(r.status.exited) << test::describe(r.status);
+    if (r.status.exitCode == 0) {
+        const nlohmann::json d = nlohmann::json::parse(r.out);
+        EXPECT_EQ(d["bridge_cells"], 0);
+    } else {
+        EXPECT_EQ(r.status.exitCode, 3) << r.err;
     }
 }
