@@ -85,9 +85,13 @@ struct CellPoints {
     int sweeps = 0;
 };
 
+/// @throw InputError naming @p what when the crust has no records or no cells.
 CellPoints computeCellPoints(const io::RawGeometry& geom, const voxel::Crust& crust, bool normals,
-                             const CrustSampleOptions& opts)
+                             const CrustSampleOptions& opts, const std::string& what)
 {
+    if (!crust.hasFaceRecords() || !crust.hasVertexRecords())
+        throw InputError(geom.sourcePath, what + ": the crust was built without face and vertex records");
+    if (crust.cellCount() == 0) throw InputError(geom.sourcePath, what + ": the crust is empty");
     const voxel::GridSpec& grid = crust.grid();
     const double lambda = grid.voxelSize;
     CellPoints cp;
@@ -181,16 +185,12 @@ CellPoints computeCellPoints(const io::RawGeometry& geom, const voxel::Crust& cr
 CrustSamples sampleCrust(const io::RawGeometry& geom, const voxel::Crust& crust, const CrustSampleOptions& opts)
 {
     using namespace geodesy;
-    const std::string& file = geom.sourcePath;
-    if (!crust.hasFaceRecords() || !crust.hasVertexRecords())
-        throw InputError(file, "crust samples: the crust was built without face and vertex records");
-    if (crust.cellCount() == 0) throw InputError(file, "crust samples: the crust is empty");
     const voxel::GridSpec& grid = crust.grid();
     const double lambda = grid.voxelSize;
     const bool pointInput = geom.faceCount() == 0;
     const bool keepPoints = pointInput && opts.keepInputPoints;
     const bool normals = pointInput && geom.hasNormals();
-    CellPoints cp = computeCellPoints(geom, crust, normals, opts);
+    CellPoints cp = computeCellPoints(geom, crust, normals, opts, "crust samples");
     const std::size_t n = cp.cells.size();
     const auto& pos = cp.pos;
     const auto& nrm = cp.nrm;
@@ -245,12 +245,9 @@ CrustHull crustHull(const io::RawGeometry& geom, const voxel::Crust& crust, cons
 {
     using namespace geodesy;
     const std::string& file = geom.sourcePath;
-    if (!crust.hasFaceRecords() || !crust.hasVertexRecords())
-        throw InputError(file, "crust hull: the crust was built without face and vertex records");
-    if (crust.cellCount() == 0) throw InputError(file, "crust hull: the crust is empty");
     const voxel::GridSpec& grid = crust.grid();
     const double lambda = grid.voxelSize;
-    const CellPoints cp = computeCellPoints(geom, crust, false, opts);
+    const CellPoints cp = computeCellPoints(geom, crust, false, opts, "crust hull");
     CrustHull out;
     CrustHullStats& st = out.stats;
 
