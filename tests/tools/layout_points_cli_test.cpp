@@ -274,3 +274,26 @@ TEST(LayoutPointsCli, HoledSphereClosesOverItsCrust)
         EXPECT_EQ(r.status.exitCode, 3) << r.err;
     }
 }
+
+/// A range scan with holes (stanford-bunny_zipper: 5 boundary loops) and a CAD soup
+/// (conrod.stl: 5152 inconsistently oriented edges) give valid genus-0 layouts over the hull of
+/// their crust; a single range image (stanford_bun000) is an open surface and is refused with
+/// one line.
+TEST(LayoutPointsCli, SharedScanAndSoupCloseOverTheirCrust)
+{
+    const std::string data = test::sharedDataDir();
+    if (data.empty()) return;
+    const std::string dir = test::tempDir();
+    for (const char* name : {"scans/stanford-bunny_zipper.obj", "soups/conrod.stl"}) {
+        SCOPED_TRACE(name);
+        const std::string in = data + "/" + name, out = dir + "/shared_layout.obj";
+        const nlohmann::json j = expectValid(runLayout(in, out, {"--stage", "connectivity"}, dir), out, "crust", 2, true);
+        if (j.is_null()) continue;
+        EXPECT_EQ(j["crust"]["kind"], "hull");
+        EXPECT_GT(j["crust"]["cavity_cells"], 0);
+        EXPECT_GT(j["patches"], 50);
+        std::filesystem::remove(out);
+    }
+    expectRefused(data + "/scans/stanford_bun000.ply", {"--stage", "connectivity"},
+                  {"point domain", "encloses no volume", "open surface"}, dir);
+}
