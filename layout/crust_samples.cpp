@@ -423,7 +423,7 @@ CrustHull crustHull(const io::RawGeometry& geom, const voxel::Crust& crust, cons
         const Vec3 pa = position(a);
         const Vec3 cr = cross(position(bb) - pa, position(c) - pa);
         const double len = norm(cr);
-        return len > 1e-6 * lambda * lambda ? dot(cr, n) / len : -1.0;
+        return len > 1e-3 * lambda * lambda ? dot(cr, n) / len : -1.0;
     };
     constexpr double kMinFacing = 0.1;
     for (int round = 0; round < 32; ++round) {
@@ -487,7 +487,7 @@ CrustHull crustHull(const io::RawGeometry& geom, const voxel::Crust& crust, cons
             }
             return bestQ;
         };
-        const double minArea = 1e-6 * lambda * lambda;
+        const double minArea = 1e-3 * lambda * lambda;
         for (int step = 0; step < opts.hullSmoothingSteps; ++step) {
             std::vector<Vec3> Q = P;
             for (std::uint32_t v = 0; v < nv; ++v) {
