@@ -118,7 +118,7 @@ void crustDomain(Context& ctx, const io::RawGeometry& geom, const LayoutDomainAr
         vr = voxel::voxelize(geom, vo);
     } catch (const voxel::MemoryBudgetError& e) {
         throw CLI::ValidationError("--memory-budget", formatMemorySize(d.memoryBudget) +
-                                                          " is too small: the crust of the point domain needs " +
+                                                          " is too small: the layout's crust needs " +
                                                           (e.lowerBound() ? "more than " : "at least ") +
                                                           formatMemorySize(e.needed()));
     }

@@ -297,3 +297,32 @@ TEST(LayoutPointsCli, SharedScanAndSoupCloseOverTheirCrust)
     expectRefused(data + "/scans/stanford_bun000.ply", {"--stage", "connectivity"},
                   {"point domain", "encloses no volume", "open surface"}, dir);
 }
+
+/// --memory-budget limits the crust build: a budget below the process' own footprint is
+/// refused before anything is built (usage error, one line naming the option, no output); a
+/// generous one changes nothing.
+TEST(LayoutPointsCli, MemoryBudgetRefusesACrustThatCannotFit)
+{
+    const std::string dir = test::tempDir();
+    const std::string in = dir + "/holed_sphere.obj", out = dir + "/budget_layout.obj";
+    io::writeObj(in, test::makeHoledSphere(48, 24, 0.9));
+    const std::vector<std::string> args = {"--stage", "connectivity", "--domain", "crust", "--voxel-size", "0.08",
+                                           "--close-gaps", "1.0"};
+    auto with = [&](const char* budget) {
+        std::vector<std::string> a = args;
+        a.insert(a.end(), {"--memory-budget", budget});
+        return a;
+    };
+    const auto before = test::listDir(dir);
+    const auto small = runLayout(in, out, with("8M"), dir);
+    EXPECT_TRUE(small.status.exited && small.status.exitCode == 2) << test::describe(small.status) << ": " << small.err;
+    EXPECT_EQ(std::count(small.err.begin(), small.err.end(), '\n'), 1) << small.err;
+    EXPECT_NE(small.err.find("--memory-budget"), std::string::npos) << small.err;
+    EXPECT_EQ(test::listDir(dir), before);
+    const auto plain = runLayout(in, out, args, dir), large = runLayout(in, out, with("8G"), dir);
+    ASSERT_EQ(plain.status.exitCode, 0) << plain.err;
+    ASSERT_EQ(large.status.exitCode, 0) << large.err;
+    const nlohmann::json a = nlohmann::json::parse(plain.out), b = nlohmann::json::parse(large.out);
+    EXPECT_EQ(a["patches"], b["patches"]);
+    EXPECT_EQ(a["samples"], b["samples"]);
+}
