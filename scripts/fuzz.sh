@@ -4,9 +4,11 @@
 # Findings (crash-*, leak-*, timeout-*, oom-*) are left in $FUZZ_BUILD/findings/<format>/.
 #   scripts/fuzz.sh [SECONDS] [FORMAT...]     e.g. scripts/fuzz.sh 300 vdb ply
 # Format vdb-payload (not in the default list): crafted crusts, i.e. mutations given a valid
-# trailer so that they reach OpenVDB's stream parser (see tests/fuzz/fuzz_vdb.cpp). OpenVDB's
-# parser trusts the file, so this run keeps going after a finding (-fork=1 -ignore_*) and
-# collects them all; known leaks inside OpenVDB are suppressed (tests/fuzz/lsan_openvdb.supp).
+# trailer so that they get past the checksum to readCrustVdb's stream check and, if they pass
+# it, to OpenVDB's stream parser (see tests/fuzz/fuzz_vdb.cpp). The run keeps going after a
+# finding (-fork=1 -ignore_*) and collects them all. No leak is suppressed: the stream check
+# rejects the repeated and truncated root children that made OpenVDB leak
+# (tests/fuzz/lsan_openvdb.supp stays for runs of older builds: LSAN_OPTIONS=suppressions=...).
 # FUZZ_BUILD (default build-fuzz) is the build folder; QUADCRUST_DATA the shared data folder;
 # QUADCRUST_CLI an already built quadcrust for writing the .vdb seeds (default: build it in FUZZ_BUILD).
 set -euo pipefail
@@ -45,7 +47,7 @@ for fmt in $FORMATS; do
     done
     runner=$B/fuzz/fuzz_vdb
     if [ "$fmt" = vdb-payload ]; then
-      export QUADCRUST_FUZZ_VDB=payload LSAN_OPTIONS=suppressions=$PWD/tests/fuzz/lsan_openvdb.supp:print_suppressions=0
+      export QUADCRUST_FUZZ_VDB=payload
       extra=(-fork=1 -ignore_crashes=1 -ignore_ooms=1 -ignore_timeouts=1)
     else
       unset QUADCRUST_FUZZ_VDB LSAN_OPTIONS
@@ -62,6 +64,8 @@ for fmt in $FORMATS; do
        >"$B/fuzz_$fmt.log" 2>&1 || [ -n "$(ls -A "$findings")" ]; then
     echo "fuzz: $fmt FOUND A PROBLEM, see $B/fuzz_$fmt.log and $findings/"; status=1
   fi
-  grep -E "stat::number_of_executed_units|stat::peak_rss_mb" "$B/fuzz_$fmt.log" | tr '\n' ' '; echo
+  # -fork=1 prints no final stats; its last status line has the execs.
+  { grep -E "stat::number_of_executed_units|stat::peak_rss_mb" "$B/fuzz_$fmt.log" ||
+    grep -E "^#[0-9]+: " "$B/fuzz_$fmt.log" | tail -1; } | tr '\n' ' ' || true; echo
 done
 exit $status

@@ -14,6 +14,10 @@
 /// - after the OpenVDB stream, a 24-byte trailer ("QCRUST01", payload length, FNV-1a 64 of the
 ///   payload; little-endian) that readCrustVdb checks before OpenVDB parses anything, so that a
 ///   truncated or damaged file is an InputError rather than a crash or a huge allocation.
+///   It then walks the stream itself and accepts only the layout writeCrustVdb produces (OpenVDB
+///   file format 224, the grids above, mask compression, no active tiles, every length and
+///   count consistent with the bytes there), so that a crafted file with a recomputed trailer is
+///   an InputError too.
 #pragma once
 
 #include "voxel/crust.h"
@@ -58,7 +62,8 @@ void writeCrustVdb(const std::string& path, const Crust& crust, const CrustFileI
 /// @brief Reads a crust written by writeCrustVdb(). Without @p geom the crust has no records.
 /// With @p geom, the input is rasterised again on the stored grid (records per @p opts) and the
 /// bridge cells of the file are added; the solid cells must then match the file's.
-/// @throw InputError if the file is missing, not a crust file, or does not match @p geom.
+/// @throw InputError if the file is missing, damaged, not laid out as writeCrustVdb() lays it
+/// out, or does not match @p geom.
 CrustFile readCrustVdb(const std::string& path, const io::RawGeometry* geom = nullptr,
                        const CrustOptions& opts = {});
 

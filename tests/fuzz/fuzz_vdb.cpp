@@ -9,9 +9,9 @@
 /// Two modes. By default each input is read as it is: damaged files, which the trailer check
 /// (magic, payload length, FNV-1a checksum; see voxel/crust_io.cpp) must reject before OpenVDB
 /// parses anything. With QUADCRUST_FUZZ_VDB=payload each input is the payload and gets a valid
-/// trailer appended, so mutations get past the checksum to OpenVDB's stream parser and the
-/// metadata checks: crafted files, which only someone recomputing the checksum can make
-/// (`scripts/fuzz.sh N vdb-payload`).
+/// trailer appended, so mutations get past the checksum to readCrustVdb's stream check and,
+/// where they pass it, to OpenVDB's stream parser and the metadata checks: crafted files, which
+/// only someone recomputing the checksum can make (`scripts/fuzz.sh N vdb-payload`).
 #include "io/errors.h"
 #include "voxel/crust_io.h"
 
@@ -41,18 +41,32 @@ void appendLE64(std::string& s, std::uint64_t v)
     for (int i = 0; i < 8; ++i) s.push_back(char((v >> (8 * i)) & 0xff));
 }
 
-/// @p payload followed by the trailer writeCrustVdb would give it.
-std::string withTrailer(const std::uint8_t* data, std::size_t size)
+std::uint64_t fnv1a(const std::uint8_t* data, std::size_t size)
 {
-    std::string s(reinterpret_cast<const char*>(data), size);
-    std::uint64_t h = 0xcbf29ce484222325ull; // FNV-1a, 64 bit
+    std::uint64_t h = 0xcbf29ce484222325ull;
     for (std::size_t i = 0; i < size; ++i) {
         h ^= data[i];
         h *= 0x100000001b3ull;
     }
+    return h;
+}
+
+/// @p payload followed by the trailer writeCrustVdb would give it. An input that already ends
+/// in its valid trailer (a seed written by the CLI, or a mutation that kept it) is used as it
+/// is: appending a second trailer would leave 24 stray bytes after the stream, which the
+/// reader rejects before OpenVDB sees anything.
+std::string withTrailer(const std::uint8_t* data, std::size_t size)
+{
+    std::string s(reinterpret_cast<const char*>(data), size);
+    if (size >= 24) {
+        std::string tail = "QCRUST01";
+        appendLE64(tail, size - 24);
+        appendLE64(tail, fnv1a(data, size - 24));
+        if (s.compare(size - 24, 24, tail) == 0) return s;
+    }
     s += "QCRUST01";
     appendLE64(s, size);
-    appendLE64(s, h);
+    appendLE64(s, fnv1a(data, size));
     return s;
 }
 

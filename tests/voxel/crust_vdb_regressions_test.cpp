@@ -1,8 +1,10 @@
 // SPDX-License-Identifier: MPL-2.0
 /// @file crust_vdb_regressions_test.cpp
-/// @brief Damaged .vdb crust files (issue [R]): every prefix-truncation and a sweep of byte
-/// flips of a real crust file, and the inputs the .vdb fuzzer (tests/fuzz/fuzz_vdb.cpp) once
-/// broke or that hung it, kept in tests/voxel/regressions/. readCrustVdb must either reject each with one
+/// @brief Damaged and crafted .vdb crust files (issue [R]): every prefix-truncation and a sweep
+/// of byte flips of a real crust file, one edit per field that readCrustVdb's stream check
+/// guards (with a valid trailer, so that only the check stands between the edit and OpenVDB's
+/// parser), and the inputs the .vdb fuzzer (tests/fuzz/fuzz_vdb.cpp) once broke or that hung
+/// it, kept in tests/voxel/regressions/. readCrustVdb must either reject each with one
 /// InputError line or return a crust whose counts agree with its cells — never crash, never
 /// throw anything else (`make sanitize` runs this file under ASan + UBSan too).
 #include "io/errors.h"
@@ -16,6 +18,8 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cstdint>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <string>
@@ -25,6 +29,7 @@
 
 namespace fs = std::filesystem;
 using namespace quadcrust;
+using namespace std::string_literals;
 
 namespace {
 
@@ -54,6 +59,50 @@ const std::string& goodFile()
         return test::readFile(path);
     }();
     return bytes;
+}
+
+/// @p payload (an OpenVDB stream) followed by the trailer writeCrustVdb gives it: what someone
+/// who edits a crust file and recomputes the checksum produces.
+std::string withTrailer(const std::string& payload)
+{
+    std::uint64_t h = 0xcbf29ce484222325ull;
+    for (unsigned char c : payload) {
+        h ^= c;
+        h *= 0x100000001b3ull;
+    }
+    std::string s = payload + "QCRUST01";
+    for (std::uint64_t v : {std::uint64_t(payload.size()), h})
+        for (int i = 0; i < 8; ++i) s.push_back(char((v >> (8 * i)) & 0xff));
+    return s;
+}
+
+template <class T> T load(const std::string& s, std::size_t at)
+{
+    T v;
+    std::memcpy(&v, s.data() + at, sizeof v);
+    return v;
+}
+
+template <class T> void store(std::string& s, std::size_t at, T v) { std::memcpy(&s[at], &v, sizeof v); }
+
+/// Message of the InputError that reading @p bytes throws; "" if it is accepted, and a
+/// description starting with "!" for any other outcome.
+std::string rejection(const std::string& bytes)
+{
+    const std::string path = test::tempDir() + "/crafted.vdb";
+    {
+        std::ofstream f(path, std::ios::binary);
+        f.write(bytes.data(), std::streamsize(bytes.size()));
+    }
+    try {
+        voxel::readCrustVdb(path);
+        return "";
+    } catch (const InputError& e) {
+        if (e.file() != path || e.detail().find('\n') != std::string::npos) return "!badly formed error: " + std::string(e.what());
+        return e.detail();
+    } catch (const std::exception& e) {
+        return std::string("!not an InputError: ") + e.what();
+    }
 }
 
 /// Outcome of reading @p bytes as a crust file: "" when it was rejected with a one-line
@@ -142,33 +191,116 @@ TEST(CrustVdbRegressions, FuzzerFindingsStayFixed)
     EXPECT_LT(ru.ru_maxrss / 1024, 1024) << "MiB peak resident: a damaged file made the reader allocate";
 }
 
-// Crafted files: fuzzer mutations given a valid trailer (`scripts/fuzz.sh N vdb-payload`), kept
-// in regressions/crafted/. They get past the checksum, so OpenVDB 10's stream parser sees them,
-// and it trusts their counts and lengths: root_child_leaked.vdb makes RootNode::readTopology
-// leak a child node, blosc_length_94tb.vdb made bloscFromStream ask for 94 TB (a length read
-// past the end of the stream, so the size varies). readCrustVdb turns what OpenVDB throws
-// (std::bad_alloc included) into one InputError line. Under AddressSanitizer the leak and the
-// oversized allocation are reports in OpenVDB itself (operator new aborts instead of throwing),
-// so the test runs in unsanitized builds only.
-#if defined(__SANITIZE_ADDRESS__)
-#define QUADCRUST_TEST_ASAN 1
-#elif defined(__has_feature)
-#if __has_feature(address_sanitizer)
-#define QUADCRUST_TEST_ASAN 1
-#endif
-#endif
+// One edit per field the stream check in readCrustVdb guards, each with a valid trailer. The
+// edits are the shapes of the fuzzer's findings: before the check, OpenVDB 10 copied the raw
+// chunk's 5018 bytes into a 0-byte buffer (heap-buffer-overflow in io::bloscFromStream),
+// handed blosc a header promising more bytes than the chunk has, allocated for the lengths and
+// counts, voxelized an active tile, kept an unaligned root key and loaded a bool byte of 2.
+TEST(CrustVdbRegressions, EachGuardedFieldIsChecked)
+{
+    const std::string& good = goodFile();
+    const std::string payload = good.substr(0, good.size() - 24);
+    ASSERT_EQ(withTrailer(payload), good) << "the test's trailer differs from writeCrustVdb's";
+    ASSERT_EQ(rejection(good), "");
+
+    // The state grid's first node: background, tile and child counts, root key, the level-5
+    // node's child and value masks (4096 bytes each), a compression byte and its empty tile
+    // value chunk (length 16: a blosc header for 0 bytes).
+    std::size_t chunk = 0;
+    for (std::size_t i = 1; i + 24 <= payload.size() && !chunk; ++i)
+        if (load<std::int64_t>(payload, i) == 16 && payload[i + 8] == 2 && load<std::uint32_t>(payload, i + 12) == 0 &&
+            load<std::uint32_t>(payload, i + 20) == 16 && payload[i - 1] == 0)
+            chunk = i;
+    ASSERT_GT(chunk, 2u * 4096 + 30) << "no empty blosc chunk of a level-5 node in the good file";
+    const std::size_t valueMask = chunk - 1 - 4096, rootKey = valueMask - 4096 - 12, children = rootKey - 4,
+                      background = rootKey - 9;
+    ASSERT_EQ(load<std::uint32_t>(payload, children), 1u);
+    ASSERT_EQ(load<std::int32_t>(payload, rootKey), 0);
+    const auto at = [&payload](const std::string& text) {
+        const std::size_t p = payload.find(text);
+        EXPECT_NE(p, std::string::npos) << text;
+        return p + text.size();
+    };
+
+    struct Edit {
+        const char* name;
+        std::string bytes;
+        const char* expected; // part of the message
+    };
+    std::vector<Edit> edits;
+    auto edit = [&](const char* name, const char* expected, auto&& change) {
+        std::string b = payload;
+        change(b);
+        edits.push_back({name, withTrailer(b), expected});
+    };
+    edit("raw chunk longer than its buffer", "raw chunk of 5018 bytes where 0 are expected",
+         [&](std::string& b) { store<std::int64_t>(b, chunk, -5018); });
+    edit("chunk length past the end", "runs past the end", [&](std::string& b) { store<std::int64_t>(b, chunk, std::int64_t(1) << 46); });
+    edit("blosc header promising more bytes", "blosc chunk header",
+         [&](std::string& b) { store<std::uint32_t>(b, chunk + 20, 4096); });
+    edit("blosc header for other data", "blosc chunk header", [&](std::string& b) { store<std::uint32_t>(b, chunk + 12, 512); });
+    edit("active tile", "active tile", [&](std::string& b) { b[valueMask + 100] = char(0x10); });
+    edit("four billion root children", "root children", [&](std::string& b) { store<std::uint32_t>(b, children, 0xFFFFFFFFu); });
+    edit("unaligned root key", "root key", [&](std::string& b) { store<std::int32_t>(b, rootKey, 8); });
+    edit("root key beyond any grid", "root key", [&](std::string& b) { store<std::int32_t>(b, rootKey + 4, -(1 << 30)); });
+    edit("bool byte 2", "not a bool", [&](std::string& b) { b[background] = 2; });
+    edit("compression byte 9", "value compression byte", [&](std::string& b) { b[chunk - 1] = 9; });
+    edit("malformed UUID", "UUID", [&](std::string& b) { b[8 + 4 + 8 + 1 + 8] = 'x'; });
+    edit("metadata string of 2 GB", "runs past the end",
+         [&](std::string& b) { store<std::uint32_t>(b, at("quadcrust_source\x06\0\0\0string"s), 0x7FFFFFFFu); });
+    edit("delayed-load count of 2^30 leaves", "delayed-load",
+         [&](std::string& b) { store<std::uint32_t>(b, at("__delayedload") + 4, 1u << 30); });
+    edit("second grid renamed", "is not \"normals\"", [&](std::string& b) { b[at("\x07\0\0\0normals"s) - 1] = 'z'; });
+    edit("bytes after the last grid", "after the last grid", [](std::string& b) { b += "trailing"; });
+
+    for (const Edit& e : edits) {
+        const std::string message = rejection(e.bytes);
+        EXPECT_NE(message.find(e.expected), std::string::npos) << e.name << ": " << (message.empty() ? "accepted" : message);
+        EXPECT_NE(message.find("stream byte"), std::string::npos) << e.name << ": " << message;
+    }
+}
+
+// Crafted files: fuzzer findings given a valid trailer (`scripts/fuzz.sh N vdb-payload`), kept
+// in regressions/crafted/ (the names say what OpenVDB 10 did with them before the stream
+// check): raw_chunk_overflows_buffer.vdb (heap-buffer-overflow in io::bloscFromStream, from
+// InternalNode::readTopology), blosc_length_94tb.vdb and metadata_value_1g.vdb (allocations
+// of terabytes and gigabytes), metadata_type_name_1_6g.vdb (a hang), leaf_mask_differs_oom.vdb
+// (out of memory), root_child_leaked.vdb (a leaked root child), buffer_count_not_one.vdb and
+// truncated_in_topology.vdb. The stream check rejects them all before OpenVDB parses a byte,
+// so the test runs under AddressSanitizer too, leak checks included.
 TEST(CrustVdbRegressions, CraftedFilesAreRejected)
 {
-#ifdef QUADCRUST_TEST_ASAN
-    GTEST_SKIP() << "OpenVDB's own leak and allocation reports on crafted files (see the comment above)";
-#endif
     std::size_t n = 0;
     for (const auto& e : fs::directory_iterator(kDir + "crafted")) {
         if (e.path().extension() != ".vdb") continue;
         ++n;
-        bool accepted = true;
-        EXPECT_EQ(readOutcome(test::readFile(e.path().string()), &accepted), "") << e.path().filename();
-        EXPECT_FALSE(accepted) << e.path().filename();
+        const std::string message = rejection(test::readFile(e.path().string()));
+        EXPECT_FALSE(message.empty()) << e.path().filename() << " was accepted";
+        EXPECT_NE(message.rfind("not a crust file as quadcrust writes it: ", 0), std::string::npos)
+            << e.path().filename() << ": not rejected by the stream check: " << message;
     }
-    EXPECT_GT(n, 0u) << "no crafted inputs in " << kDir << "crafted";
+    EXPECT_GE(n, 8u) << "crafted inputs missing in " << kDir << "crafted";
+}
+
+// A crust with some hundred leaves and node normals (so the delayed-load metadata OpenVDB
+// writes is blosc-compressed) passes the stream check and reads back cell for cell.
+TEST(CrustVdbRegressions, LargerCrustPassesTheCheck)
+{
+    const io::RawGeometry g = io::makeTorus(1.0, 0.35, 96, 48);
+    voxel::VoxelizeOptions vo;
+    vo.resolution = 160;
+    const voxel::VoxelizeResult r = voxel::voxelize(g, vo);
+    const voxel::NodeComplex nodes(r.crust);
+    const voxel::NodeNormals normals = voxel::computeNodeNormals(g, r.crust, nodes);
+    const std::string path = test::tempDir() + "/larger.vdb";
+    voxel::writeCrustVdb(path, r.crust, {}, &nodes, &normals);
+    const std::string bytes = test::readFile(path);
+    const std::size_t dl = bytes.find("__delayedload");
+    ASSERT_NE(dl, std::string::npos);
+    const std::uint32_t leaves = load<std::uint32_t>(bytes, dl + 13 + 4);
+    ASSERT_GT(leaves, 128u) << "too few leaves for a compressed delayed-load mask";
+    ASSERT_GT(load<std::uint32_t>(bytes, dl + 13 + 8), 0u) << "delayed-load mask not compressed";
+    const voxel::CrustFile back = voxel::readCrustVdb(path);
+    EXPECT_EQ(back.crust.cells(), r.crust.cells());
+    EXPECT_EQ(back.crust.solidCells(), r.crust.solidCells());
 }
