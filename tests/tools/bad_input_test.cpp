@@ -457,7 +457,13 @@ std::vector<Case> makeCorpus()
 /// LayoutParam: `layout` stage 3 run with --json; the layout OBJ reads back, and the --param OBJ
 /// ("{out2}") is there and reads back exactly when the JSON says the layout is valid (stage 3
 /// parameterises valid layouts only).
-enum class Output { None, Vdb, Txt, Ply, LayoutParam };
+/// LayoutQuads: the same with --quads; the quad OBJ ("{out2}") is there exactly when the JSON
+/// names it (a valid layout whose extraction did not fail), its faces are all quads and as many
+/// as the JSON's "quads".
+/// LayoutPoints: `layout --domain points --json`; the layout OBJ reads back and the JSON names a
+/// point domain: "points", or "crust" where the input's vertices do not close (--help), never
+/// "mesh".
+enum class Output { None, Vdb, Txt, Ply, LayoutParam, LayoutQuads, LayoutPoints };
 
 struct Command {
     std::string name;
@@ -469,7 +475,19 @@ struct Command {
     /// 0 on the mesh; on the crust two voxels, since values are interpolated from the nodes.
     double sourceTolerance = 0;
     std::string secondOutputName = {}; ///< "{out2}": a second file in the same folder ("" = none)
+    /// Only these cases (by name), for rows whose runs cost a whole layout each; empty = the
+    /// usual selection (corpusOnDisk).
+    std::vector<std::string> sample = {};
 };
+
+/// The sample of the layout rows beyond stage 3 on the mesh: the valid file of each format, the
+/// truncation that leaves an open mesh of six faces, four degenerate geometries the reader
+/// accepts, and two files it rejects (every command reads its input first, so the other rows
+/// cover the reader's error path).
+const std::vector<std::string> kLayoutSample = {
+    "obj_valid", "off_valid", "ply_binary_valid", "stl_binary_valid", "xyz_valid", "pcd_binary_valid",
+    "obj_truncated_at_78", "obj_one_triangle", "off_all_points_identical", "ply_ascii_collinear_zero_area_faces",
+    "xyz_one_point", "obj_index_7", "ply_binary_claims_2147483648_faces"};
 
 // Every command that exists; a new command is one more row.
 const std::vector<Command> kCommands = {
@@ -492,6 +510,12 @@ const std::vector<Command> kCommands = {
     // take the point domain; what it cannot mesh is exit 3.
     {"layout_embedding", {"layout", "{in}", "-o", "{out}", "--param", "{out2}", "--json"}, "x.obj",
      Output::LayoutParam, false, 0, "p.obj"},
+    // Stage 3 with the quad mesh, and stage 3 on the point domain (which also takes the meshes
+    // of the corpus, as points). A run costs a whole layout, so they run kLayoutSample only.
+    {"layout_quads", {"layout", "{in}", "-o", "{out}", "--quads", "{out2}", "--json"}, "x.obj", Output::LayoutQuads,
+     false, 0, "q.obj", kLayoutSample},
+    {"layout_points", {"layout", "{in}", "--domain", "points", "-o", "{out}", "--json"}, "x.obj", Output::LayoutPoints,
+     false, 0, "", kLayoutSample},
 };
 
 /// A valid 4×4 RGBA PNG for the decal row, written once.
@@ -555,9 +579,10 @@ std::vector<std::string> expectedOutputs(const Command& cmd, const std::string& 
     if (!cmd.outputName.empty()) names.push_back(cmd.outputName);
     if (!cmd.secondOutputName.empty()) {
         bool written = true;
-        if (cmd.output == Output::LayoutParam) {
+        if (cmd.output == Output::LayoutParam || cmd.output == Output::LayoutQuads) {
             try {
-                written = nlohmann::json::parse(stdoutText).value("valid", false);
+                const auto j = nlohmann::json::parse(stdoutText);
+                written = cmd.output == Output::LayoutParam ? j.value("valid", false) : j.contains("quad_mesh");
             } catch (const std::exception&) {
                 written = false; // checkOutput reports the unparsable JSON
             }
@@ -636,6 +661,49 @@ std::string checkOutput(const Command& cmd, const std::string& out, const std::s
         if (text.back() != '\n') return "param output: last line unterminated";
         return {};
     }
+    case Output::LayoutQuads: {
+        nlohmann::json j;
+        try {
+            j = nlohmann::json::parse(stdoutText);
+        } catch (const std::exception& e) {
+            return std::string("--json output does not parse: ") + e.what();
+        }
+        if (!j.is_object() || !j.contains("valid") || !j.contains("quads")) return "--json printed no 'valid' or 'quads'";
+        if (const std::string e = checkGeometryFile(out); !e.empty()) return "layout: " + e;
+        const bool named = j.contains("quad_mesh");
+        if (named != fs::exists(out2))
+            return named ? "--json names a quad mesh that is not there" : "quad mesh written but not named in --json";
+        if (named && !j["valid"].get<bool>()) return "quad mesh for an invalid layout";
+        if (!named) return {};
+        if (j["quad_mesh"] != out2) return "--json names another quad mesh: " + j["quad_mesh"].dump();
+        if (const std::string e = checkGeometryFile(out2); !e.empty()) return "quads: " + e;
+        try {
+            const auto q = quadcrust::io::read(out2);
+            if (q.faceCount() == 0) return "quad mesh without faces";
+            for (std::size_t f = 0; f < q.faceCount(); ++f)
+                if (q.faceDegree(f) != 4)
+                    return "quad mesh face " + std::to_string(f) + " has " + std::to_string(q.faceDegree(f)) + " corners";
+            if (j["quads"] != q.faceCount())
+                return "--json reports " + j["quads"].dump() + " quads, the file has " + std::to_string(q.faceCount());
+        } catch (const std::exception& e) {
+            return std::string("quad mesh does not read back: ") + e.what();
+        }
+        if (readFile(out2).back() != '\n') return "quad mesh: last line unterminated";
+        return {};
+    }
+    case Output::LayoutPoints: {
+        nlohmann::json j;
+        try {
+            j = nlohmann::json::parse(stdoutText);
+        } catch (const std::exception& e) {
+            return std::string("--json output does not parse: ") + e.what();
+        }
+        const std::string domain = j.is_object() ? j.value("domain", std::string()) : std::string();
+        if (domain != "points" && domain != "crust")
+            return "--domain points gave domain \"" + domain + "\" in --json";
+        if (const std::string e = checkGeometryFile(out); !e.empty()) return "layout: " + e;
+        return {};
+    }
     }
     return "unknown output kind";
 }
@@ -701,7 +769,9 @@ TEST_P(BadInput, EveryCaseKeepsTheErrorContract)
 
     std::size_t runs = 0, accepted = 0, rejected = 0, secondOutputs = 0;
     for (const Prepared& p : corpusOnDisk()) {
-        if (!p.runThroughCli) continue;
+        if (cmd.sample.empty() ? !p.runThroughCli
+                               : std::find(cmd.sample.begin(), cmd.sample.end(), p.c.name) == cmd.sample.end())
+            continue;
         ++runs;
         const Case& c = p.c;
         SCOPED_TRACE(cmd.name + " on " + c.name);
@@ -759,8 +829,14 @@ TEST_P(BadInput, EveryCaseKeepsTheErrorContract)
         for (const auto& name : left) fs::remove_all(outDir + "/" + name);
     }
     // Both outcomes occur: the corpus is not all accepted or all rejected by accident.
-    EXPECT_GE(accepted, 5u);
-    EXPECT_GE(rejected, 20u);
+    if (cmd.sample.empty()) {
+        EXPECT_GE(accepted, 5u);
+        EXPECT_GE(rejected, 20u);
+    } else {
+        EXPECT_EQ(runs, cmd.sample.size()) << "a sample case is not in the corpus";
+        EXPECT_GE(accepted, 2u);
+        EXPECT_GE(rejected, 2u);
+    }
     // A row with a second output checked it at least once (the valid inputs give valid layouts).
     if (!cmd.secondOutputName.empty()) {
         EXPECT_GE(secondOutputs, 1u);
