@@ -384,7 +384,7 @@ void runLayoutJob(Context& ctx, const LayoutArgs& a)
         ctx.result["patches_from_parameterisation"] = quads.patchesFromParameterisation;
         ctx.result["patches_from_tutte"] = quads.patchesFromTutte;
         if (!quads.failure.empty()) ctx.result["quads_failure"] = quads.failure;
-        else ctx.result["quad_mesh"] = a.quads;
+        else if (!quads.mesh.quads.empty()) ctx.result["quad_mesh"] = a.quads;
     }
     if (embed) {
         // Energies per unit area (dimensionless) besides the raw (6.1) values.
