@@ -54,7 +54,8 @@ double autoGapWidth(const io::RawGeometry& geom, double factor)
     if (n < 2) return 0;
     const BoundingBox box = boundingBox(geom);
     const double diag = box.diagonal();
-    if (!(diag > 0)) return 0;
+    // An infinite diagonal (coordinates near the double range) has no spacing to measure.
+    if (!(diag > 0) || !std::isfinite(diag)) return 0;
     // Cell size: the spacing of n points spread over a surface of extent diag.
     const double cell = diag / std::sqrt(double(n));
     auto cellOf = [&](const std::array<double, 3>& p) {
