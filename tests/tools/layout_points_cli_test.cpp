@@ -263,6 +263,15 @@ TEST(LayoutPointsCli, HoledSphereClosesOverItsCrust)
         EXPECT_EQ(j["crust"]["kind"], "hull");
         EXPECT_EQ(j["samples"], j["crust"]["hull_vertices"]);
         EXPECT_GT(j["crust"]["hull_vertices"], 1000);
+        // The same bytes on one thread.
+        const std::string one = dir + "/holed_layout_1.obj";
+        const auto r1 = runLayout(in, one,
+                                  {"--stage", "connectivity", "--domain", "crust", "--close-gaps", "1.0",
+                                   "--voxel-size", "0.08"},
+                                  dir, "1");
+        EXPECT_EQ(r1.status.exitCode, 0) << r1.err;
+        EXPECT_EQ(test::readFile(one), test::readFile(out));
+        std::filesystem::remove(one);
     }
     // The default gap width leaves the hole to the point domain's own hole filling: no bridge.
     const auto r = runLayout(in, out, {"--stage", "connectivity", "--domain", "crust", "--voxel-size", "0.08"}, dir);
