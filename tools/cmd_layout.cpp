@@ -33,6 +33,7 @@
 #include <cstdio>
 #include <memory>
 #include <string>
+#include <unordered_map>
 #include <vector>
 
 namespace quadcrust::tools {
@@ -59,17 +60,84 @@ std::vector<layout::Vec3> arcPolyline(const layout::TriangleMeshDomain& d, const
 
 /// The mesh the layout was built on with, per vertex, its patch (`patch`) and (u, v) ∈ [0, 1]²
 /// in it (`u`, `v`; −1 where the patch's grid did not come from its chart).
-void writeParamPly(const std::string& path, const layout::TriangleMeshDomain& d, const layout::LayoutQuadMesh& q)
+/// For every point of @p pts, the cell of @p d nearest to it (a hash grid of about one cell per
+/// bin; rings of bins grow until the nearest cell is certain).
+std::vector<std::uint32_t> nearestCells(const layout::TriangleMeshDomain& d, const std::vector<layout::Vec3>& pts)
+{
+    const std::uint32_t n = std::uint32_t(d.cellCount());
+    layout::Vec3 lo = d.cell(0).position, hi = lo;
+    for (std::uint32_t c = 0; c < n; ++c)
+        for (int a = 0; a < 3; ++a) {
+            lo[a] = std::min(lo[a], d.cell(c).position[a]);
+            hi[a] = std::max(hi[a], d.cell(c).position[a]);
+        }
+    const double diag = std::sqrt((hi[0] - lo[0]) * (hi[0] - lo[0]) + (hi[1] - lo[1]) * (hi[1] - lo[1]) +
+                                  (hi[2] - lo[2]) * (hi[2] - lo[2]));
+    const double h = std::max(diag / std::sqrt(double(n)), 1e-300);
+    auto bin = [&](const layout::Vec3& p, int a) {
+        return std::int64_t(std::floor(std::clamp((p[a] - lo[a]) / h, -1e6, 1e6)));
+    };
+    auto key = [](std::int64_t x, std::int64_t y, std::int64_t z) {
+        return (std::uint64_t(x + (1 << 20)) << 42) | (std::uint64_t(y + (1 << 20)) << 21) | std::uint64_t(z + (1 << 20));
+    };
+    std::unordered_map<std::uint64_t, std::vector<std::uint32_t>> bins;
+    for (std::uint32_t c = 0; c < n; ++c) {
+        const auto& p = d.cell(c).position;
+        bins[key(bin(p, 0), bin(p, 1), bin(p, 2))].push_back(c);
+    }
+    std::vector<std::uint32_t> out(pts.size(), 0);
+    for (std::size_t i = 0; i < pts.size(); ++i) {
+        const auto& p = pts[i];
+        const std::int64_t bx = bin(p, 0), by = bin(p, 1), bz = bin(p, 2);
+        double best = INFINITY;
+        for (std::int64_t r = 0; r < (1 << 20); ++r) {
+            // Every cell not yet seen is at least (r - 1)·h away.
+            if (r > 0 && best <= double(r - 1) * h * double(r - 1) * h) break;
+            for (std::int64_t x = bx - r; x <= bx + r; ++x)
+                for (std::int64_t y = by - r; y <= by + r; ++y)
+                    for (std::int64_t z = bz - r; z <= bz + r; ++z) {
+                        if (std::max({std::abs(x - bx), std::abs(y - by), std::abs(z - bz)}) != r) continue;
+                        const auto it = bins.find(key(x, y, z));
+                        if (it == bins.end()) continue;
+                        for (std::uint32_t c : it->second) {
+                            const auto& q = d.cell(c).position;
+                            const double dd = (p[0] - q[0]) * (p[0] - q[0]) + (p[1] - q[1]) * (p[1] - q[1]) +
+                                              (p[2] - q[2]) * (p[2] - q[2]);
+                            if (dd < best || (dd == best && c < out[i])) best = dd, out[i] = c;
+                        }
+                    }
+            if (r > 4 * std::int64_t(std::sqrt(double(n))) + 8) break; // beyond the whole box
+        }
+    }
+    return out;
+}
+
+/// The parameterisation as PLY: per vertex its patch and (u, v) in it (−1 where unknown). The
+/// vertices are those of the mesh the layout was built on, or, with @p input (a layout over the
+/// crust's hull), the input's own, each taking the values of the hull vertex nearest to it.
+void writeParamPly(const std::string& path, const layout::TriangleMeshDomain& d, const layout::LayoutQuadMesh& q,
+                   const io::RawGeometry* input = nullptr)
 {
     io::RawGeometry m;
-    for (std::uint32_t c = 0; c < d.cellCount(); ++c) m.positions.push_back(d.cell(c).position);
-    for (std::uint32_t s = 0; s < d.sampleCount(); ++s) {
-        const auto t = d.sampleCells(s);
-        m.addTriangle(t[0], t[1], t[2]);
+    std::vector<std::uint32_t> cellOf;
+    if (input) {
+        m.positions = input->positions;
+        m.faceOffsets = input->faceOffsets;
+        m.faceIndices = input->faceIndices;
+        cellOf = nearestCells(d, input->positions);
+    } else {
+        for (std::uint32_t c = 0; c < d.cellCount(); ++c) {
+            m.positions.push_back(d.cell(c).position);
+            cellOf.push_back(c);
+        }
+        for (std::uint32_t s = 0; s < d.sampleCount(); ++s) {
+            const auto t = d.sampleCells(s);
+            m.addTriangle(t[0], t[1], t[2]);
+        }
     }
     io::PlyWriteOptions o;
     o.properties = {{"patch", {}}, {"u", {}}, {"v", {}}};
-    for (std::uint32_t c = 0; c < d.cellCount(); ++c) {
+    for (const std::uint32_t c : cellOf) {
         const bool known = c < q.vertexPatch.size() && q.vertexPatch[c] != layout::kNoIndex;
         o.properties[0].values.push_back(known ? float(q.vertexPatch[c]) : -1.0f);
         o.properties[1].values.push_back(c < q.vertexUV.size() ? float(q.vertexUV[c][0]) : -1.0f);
@@ -342,7 +410,7 @@ void runLayoutJob(Context& ctx, const LayoutArgs& a)
         auto t = ctx.phase("write");
         if (!a.quads.empty() && !quads.mesh.quads.empty()) writeQuadObj(a.quads, a.input, quads.mesh);
         writeLayoutObj(a.output, a.input, ld, L, embed ? &emb : nullptr);
-        if (paramPly) writeParamPly(a.param, ld, quads);
+        if (paramPly) writeParamPly(a.param, ld, quads, stage1.overCrust && stage1.domain ? &geom : nullptr);
         else if (embed && !a.param.empty()) writeParamObj(a.param, a.input, ld, emb.param);
     }
 
@@ -533,7 +601,8 @@ void addLayoutCommand(CLI::App& app, Context& ctx)
                     "it cannot be met");
     cmd->add_option("--param", a->param,
                     "Stage 3: write the mesh with the parameterisation: .obj = per-corner texture coordinates\n"
-                    "of the global map; .ply = per vertex its patch (`patch`) and (u, v) in [0,1]^2 in it");
+                    "of the global map; .ply = per vertex its patch (`patch`) and (u, v) in [0,1]^2 in it\n"
+                    "(over a crust's hull: the input's vertices, each with its nearest hull vertex's values)");
     cmd->add_option("--quads", a->quads,
                     "Also write the semi-regular quad mesh (.obj, one group per patch): m x n quads per\n"
                     "patch, conforming between patches");

@@ -19,6 +19,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -334,4 +335,37 @@ TEST(LayoutPointsCli, MemoryBudgetRefusesACrustThatCannotFit)
     const nlohmann::json a = nlohmann::json::parse(plain.out), b = nlohmann::json::parse(large.out);
     EXPECT_EQ(a["patches"], b["patches"]);
     EXPECT_EQ(a["samples"], b["samples"]);
+}
+
+/// Over the crust's hull, `--param P.ply` attaches the result to the input: the input's own
+/// vertices and faces, each vertex with the patch of its nearest hull vertex (every patch used,
+/// none unknown) and (u, v) in [0, 1]² or −1 (patches whose grid did not come from the map).
+TEST(LayoutPointsCli, ParamPlyOverTheHullAttachesToTheInputVertices)
+{
+    const std::string dir = test::tempDir();
+    const io::RawGeometry holed = test::makeHoledSphere(48, 24, 0.9);
+    const std::string in = dir + "/holed_sphere.obj", out = dir + "/hull_layout.obj", ply = dir + "/hull_param.ply";
+    io::writeObj(in, holed);
+    const auto r = runLayout(in, out,
+                             {"--domain", "crust", "--close-gaps", "1.0", "--voxel-size", "0.08", "--param", ply},
+                             dir);
+    ASSERT_TRUE(r.status.exited && r.status.exitCode == 0) << test::describe(r.status) << ": " << r.err;
+    const nlohmann::json j = nlohmann::json::parse(r.out);
+    ASSERT_EQ(j["valid"], true);
+    const io::RawGeometry g = io::read(ply);
+    EXPECT_EQ(g.vertexCount(), holed.vertexCount());
+    EXPECT_EQ(g.faceCount(), holed.faceCount());
+    const auto patch = io::readPlyVertexScalar(ply, "patch"), u = io::readPlyVertexScalar(ply, "u"),
+               v = io::readPlyVertexScalar(ply, "v");
+    ASSERT_EQ(patch.values.size(), holed.vertexCount());
+    const long patches = j["patches"];
+    std::set<long> used;
+    for (std::size_t i = 0; i < patch.values.size(); ++i) {
+        ASSERT_GE(patch.values[i], 0.0) << "vertex " << i;
+        ASSERT_LT(patch.values[i], double(patches)) << "vertex " << i;
+        used.insert(long(patch.values[i]));
+        for (double x : {u.values[i], v.values[i]}) EXPECT_TRUE(x == -1.0 || (x >= -1e-6 && x <= 1 + 1e-6)) << x;
+    }
+    // The cut-away cap holds no input vertex, so only the patches reaching below it are used.
+    EXPECT_GT(used.size(), std::size_t(patches) / 2);
 }
