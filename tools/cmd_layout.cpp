@@ -371,6 +371,7 @@ void runLayoutJob(Context& ctx, const LayoutArgs& a)
     layout::DualLoopLayoutOptions lo;
     lo.loops.alpha = a.alpha;
     lo.maxRefinements = a.refinements;
+    lo.indicators.homotopyBasis = a.homotopyIndicators;
     lo.progress = ctx.progress();
     const layout::DualLoopLayout L = layout::buildDualLoopLayout(*domain, field, sing.nodes, lo);
     const layout::DualLoopLayoutStats& st = L.stats;
@@ -619,6 +620,9 @@ void addLayoutCommand(CLI::App& app, Context& ctx)
                     "1-to-4 refinements of a mesh too coarse for a valid layout (0 = none)")
         ->capture_default_str()
         ->check(CLI::Range(0, 4));
+    cmd->add_flag("!--shortest-indicators-only", a->homotopyIndicators,
+                  "Stage 2: separate singularity pairs along their shortest path only, without the 2g\n"
+                  "homotopy-basis classes per pair and the self-pairs (the comparison of thesis 5.2.2)");
     cmd->add_option("--node-steps", a->nodeSteps,
                     "Stage 3: node optimisation steps at most (0 = nodes stay where stage 2 put them)")
         ->capture_default_str()

@@ -24,6 +24,7 @@ struct LayoutArgs {
     FieldArgs field;
     double alpha = layout::DualLoopOptions{}.alpha;
     int refinements = layout::DualLoopLayoutOptions{}.maxRefinements;
+    bool homotopyIndicators = layout::SeparationOptions{}.homotopyBasis; ///< off: --shortest-indicators-only
     int nodeSteps = layout::LayoutEmbeddingOptions{}.maxNodeSteps;
 };
 

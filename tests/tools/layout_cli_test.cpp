@@ -360,3 +360,24 @@ TEST(LayoutCli, ParamPlyGivesEveryVertexItsPatchAndCoordinates)
         EXPECT_GE(axis, 0) << "patch " << p << " is not on one side";
     }
 }
+
+/// Stage 2's homotopy-basis indicators (thesis 5.2.2) against shortest paths only
+/// (`--shortest-indicators-only`): on joint (genus 2) both layouts are valid, and the pairs that
+/// are close only around a handle are separated by fewer loops with the basis: fewer patches.
+TEST(LayoutCli, HomotopyIndicatorsGiveJointASimplerLayout)
+{
+    const std::string data = test::sharedDataDir();
+    if (data.empty()) return;
+    const std::string dir = test::tempDir(), input = data + "/clean/joint.off", obj = dir + "/joint_layout.obj";
+    std::vector<long> patches;
+    for (const bool basis : {true, false}) {
+        std::vector<std::string> args = {"layout", input, "--stage", "connectivity", "-o", obj, "--json", "--quiet"};
+        if (!basis) args.push_back("--shortest-indicators-only");
+        const auto r = test::runCliTimed(args, 300, dir);
+        const nlohmann::json j = expectValidLayout(input, obj, r);
+        if (j.is_null()) return;
+        EXPECT_EQ(j["euler_characteristic"], -2);
+        patches.push_back(j["patches"].get<long>());
+    }
+    EXPECT_LT(patches[0], patches[1]);
+}
