@@ -3,7 +3,7 @@ BUILD_DIR ?= build
 JOBS ?= $(shell nproc 2>/dev/null || echo 2)
 CMAKE_FLAGS ?= -DCMAKE_BUILD_TYPE=Release
 
-.PHONY: all deps configure build demo test bench bench-geodesy sanitize fuzz clean
+.PHONY: all deps configure build demo test bench bench-geodesy bench-layout sanitize fuzz clean
 SECONDS ?= 60
 
 all: build
@@ -33,6 +33,12 @@ bench: configure
 bench-geodesy: configure
 	@cmake --build $(BUILD_DIR) -j $(JOBS) --target quadcrust_geodesy_bench
 	@$(BUILD_DIR)/bin/quadcrust_geodesy_bench --out bench-out/geodesy
+
+# The layout pipeline on clean shared models and broken variants of them (issue [P]): time and
+# peak memory against the clean mesh's run; takes many minutes. BENCH_ARGS adds options.
+bench-layout: configure
+	@cmake --build $(BUILD_DIR) -j $(JOBS) --target quadcrust quadcrust_layout_bench
+	@$(BUILD_DIR)/bin/quadcrust_layout_bench --out bench-out/layout $(BENCH_ARGS)
 
 # The whole suite under AddressSanitizer + UndefinedBehaviorSanitizer (separate build folder).
 sanitize: deps

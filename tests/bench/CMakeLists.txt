@@ -23,3 +23,13 @@ add_executable(quadcrust_crust_distance_bench EXCLUDE_FROM_ALL crust_distance_be
 target_compile_definitions(quadcrust_crust_distance_bench PRIVATE QUADCRUST_SHARED_DATA="${QUADCRUST_SHARED_DATA}")
 target_link_libraries(quadcrust_crust_distance_bench PRIVATE quadcrust::geodesy quadcrust::io TBB::tbb OpenVDB::openvdb quadcrust_warnings)
 set_target_properties(quadcrust_crust_distance_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+
+# The layout pipeline on shared clean models and on broken variants it writes itself (issue
+# [P]): the `quadcrust` binary per run as a child process, time and peak RSS against the clean
+# mesh's run. Takes many minutes: `make bench-layout`.
+add_executable(quadcrust_layout_bench EXCLUDE_FROM_ALL layout_bench.cpp)
+target_compile_definitions(quadcrust_layout_bench PRIVATE QUADCRUST_SHARED_DATA="${QUADCRUST_SHARED_DATA}"
+  QUADCRUST_CLI="$<TARGET_FILE:quadcrust>")
+target_link_libraries(quadcrust_layout_bench PRIVATE quadcrust::io nlohmann_json::nlohmann_json quadcrust_warnings)
+add_dependencies(quadcrust_layout_bench quadcrust)
+set_target_properties(quadcrust_layout_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)

@@ -2,7 +2,8 @@
 /// @file shapes.h
 /// @brief Analytic test shapes for the layout suites that io/synthetic.h does not provide:
 /// a subdivided cube (8 corners of curvature π/2), an open cylinder (known rulings) and a
-/// sphere with a hole.
+/// sphere with a hole; and two ways of breaking any mesh that tests and benchmarks share:
+/// keeping only some faces (holes) and soup-ifying it.
 #pragma once
 
 #include "io/raw_geometry.h"
@@ -11,7 +12,9 @@
 #include <cmath>
 #include <cstdint>
 #include <map>
+#include <random>
 #include <tuple>
+#include <utility>
 #include <vector>
 
 namespace quadcrust::test {
@@ -79,6 +82,31 @@ inline io::RawGeometry makeCylinder(double R, double H, std::uint32_t nu, std::u
     return g;
 }
 
+/// @brief The faces f of @p g with `keep(f)`, and only the vertices they use, numbered in the
+/// order of their first use (loose vertices would still be samples of the surface: the point
+/// domain would close the holes over them). Normals and colours are not carried over.
+template <typename Keep>
+io::RawGeometry keepFaces(const io::RawGeometry& g, Keep keep)
+{
+    io::RawGeometry out;
+    std::vector<std::uint32_t> id(g.vertexCount(), UINT32_MAX);
+    std::vector<std::uint32_t> corners;
+    for (std::size_t f = 0; f < g.faceCount(); ++f) {
+        if (!keep(f)) continue;
+        corners.clear();
+        for (const std::uint32_t* v = g.faceBegin(f); v != g.faceBegin(f) + g.faceDegree(f); ++v) {
+            if (id[*v] == UINT32_MAX) {
+                id[*v] = std::uint32_t(out.positions.size());
+                out.positions.push_back(g.positions[*v]);
+            }
+            corners.push_back(id[*v]);
+        }
+        out.addFace(corners.begin(), corners.end());
+    }
+    out.fileFaces = out.faceCount();
+    return out;
+}
+
 /// @brief The UV sphere of radius 1 (@p nu × @p nv, io::makeSphere) without the faces whose
 /// centroid lies above @p capZ, and without the vertices only those faces used (loose vertices
 /// would still be samples of the surface).
@@ -101,6 +129,32 @@ inline io::RawGeometry makeHoledSphere(std::uint32_t nu, std::uint32_t nv, doubl
     }
     g.fileFaces = g.faceCount();
     return g;
+}
+
+/// @brief @p g as a polygon soup: every face with its own copies of its corners (no two faces
+/// share an index), the faces in a random order fixed by @p seed (0: the input order). The
+/// shuffle is a Fisher–Yates on std::mt19937_64's raw output, so the order is the same with
+/// every standard library. Orientation is kept.
+inline io::RawGeometry makeSoup(const io::RawGeometry& g, std::uint64_t seed = 0)
+{
+    std::vector<std::size_t> order(g.faceCount());
+    for (std::size_t f = 0; f < order.size(); ++f) order[f] = f;
+    if (seed != 0) {
+        std::mt19937_64 rng(seed);
+        for (std::size_t i = order.size(); i > 1; --i) std::swap(order[i - 1], order[rng() % i]);
+    }
+    io::RawGeometry s;
+    std::vector<std::uint32_t> corners;
+    for (std::size_t f : order) {
+        corners.clear();
+        for (std::uint32_t k = 0; k < g.faceDegree(f); ++k) {
+            corners.push_back(std::uint32_t(s.positions.size()));
+            s.positions.push_back(g.positions[g.faceBegin(f)[k]]);
+        }
+        s.addFace(corners.begin(), corners.end());
+    }
+    s.fileFaces = s.faceCount();
+    return s;
 }
 
 } // namespace quadcrust::test
