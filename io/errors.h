@@ -3,6 +3,7 @@
 /// @brief Exception types shared by every quadcrust layer.
 #pragma once
 
+#include <cstdint>
 #include <stdexcept>
 #include <string>
 
@@ -41,6 +42,18 @@ public:
 private:
     std::string mFile;
     std::string mDetail;
+};
+
+/// @brief A memory budget (`--memory-budget`) that a computation cannot meet, thrown from an
+/// estimate before its large allocations. The CLI turns it into a usage error naming the option.
+class MemoryBudgetError : public std::runtime_error {
+public:
+    MemoryBudgetError(const std::string& what, std::uint64_t needed) : std::runtime_error(what), mNeeded(needed) {}
+    /// @brief The estimated peak (bytes): the budget the computation needs.
+    std::uint64_t needed() const { return mNeeded; }
+
+private:
+    std::uint64_t mNeeded;
 };
 
 } // namespace quadcrust

@@ -550,11 +550,27 @@ DualLoopLayout buildOnce(const TriangleMeshDomain& domain, const CrossField& fie
     const std::string where = level == 0 ? "" : " (mesh refined " + std::to_string(level) + "x)";
     DualLoopLayout out;
     DualLoopLayoutStats& st = out.stats;
+    SeparationOptions indicatorOptions = opts.indicators;
+    if (opts.memoryBudget) {
+        const std::uint64_t search = estimateLoopSearchBytes(domain.sampleCount());
+        if (search >= opts.memoryBudget)
+            throw MemoryBudgetError("dual loops" + where + ": the coverings and the loop search on " +
+                                        std::to_string(domain.sampleCount()) + " faces need about " +
+                                        std::to_string(search >> 20) + " MiB",
+                                    search);
+        indicatorOptions.memoryBudget = opts.memoryBudget - search;
+    }
     auto t = Clock::now();
     DualLoopBuilder builder(domain, field, opts.loops);
     st.secondsCoverings = since(t);
     t = Clock::now();
-    const SeparationIndicators pairs(domain, singularities, opts.indicators);
+    const SeparationIndicators pairs = [&] {
+        try {
+            return SeparationIndicators(domain, singularities, indicatorOptions);
+        } catch (const MemoryBudgetError& e) { // the stage needs the search as well
+            throw MemoryBudgetError(e.what(), estimateLoopSearchBytes(domain.sampleCount()) + e.needed());
+        }
+    }();
     Greedy g(domain, singularities, opts, builder, pairs, st);
     for (const SeparationIndicator& si : pairs.indicators()) {
         g.addPair(si);
@@ -602,6 +618,8 @@ DualLoopLayout buildOnce(const TriangleMeshDomain& domain, const CrossField& fie
 
 } // namespace
 
+std::uint64_t estimateLoopSearchBytes(std::size_t faces) { return std::uint64_t(faces) * (16u << 10); }
+
 DualLoopLayout buildDualLoopLayout(const TriangleMeshDomain& domain, const CrossField& field,
                                    const std::vector<Singularity>& singularities, const DualLoopLayoutOptions& opts)
 {
@@ -624,11 +642,17 @@ DualLoopLayout buildDualLoopLayout(const TriangleMeshDomain& domain, const Cross
                         (domain.sampleCount() << (2 * level)) <= opts.maxRefinedSamples;
          ++level) {
         const auto t = Clock::now();
-        current = level == 1 ? refineForLayout(domain, field, singularities)
-                             : refineForLayout(*current.domain, current.field, current.singularities);
+        RefinedDomain next = level == 1 ? refineForLayout(domain, field, singularities)
+                                        : refineForLayout(*current.domain, current.field, current.singularities);
         const double refineSeconds = since(t);
         const DualLoopLayoutStats before = out.stats;
-        out = buildOnce(*current.domain, current.field, current.singularities, opts, level);
+        try {
+            out = buildOnce(*next.domain, next.field, next.singularities, opts, level);
+        } catch (const MemoryBudgetError&) {
+            out.stats.refinementOverBudget = true; // the coarser result stands
+            break;
+        }
+        current = std::move(next);
         out.refined = current.domain;
         out.stats.refinements = level;
         out.stats.secondsCoverings += before.secondsCoverings + refineSeconds;

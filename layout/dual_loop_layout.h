@@ -90,6 +90,11 @@ struct DualLoopLayoutOptions {
     /// No refinement that would give more samples (faces) than this: a fine mesh that fails
     /// is not helped by splitting, and every split quadruples the stage's cost.
     std::size_t maxRefinedSamples = 60000;
+    /// Bytes the stage may take beyond what the process holds already, 0 = no limit. Before the
+    /// coverings and the indicators are built their size is estimated (estimateLoopSearchBytes(),
+    /// SeparationOptions::memoryBudget gets the rest); a refinement that would not fit is not
+    /// made (DualLoopLayoutStats::refinementOverBudget).
+    std::uint64_t memoryBudget = 0;
     /// Progress of the loop phase: separation indicators cut so far out of those known (the
     /// total grows when post-validation adds indicators). Null = none.
     ProgressSink* progress = nullptr;
@@ -113,6 +118,8 @@ struct DualLoopLayoutStats {
     /// The run with DualLoopOptions::alongLoopCostFactor gave no valid layout and the stage
     /// ran once more on the same domain with plain c_α (the result is that run's if it is valid).
     bool plainRetry = false;
+    /// A refinement was due but its estimate exceeded DualLoopLayoutOptions::memoryBudget.
+    bool refinementOverBudget = false;
     /// Over every attempt (refinements included); coverings include the refinement itself,
     /// primalise the redundant-loop pass.
     double secondsCoverings = 0, secondsIndicators = 0, secondsLoops = 0, secondsPrimalise = 0;
@@ -138,9 +145,17 @@ struct DualLoopLayout {
     const TriangleMeshDomain& domain(const TriangleMeshDomain& input) const { return refined ? *refined : input; }
 };
 
+/// @brief Estimated peak bytes of stage 2 on @p faces faces apart from the separation
+/// indicators: the coverings M2 and M4, the meta-graph of the loop search and the propagations
+/// the greedy driver keeps. Measured, not derived: peak resident size of
+/// `layout --stage connectivity` minus that of `field` on block, fertility, rocker-arm and
+/// casting gave 13.6–17 KiB per face once their indicators are taken off.
+std::uint64_t estimateLoopSearchBytes(std::size_t faces);
+
 /// @brief Builds the dual loop arrangement for @p singularities (from findSingularities on
 /// the same field) and primalises it.
-/// @throw InputError for invalid options or a domain with boundary
+/// @throw InputError for invalid options or a domain with boundary; MemoryBudgetError if the
+/// unrefined run's estimate exceeds DualLoopLayoutOptions::memoryBudget
 DualLoopLayout buildDualLoopLayout(const TriangleMeshDomain& domain, const CrossField& field,
                                    const std::vector<Singularity>& singularities,
                                    const DualLoopLayoutOptions& opts = {});

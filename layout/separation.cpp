@@ -471,6 +471,15 @@ SeparationIndicators::SeparationIndicators(const TriangleMeshDomain& d, const st
 
     // === One shortest-path tree per singularity.
     const std::size_t n = nodes.size();
+    const std::uint64_t treeBytes =
+        std::uint64_t(n) * mesh.vertexCount() * (sizeof(double) + 2 * sizeof(std::uint32_t) + m.words * sizeof(std::uint64_t));
+    auto refuse = [&](std::uint64_t needed, const std::string& what) {
+        throw MemoryBudgetError("separation indicators: " + what + " need about " + std::to_string(needed >> 20) +
+                                    " MiB",
+                                needed);
+    };
+    if (opts.memoryBudget && treeBytes > opts.memoryBudget)
+        refuse(treeBytes, "the shortest-path trees of " + std::to_string(n) + " singularities");
     std::vector<PathTree> trees(n);
     tbb::parallel_for(std::size_t(0), n, [&](std::size_t i) { trees[i] = m.shortestPathTree(nodes[i].cell); });
 
@@ -480,6 +489,22 @@ SeparationIndicators::SeparationIndicators(const TriangleMeshDomain& d, const st
     for (std::uint32_t i = 0; i < n; ++i)
         for (std::uint32_t j = i + 1; j < n; ++j)
             if (std::isfinite(trees[i].dist[nodes[j].cell]) && nodes[i].cell != nodes[j].cell) pairs.push_back({i, j});
+    if (opts.memoryBudget) {
+        // The paths as the greedy driver holds them: 4 bytes per vertex here and 4 in its
+        // per-vertex index, about 200 bytes per path in both; a class beyond the shortest path
+        // measured on average kClassLength times as long as that (winding round a handle).
+        constexpr double kClassLength = 2.5; // 2.0–2.3 on bob_small, fertility, casting
+        constexpr std::uint64_t kPerPath = 200, kPerVertex = 8;
+        double vertices = 0;
+        for (const auto& [i, j] : pairs)
+            for (std::uint32_t v = nodes[j].cell; v != kNoIndex; v = trees[i].pred[v]) vertices += 1;
+        const double classes = homotopy ? double(2 * m.genus) : 0;
+        vertices *= 1 + classes * kClassLength;
+        const double paths = double(pairs.size()) * (1 + classes) + (homotopy && opts.selfPairs ? double(n) * classes : 0);
+        const std::uint64_t bytes = treeBytes + std::uint64_t(vertices * kPerVertex + paths * kPerPath);
+        if (bytes > opts.memoryBudget)
+            refuse(bytes, std::to_string(std::uint64_t(paths)) + " paths between " + std::to_string(n) + " singularities");
+    }
     std::vector<std::vector<SeparationIndicator>> perPair(pairs.size() + (homotopy && opts.selfPairs ? n : 0));
     tbb::parallel_for(tbb::blocked_range<std::size_t>(0, perPair.size()), [&](const tbb::blocked_range<std::size_t>& r) {
         for (std::size_t k = r.begin(); k != r.end(); ++k) {

@@ -51,6 +51,10 @@ struct SeparationOptions {
     bool homotopyBasis = true;
     /// The self-pair classes (only with homotopyBasis).
     bool selfPairs = true;
+    /// Bytes the indicators may take (the shortest-path trees, then the paths and what the
+    /// greedy driver keeps per path), 0 = no limit; the constructor throws MemoryBudgetError
+    /// from its estimates before the trees and before the paths are built.
+    std::uint64_t memoryBudget = 0;
 };
 
 /// @brief A path of mesh vertices (cells) from singularity @p a to singularity @p b.
@@ -95,6 +99,7 @@ public:
     /// @brief The indicators of every unordered pair of @p nodes (and self-pairs, see the file
     /// comment); none passes another singularity. Costs one Dijkstra per singularity, one
     /// tree–cotree decomposition, and O(E log E) per pair.
+    /// @throw MemoryBudgetError if the estimate exceeds SeparationOptions::memoryBudget
     SeparationIndicators(const TriangleMeshDomain& domain, const std::vector<Singularity>& nodes,
                          const SeparationOptions& opts = {});
     ~SeparationIndicators();

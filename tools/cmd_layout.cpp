@@ -373,7 +373,22 @@ void runLayoutJob(Context& ctx, const LayoutArgs& a)
     lo.maxRefinements = a.refinements;
     lo.indicators.homotopyBasis = a.homotopyIndicators;
     lo.progress = ctx.progress();
-    const layout::DualLoopLayout L = layout::buildDualLoopLayout(*domain, field, sing.nodes, lo);
+    // The budget counts what the process holds already (its peak so far); without
+    // --memory-budget the machine's memory is the budget, so a run that cannot fit is refused.
+    const std::uint64_t budget = a.memoryBudget.empty() ? physicalMemoryBytes() : parseMemorySize(a.memoryBudget);
+    const std::uint64_t inUse = std::uint64_t(peakRssMb() * 1048576.0);
+    lo.memoryBudget = budget > inUse ? budget - inUse : 1;
+    const layout::DualLoopLayout L = [&] {
+        try {
+            return layout::buildDualLoopLayout(*domain, field, sing.nodes, lo);
+        } catch (const MemoryBudgetError& e) {
+            const std::string need = "stage 2 needs at least " + formatMemorySize(inUse + e.needed()) + " (" + e.what() + ")";
+            if (a.memoryBudget.empty())
+                throw RuntimeError(a.input, "layout: " + need + ", more than the " + formatMemorySize(budget) +
+                                                " of this machine (--memory-budget overrides)");
+            throw CLI::ValidationError("--memory-budget", a.memoryBudget + " is too small for " + a.input + ": " + need);
+        }
+    }();
     const layout::DualLoopLayoutStats& st = L.stats;
     ctx.addSeconds("coverings", st.secondsCoverings);
     ctx.addSeconds("indicators", st.secondsIndicators);
@@ -443,6 +458,7 @@ void runLayoutJob(Context& ctx, const LayoutArgs& a)
     ctx.result["separated"] = L.separated;
     ctx.result["euler_characteristic"] = g.validity.expectedEuler;
     ctx.result["refinements"] = st.refinements;
+    if (st.refinementOverBudget) ctx.result["refinement_over_budget"] = true;
     ctx.result["removed_loops"] = st.removedLoops;
     ctx.result["layout_faces"] = ld.sampleCount();
     if (!a.quads.empty()) {
@@ -531,6 +547,8 @@ void runLayoutJob(Context& ctx, const LayoutArgs& a)
                              : "  not a valid layout: " + g.validity.failure);
     if (st.refinements > 0)
         ctx.say("  built on the mesh refined " + std::to_string(st.refinements) + "x (1-to-4 splits)");
+    if (st.refinementOverBudget)
+        ctx.say("  not refined further: the finer mesh would not fit in the memory budget");
     if (embed) {
         std::snprintf(line, sizeof line,
                       "  parameterised: E %.4g -> %.4g per unit area in %d node steps (seamless %.4g), conformal %.3f, "
@@ -598,8 +616,9 @@ void addLayoutCommand(CLI::App& app, Context& ctx)
                     "diagonal, or auto (twice the point spacing); default: 3% of the diagonal, for point\n"
                     "clouds at least twice their spacing");
     cmd->add_option("--memory-budget", a->memoryBudget,
-                    "Peak memory allowed for the crust (e.g. 4G); refused before the crust is built if\n"
-                    "it cannot be met");
+                    "Peak memory allowed (e.g. 4G; default: the machine's memory): the crust build and\n"
+                    "stage 2 are refused (exit 2) before their big allocations if their estimate exceeds it,\n"
+                    "and a refinement of a coarse mesh is skipped if it would not fit");
     cmd->add_option("--param", a->param,
                     "Stage 3: write the mesh with the parameterisation: .obj = per-corner texture coordinates\n"
                     "of the global map; .ply = per vertex its patch (`patch`) and (u, v) in [0,1]^2 in it\n"

@@ -8,6 +8,8 @@
 #include <cstdio>
 #include <stdexcept>
 
+#include <unistd.h>
+
 namespace quadcrust::tools {
 
 std::uint64_t parseMemorySize(const std::string& text)
@@ -68,6 +70,12 @@ std::string formatMemorySize(std::uint64_t bytes)
     if (up == std::floor(up)) std::snprintf(buf, sizeof buf, "%.0f%c", up, units[k]);
     else std::snprintf(buf, sizeof buf, "%.1f%c", up, units[k]);
     return buf;
+}
+
+std::uint64_t physicalMemoryBytes()
+{
+    const long pages = sysconf(_SC_PHYS_PAGES), size = sysconf(_SC_PAGE_SIZE);
+    return pages > 0 && size > 0 ? std::uint64_t(pages) * std::uint64_t(size) : 0;
 }
 
 } // namespace quadcrust::tools

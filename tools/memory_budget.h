@@ -22,4 +22,8 @@ std::uint64_t parseMemorySize(const std::string& text);
 /// (binary units, at most one decimal, rounded up so that the value suffices).
 std::string formatMemorySize(std::uint64_t bytes);
 
+/// @brief Physical memory of the machine (bytes); the budget of commands run without
+/// `--memory-budget`, so that they refuse instead of running out of memory.
+std::uint64_t physicalMemoryBytes();
+
 } // namespace quadcrust::tools

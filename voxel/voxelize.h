@@ -5,6 +5,7 @@
 /// (thesis 10.2, 10.5.1).
 #pragma once
 
+#include "io/errors.h"
 #include "voxel/crust.h"
 #include "voxel/grid_spec.h"
 #include "voxel/memory_estimate.h"
@@ -76,13 +77,12 @@ struct VoxelizeResult {
     MemoryEstimate memoryEstimate;
 };
 
-/// @brief A budget that cannot be met: thrown before the big allocations.
-class MemoryBudgetError : public std::runtime_error {
+/// @brief A crust budget that cannot be met: thrown before the big allocations.
+class MemoryBudgetError : public quadcrust::MemoryBudgetError {
 public:
     MemoryBudgetError(const std::string& what, std::uint64_t needed, std::int64_t tileSize, bool lowerBound)
-        : std::runtime_error(what), mNeeded(needed), mTileSize(tileSize), mLowerBound(lowerBound) {}
-    /// @brief The smallest estimated peak (bytes) over the tile sizes tried: the budget needed.
-    std::uint64_t needed() const { return mNeeded; }
+        : quadcrust::MemoryBudgetError(what, needed), mTileSize(tileSize), mLowerBound(lowerBound) {}
+    /// needed(): the smallest estimated peak (bytes) over the tile sizes tried.
     /// @brief The tile size of that estimate (0 = untiled).
     std::int64_t tileSize() const { return mTileSize; }
     /// @brief True if needed() is only a lower bound (refused from the input alone, before the
@@ -90,7 +90,6 @@ public:
     bool lowerBound() const { return mLowerBound; }
 
 private:
-    std::uint64_t mNeeded;
     std::int64_t mTileSize;
     bool mLowerBound;
 };

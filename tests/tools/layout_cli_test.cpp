@@ -381,3 +381,34 @@ TEST(LayoutCli, HomotopyIndicatorsGiveJointASimplerLayout)
     }
     EXPECT_LT(patches[0], patches[1]);
 }
+
+/// --memory-budget bounds stage 2: a budget below its estimate is refused after stage 1, before
+/// the coverings are built (exit 2, one line naming the option and what it needs, no output);
+/// a budget above the stated need lets the run finish with its peak inside it.
+TEST(LayoutCli, MemoryBudgetRefusesStageTwoBeforeBuildingAndBoundsThePeak)
+{
+    const std::string dir = test::tempDir();
+    const std::string cube = dir + "/cube.obj", obj = dir + "/cube_layout.obj";
+    io::writeObj(cube, test::makeCube(24)); // 6912 faces: about 108 MiB of loop search estimated
+    const auto before = test::listDir(dir);
+    const auto small = test::runCliTimed(
+        {"layout", cube, "--stage", "connectivity", "-o", obj, "--json", "--quiet", "--memory-budget", "120M"}, 120, dir);
+    ASSERT_TRUE(small.status.exited) << test::describe(small.status);
+    EXPECT_EQ(small.status.exitCode, 2) << small.err;
+    EXPECT_EQ(std::count(small.err.begin(), small.err.end(), '\n'), 1) << small.err;
+    EXPECT_NE(small.err.find("--memory-budget"), std::string::npos) << small.err;
+    EXPECT_NE(small.err.find("6912 faces"), std::string::npos) << small.err;
+    EXPECT_EQ(test::listDir(dir), before); // no OBJ, no temporary file
+    // "stage 2 needs at least <size>": 1.5 times that is enough, and the peak stays inside it.
+    const std::size_t at = small.err.find("needs at least ");
+    ASSERT_NE(at, std::string::npos) << small.err;
+    const std::string need = small.err.substr(at + 15, small.err.find(' ', at + 15) - at - 15);
+    const double needMiB = std::stod(need) * (need.back() == 'G' ? 1024 : 1);
+    ASSERT_EQ(need.back() == 'G' || need.back() == 'M', true) << need;
+    const std::string budget = std::to_string(int(needMiB * 1.5)) + "M";
+    const auto r = test::runCliTimed(
+        {"layout", cube, "--stage", "connectivity", "-o", obj, "--json", "--quiet", "--memory-budget", budget}, 120, dir);
+    const nlohmann::json j = expectValidLayout(cube, obj, r);
+    EXPECT_EQ(j["patches"], 6);
+    EXPECT_LE(j["peak_rss_mb"].get<double>(), needMiB * 1.5);
+}
