@@ -560,8 +560,10 @@ PointDomain::PointDomain(const io::RawGeometry& geom, const PointDomainOptions& 
     }
     for (std::size_t r : rejected) m.stats.crustRejected += r;
 
-    // === Normals: given, else PCA; and each point's local least-squares plane (centroid).
+    // === Normals: the PCA plane fit, oriented by the given normal if any; and each point's local
+    // least-squares plane (centroid).
     std::vector<Vec3> nrm(n, Vec3{0, 0, 0});
+    std::vector<char> oriented(n, 0);
     std::vector<Vec3> centre(pos);
     tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nr, 64), [&](const tbb::blocked_range<std::size_t>& r) {
         for (std::size_t k = r.begin(); k != r.end(); ++k) {
@@ -572,11 +574,17 @@ PointDomain::PointDomain(const io::RawGeometry& geom, const PointDomainOptions& 
             for (std::size_t j = 0; j < cnt; ++j) c += Eigen::Vector3d(pos[list[j]][0], pos[list[j]][1], pos[list[j]][2]);
             c /= double(cnt + 1);
             centre[i] = {c[0], c[1], c[2]};
+            // A given normal orients the plane fit; it does not replace it. Vertex normals of a
+            // mesh turn abruptly at creases and differ from the fit plane elsewhere, and rings
+            // built in such planes disagree between neighbours: fertility.off's vertices with
+            // area-weighted normals gave 12 boundary loops, without normals a closed complex.
+            Vec3 givenNormal{0, 0, 0};
             if (given) {
                 const auto& g = geom.normals[i];
-                nrm[i] = normalized(Vec3{g[0], g[1], g[2]});
-                if (norm(nrm[i]) > 0 && std::isfinite(nrm[i][0])) continue;
-                nrm[i] = {0, 0, 0};
+                givenNormal = normalized(Vec3{g[0], g[1], g[2]});
+                if (!(norm(givenNormal) > 0) || !std::isfinite(givenNormal[0])) givenNormal = {0, 0, 0};
+                nrm[i] = givenNormal;
+                oriented[i] = norm(givenNormal) > 0;
             }
             if (cnt < 2) continue;
             Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
@@ -588,12 +596,18 @@ PointDomain::PointDomain(const io::RawGeometry& geom, const PointDomainOptions& 
             for (std::size_t j = 0; j < cnt; ++j) accumulate(pos[list[j]]);
             const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(cov);
             const Eigen::Vector3d e = es.eigenvectors().col(0);
-            nrm[i] = normalized(Vec3{e[0], e[1], e[2]});
+            const Vec3 fit = normalized(Vec3{e[0], e[1], e[2]});
+            if (!(norm(fit) > 0) || !std::isfinite(fit[0])) continue;
+            const double agree = dot(fit, givenNormal);
+            nrm[i] = agree < 0 ? scale(fit, -1) : fit;
+            // Within 60° the given normal decides the side; else the propagation below does.
+            oriented[i] = std::abs(agree) >= 0.5;
         }
     });
 
-    // === Orientation: minimum spanning tree on 1 − |nᵢ·nⱼ| (Hoppe et al.), roots at the top.
-    if (!given) {
+    // === Orientation: minimum spanning tree on 1 − |nᵢ·nⱼ| (Hoppe et al.), grown from every
+    // point a given normal orients, then (components without one) from roots at the top.
+    if (std::find(oriented.begin(), oriented.end(), 0) != oriented.end()) {
         std::vector<std::vector<std::uint32_t>> graph(n);
         for (std::uint32_t i : reps) {
             const auto& list = nbrs[i];
@@ -614,16 +628,21 @@ PointDomain::PointDomain(const io::RawGeometry& geom, const PointDomainOptions& 
         std::vector<char> done(n, 0);
         using Item = std::tuple<double, std::uint32_t, std::uint32_t>; // (weight, point, parent)
         std::priority_queue<Item, std::vector<Item>, std::greater<Item>> heap;
-        for (std::uint32_t root : order) {
-            if (done[root] || norm(nrm[root]) == 0) continue;
-            if (nrm[root][2] < 0) nrm[root] = scale(nrm[root], -1);
-            heap.push({0.0, root, root});
+        for (std::uint32_t i : reps)
+            if (oriented[i] && norm(nrm[i]) > 0) heap.push({0.0, i, i});
+        for (std::size_t r = 0; r <= order.size(); ++r) {
+            if (r > 0) { // the first round grows from the oriented points alone
+                const std::uint32_t root = order[r - 1];
+                if (done[root] || norm(nrm[root]) == 0) continue;
+                if (nrm[root][2] < 0) nrm[root] = scale(nrm[root], -1);
+                heap.push({0.0, root, root});
+            }
             while (!heap.empty()) {
                 const auto [w, v, parent] = heap.top();
                 heap.pop();
                 if (done[v]) continue;
                 done[v] = 1;
-                if (dot(nrm[v], nrm[parent]) < 0) {
+                if (!oriented[v] && dot(nrm[v], nrm[parent]) < 0) {
                     nrm[v] = scale(nrm[v], -1);
                     ++m.stats.flippedNormals;
                 }

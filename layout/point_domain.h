@@ -86,7 +86,7 @@ struct PointDomainOptions {
 struct PointDomainStats {
     std::size_t points = 0;          ///< input positions
     std::size_t welded = 0;          ///< positions merged into an earlier one
-    bool givenNormals = false;       ///< input normals used (else PCA)
+    bool givenNormals = false;       ///< input normals orient the PCA fits (else propagation)
     std::size_t flippedNormals = 0;  ///< PCA normals flipped by the orientation propagation
     std::size_t openRings = 0;       ///< points whose Delaunay ring is not closed
     std::size_t crustRejected = 0;   ///< candidate neighbour pairs the crust does not connect
@@ -104,8 +104,10 @@ struct PointDomainStats {
 /// @brief Point-based domain over a RawGeometry's positions (faces, if any, are ignored: the
 /// vertices are the samples of the surface).
 ///
-/// Normals: the input's if it has them (used as given, including their orientation), else PCA
-/// over normalNeighbours nearest points, oriented by propagation over a minimum spanning tree
+/// Normals: PCA over normalNeighbours nearest points; where the input has normals they orient
+/// each fit (their direction is not used: vertex normals of a mesh turn abruptly at creases,
+/// and rings built in such planes disagree between neighbours), else the fits are oriented by
+/// propagation over a minimum spanning tree
 /// of the symmetric neighbour graph on 1 − |nᵢ·nⱼ|, each tree rooted at its highest (largest z)
 /// point with n_z > 0, which orients closed surfaces outward.
 ///

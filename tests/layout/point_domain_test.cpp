@@ -347,6 +347,62 @@ TEST(PointDomain, GivenNormalsAreUsedWithTheirOrientation)
     }
 }
 
+/// Given normals orient the plane fits; their direction does not set the tangent planes. On a
+/// sphere whose given normals are all tilted 40° (the same way round a fixed axis), inward:
+/// the complex is still closed with χ = 2, every triangle faces inward as the normals say.
+TEST(PointDomain, TiltedGivenNormalsOrientButDoNotTiltTheRings)
+{
+    io::RawGeometry g = fibonacciSphere(1500, 1.0);
+    const double tilt = 40 * M_PI / 180;
+    for (const auto& p : g.positions) {
+        // −p turned by `tilt` toward the tangent e_z × p (or e_x × p near the poles).
+        Vec3 t = std::abs(p[2]) < 0.9 ? Vec3{-p[1], p[0], 0} : Vec3{0, -p[2], p[1]};
+        const double tl = std::sqrt(t[0] * t[0] + t[1] * t[1] + t[2] * t[2]);
+        g.normals.push_back({float(-p[0] * std::cos(tilt) + t[0] / tl * std::sin(tilt)),
+                             float(-p[1] * std::cos(tilt) + t[1] / tl * std::sin(tilt)),
+                             float(-p[2] * std::cos(tilt) + t[2] / tl * std::sin(tilt))});
+    }
+    const PointDomain d(g);
+    EXPECT_TRUE(d.stats().givenNormals);
+    EXPECT_EQ(d.boundaryLoops(), 0u);
+    EXPECT_EQ(d.eulerCharacteristic(), 2);
+    for (std::uint32_t i = 0; i < d.cellCount(); ++i) {
+        const Vec3& n = d.pointNormals()[i];
+        const auto& p = g.positions[i];
+        ASSERT_LT(n[0] * p[0] + n[1] * p[1] + n[2] * p[2], -0.99) << "point " << i; // the fit, inward
+    }
+    for (std::uint32_t s = 0; s < d.sampleCount(); ++s) {
+        const TangentFrame& f = d.frame(s);
+        ASSERT_LT(f.normal[0] * f.origin[0] + f.normal[1] * f.origin[1] + f.normal[2] * f.origin[2], 0);
+    }
+}
+
+/// block.off's vertices with the mesh's area-weighted vertex normals, which turn by up to 90°
+/// across its creases: closed with the mesh's χ, as without normals. Rings built in the
+/// planes of those normals left 13 boundary loops.
+TEST(PointDomain, MeshVertexNormalsAtCreasesKeepBlockClosed)
+{
+    const std::string dir = test::sharedDataDir();
+    if (dir.empty()) return;
+    const io::RawGeometry mesh = io::read(dir + "/clean/block.off");
+    io::RawGeometry g = pointsOf(mesh);
+    std::vector<std::array<double, 3>> acc(mesh.vertexCount(), {0, 0, 0});
+    for (std::size_t f = 0; f < mesh.faceCount(); ++f) {
+        const std::uint32_t* c = mesh.faceBegin(f);
+        const auto &a = mesh.positions[c[0]], &b = mesh.positions[c[1]], &e = mesh.positions[c[2]];
+        const double u[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]}, v[3] = {e[0] - a[0], e[1] - a[1], e[2] - a[2]};
+        const double n[3] = {u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2], u[0] * v[1] - u[1] * v[0]};
+        for (int k = 0; k < 3; ++k)
+            for (int i = 0; i < 3; ++i) acc[c[k]][i] += n[i];
+    }
+    for (const auto& n : acc) g.normals.push_back({float(n[0]), float(n[1]), float(n[2])});
+    const PointDomain d(g);
+    printStats("block, vertex normals", d);
+    EXPECT_TRUE(d.stats().givenNormals);
+    EXPECT_EQ(d.boundaryLoops(), 0u);
+    EXPECT_EQ(d.eulerCharacteristic(), test::statsFor("clean/block.off")["euler"].get<long>());
+}
+
 TEST(PointDomain, SoupVerticesAreWelded)
 {
     // Every triangle of a sphere with its own three corners: 3F positions, V distinct.
