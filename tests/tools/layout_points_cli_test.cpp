@@ -208,6 +208,76 @@ TEST(LayoutPointsCli, BlockSoupIsWithinFifteenPercentOfTheCleanMesh)
     EXPECT_LE(std::abs(ps - pm), 0.15 * pm) << "mesh " << pm << " patches, soup " << ps;
 }
 
+/// The full pipeline on broken versions of block.off, made here, against the clean mesh: its
+/// vertices as a point cloud, the same with the mesh's area-weighted vertex normals (which
+/// turn by up to 90° at the creases), and the mesh with three holes of radius 2% of the
+/// diagonal (faces whose centroid is that close to a vertex at 1/7, 3/7, 5/7 of the vertex
+/// list). Each is a valid layout on the point domain with the patch count within 15% and
+/// E_angle_deg within 1° of the clean mesh's (issue [P]). Holes of 5% there do not meet it
+/// yet (87 patches against 60, 10.35° against 7.57°).
+TEST(LayoutPointsCli, BlockPointsNormalsAndHolesStayCloseToTheCleanMesh)
+{
+    const std::string data = test::sharedDataDir();
+    if (data.empty()) return;
+    const std::string dir = test::tempDir();
+    const std::string clean = data + "/clean/block.off", out = dir + "/block.obj";
+    const io::RawGeometry mesh = io::read(clean);
+    const nlohmann::json m = expectValid(runLayout(clean, out, {}, dir), out, "mesh", -4);
+    ASSERT_FALSE(m.is_null());
+
+    std::vector<std::array<double, 3>> pts(mesh.positions.begin(), mesh.positions.end());
+    std::vector<std::array<double, 3>> normals(mesh.vertexCount(), {0, 0, 0});
+    for (std::size_t f = 0; f < mesh.faceCount(); ++f) {
+        const std::uint32_t* c = mesh.faceBegin(f);
+        const auto &a = mesh.positions[c[0]], &b = mesh.positions[c[1]], &e = mesh.positions[c[2]];
+        const double u[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]}, v[3] = {e[0] - a[0], e[1] - a[1], e[2] - a[2]};
+        const double n[3] = {u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2], u[0] * v[1] - u[1] * v[0]};
+        for (int k = 0; k < 3; ++k)
+            for (int i = 0; i < 3; ++i) normals[c[k]][i] += n[i];
+    }
+    std::string withNormals;
+    for (std::size_t i = 0; i < pts.size(); ++i) {
+        char line[256];
+        std::snprintf(line, sizeof line, "%.17g %.17g %.17g %.9g %.9g %.9g\n", pts[i][0], pts[i][1], pts[i][2],
+                      normals[i][0], normals[i][1], normals[i][2]);
+        withNormals += line;
+    }
+    double lo[3] = {1e300, 1e300, 1e300}, hi[3] = {-1e300, -1e300, -1e300};
+    for (const auto& p : pts)
+        for (int i = 0; i < 3; ++i) lo[i] = std::min(lo[i], p[i]), hi[i] = std::max(hi[i], p[i]);
+    const double r = 0.02 * std::sqrt((hi[0] - lo[0]) * (hi[0] - lo[0]) + (hi[1] - lo[1]) * (hi[1] - lo[1]) +
+                                      (hi[2] - lo[2]) * (hi[2] - lo[2]));
+    const std::size_t nv = mesh.vertexCount();
+    const io::RawGeometry holed = test::keepFaces(mesh, [&](std::size_t f) {
+        const std::uint32_t* c = mesh.faceBegin(f);
+        for (std::size_t centre : {nv / 7, 3 * nv / 7, 5 * nv / 7}) {
+            double d2 = 0;
+            for (int i = 0; i < 3; ++i) {
+                const double x = (mesh.positions[c[0]][i] + mesh.positions[c[1]][i] + mesh.positions[c[2]][i]) / 3 -
+                                 mesh.positions[centre][i];
+                d2 += x * x;
+            }
+            if (d2 < r * r) return false;
+        }
+        return true;
+    });
+    ASSERT_LT(holed.faceCount(), mesh.faceCount());
+    const std::string points = writeXyz(dir + "/block_points.xyz", pts);
+    const std::string normalsXyz = test::writeTempFile("block_points_normals.xyz", withNormals);
+    const std::string holes = dir + "/block_holed.obj";
+    io::writeObj(holes, holed);
+    for (const std::string& in : {points, normalsXyz, holes}) {
+        SCOPED_TRACE(in);
+        const nlohmann::json j = expectValid(runLayout(in, out, {}, dir), out, "points", -4);
+        if (j.is_null()) continue;
+        const double pm = m["patches"].get<double>(), pv = j["patches"].get<double>();
+        EXPECT_LE(std::abs(pv - pm), 0.15 * pm) << "mesh " << pm << " patches, variant " << pv;
+        EXPECT_NEAR(j["E_angle_deg"].get<double>(), m["E_angle_deg"].get<double>(), 1.0);
+        std::printf("%s: %g patches (mesh %g), E_angle %.2f deg (mesh %.2f)\n", in.c_str(), pv, pm,
+                    j["E_angle_deg"].get<double>(), m["E_angle_deg"].get<double>());
+    }
+}
+
 /// Forcing the mesh domain on a soup keeps the mesh domain's refusal: exit 3, one line saying
 /// it is a soup, no output.
 TEST(LayoutPointsCli, DomainMeshStillRefusesASoup)
