@@ -93,6 +93,10 @@ target_compile_definitions(tools_determinism_test PRIVATE QUADCRUST_SHARED_DATA_
 quadcrust_add_test(tools_atomic_output_test SOURCES tools/atomic_output_test.cpp LIBS quadcrust::voxel)
 quadcrust_add_test(voxel_crust_vdb_regressions_test SOURCES voxel/crust_vdb_regressions_test.cpp LIBS quadcrust::voxel)
 target_compile_definitions(voxel_crust_vdb_regressions_test PRIVATE QUADCRUST_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+# OpenVDB itself: the test re-writes a crust with zip compression.
+list(APPEND CMAKE_MODULE_PATH /usr/lib/x86_64-linux-gnu/cmake/OpenVDB)
+find_package(OpenVDB REQUIRED)
+target_link_libraries(voxel_crust_vdb_regressions_test PRIVATE OpenVDB::openvdb)
 # --- voxelize --memory-budget and --preview (issue [V])
 quadcrust_add_test(tools_memory_budget_test SOURCES tools/memory_budget_test.cpp ${PROJECT_SOURCE_DIR}/tools/memory_budget.cpp LIBS quadcrust::voxel)
 find_package(PNG REQUIRED)

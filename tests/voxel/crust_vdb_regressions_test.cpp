@@ -16,12 +16,15 @@
 #include "voxel/voxelize.h"
 
 #include <gtest/gtest.h>
+#include <openvdb/io/Stream.h>
+#include <openvdb/openvdb.h>
 
 #include <algorithm>
 #include <cstdint>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -304,3 +307,57 @@ TEST(CrustVdbRegressions, LargerCrustPassesTheCheck)
     EXPECT_EQ(back.crust.cells(), r.crust.cells());
     EXPECT_EQ(back.crust.solidCells(), r.crust.solidCells());
 }
+
+// Zip-compressed grids: OpenVDB writes them where blosc is not available, and the stream check
+// accepts them (zlib's uncompress is bounded by both lengths). The same crust re-written with
+// zip instead of blosc reads back cell for cell; byte flips inside its grids (with a valid
+// trailer) give the crust or a one-line InputError, never another outcome.
+TEST(CrustVdbRegressions, ZipCompressedGridsReadAndDamagedOnesAreRejected)
+{
+    openvdb::initialize();
+    const std::string& good = goodFile();
+    std::string zipped;
+    {
+        std::istringstream in(good.substr(0, good.size() - 24), std::ios_base::binary);
+        openvdb::io::Stream reader(in, /*delayLoad=*/false);
+        openvdb::GridPtrVecPtr grids = reader.getGrids();
+        openvdb::MetaMap::Ptr meta = reader.getMetadata();
+        ASSERT_TRUE(grids && meta);
+        std::ostringstream out(std::ios_base::binary);
+        openvdb::io::Stream writer(out);
+        writer.setCompression(openvdb::io::COMPRESS_ZIP | openvdb::io::COMPRESS_ACTIVE_MASK);
+        writer.write(*grids, *meta);
+        zipped = withTrailer(out.str());
+    }
+    ASSERT_NE(zipped, good);
+    const std::string path = test::tempDir() + "/zipped.vdb";
+    {
+        std::ofstream f(path, std::ios::binary);
+        f.write(zipped.data(), std::streamsize(zipped.size()));
+    }
+    const std::string goodPath = test::tempDir() + "/good_for_zip.vdb";
+    {
+        std::ofstream f(goodPath, std::ios::binary);
+        f.write(good.data(), std::streamsize(good.size()));
+    }
+    const voxel::CrustFile a = voxel::readCrustVdb(goodPath), b = voxel::readCrustVdb(path);
+    EXPECT_EQ(b.crust.solidCount(), a.crust.solidCount());
+    EXPECT_EQ(b.crust.bridgeCount(), a.crust.bridgeCount());
+    EXPECT_EQ(b.crust.solidCells(), a.crust.solidCells());
+    EXPECT_EQ(b.info.inputHash, a.info.inputHash);
+
+    const std::string payload = zipped.substr(0, zipped.size() - 24);
+    const std::size_t grids = payload.find("state");
+    ASSERT_NE(grids, std::string::npos);
+    int rejected = 0;
+    for (std::size_t k = 0; k < 300; ++k) {
+        std::string b2 = payload;
+        const std::size_t at = grids + (payload.size() - grids) * k / 300;
+        b2[at] = char(b2[at] ^ 0x5A);
+        bool accepted = true;
+        EXPECT_EQ(readOutcome(withTrailer(b2), &accepted), "") << "byte " << at;
+        rejected += !accepted;
+    }
+    EXPECT_GT(rejected, 0);
+}
+
