@@ -345,43 +345,38 @@ struct DualLoopBuilder::Impl {
         return loop;
     }
 
+    /// Transversal crossings of @p b with @p a on M2. @p a may pass a vertex more than once (a
+    /// loop may graze itself on M2): every pass of a is a curve of its own, and a run of b along
+    /// one pass is read against that pass. With one pass per vertex only, a stretch of b along
+    /// the second pass of a grazing vertex was read against the first, and a crossing there went
+    /// unseen (rocker-arm.obj with 256 rounding solves: loops 6 and 8 crossed on M2, D1).
     int crossings(const std::vector<std::uint32_t>& a, const std::vector<std::uint32_t>& b) const
     {
         const std::size_t na = a.size(), nb = b.size();
         if (na < 3 || nb < 3) return 0;
-        std::unordered_map<std::uint32_t, std::size_t> pos;
-        for (std::size_t i = 0; i < na; ++i) pos.emplace(a[i], i);
-        auto posOf = [&](std::uint32_t v) {
-            const auto it = pos.find(v);
-            return it == pos.end() ? long(-1) : long(it->second);
-        };
-        auto shared = [&](std::size_t i) { // edge b[i] → b[i+1] is an edge of a
-            const long p = posOf(b[i % nb]), q = posOf(b[(i + 1) % nb]);
-            if (p < 0 || q < 0) return false;
-            const long d = (q - p + long(na)) % long(na);
-            return d == 1 || d == long(na) - 1;
-        };
-        std::size_t s = 0;
-        while (s < nb && shared((s + nb - 1) % nb)) ++s; // an edge into b[s] that is not shared
-        if (s == nb) return 0;                               // b runs entirely along a
-        auto sideAt = [&](std::uint32_t v, std::uint32_t y) {
-            const std::size_t p = std::size_t(posOf(v));
-            return detail::sideOfCurve(*sm2, v, a[(p + na - 1) % na], a[(p + 1) % na], y);
-        };
+        std::unordered_map<std::uint32_t, std::vector<std::uint32_t>> passes;
+        for (std::uint32_t i = 0; i < na; ++i) passes[a[i]].push_back(i);
+        auto atA = [&](long i) { return a[std::size_t((i % long(na) + long(na)) % long(na))]; };
+        auto atB = [&](long i) { return b[std::size_t((i % long(nb) + long(nb)) % long(nb))]; };
         int count = 0;
-        for (std::size_t t = 0; t < nb;) {
-            const std::size_t i0 = (s + t) % nb;
-            if (posOf(b[i0]) < 0) {
-                ++t;
-                continue;
+        for (long i = 0; i < long(nb); ++i) {
+            const auto it = passes.find(b[std::size_t(i)]);
+            if (it == passes.end()) continue;
+            for (const std::uint32_t p : it->second) {
+                const std::uint32_t prevA = atA(long(p) - 1), nextA = atA(long(p) + 1), prevB = atB(i - 1);
+                if (prevB == prevA || prevB == nextA) continue; // inside a run along this pass, not its start
+                // The run b[i] .. b[i + len] along this pass, in the direction b leaves.
+                const long dir = atB(i + 1) == nextA ? 1 : atB(i + 1) == prevA ? -1 : 0;
+                long q = long(p), len = 0;
+                if (dir != 0)
+                    while (len + 1 < long(nb) && atA(q + dir) == atB(i + len + 1)) {
+                        q += dir;
+                        ++len;
+                    }
+                const int in = detail::sideOfCurve(*sm2, a[p], prevA, nextA, prevB);
+                const int out = detail::sideOfCurve(*sm2, atA(q), atA(q - 1), atA(q + 1), atB(i + len + 1));
+                if (in != 0 && out != 0 && in != out) ++count;
             }
-            std::size_t len = 0; // run b[i0] .. b[i0+len] along shared edges
-            while (len + 1 < nb && shared(i0 + len)) ++len;
-            const std::size_t i1 = (i0 + len) % nb;
-            const int in = sideAt(b[i0], b[(i0 + nb - 1) % nb]);
-            const int out = sideAt(b[i1], b[(i1 + 1) % nb]);
-            if (in != 0 && out != 0 && in != out) ++count;
-            t += len + 1;
         }
         return count;
     }

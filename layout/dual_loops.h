@@ -141,7 +141,8 @@ public:
 
     /// @brief Transversal crossings on M2 between two loops: shared stretches (the loops may
     /// run along each other) count once if the second loop enters and leaves on different
-    /// sides of the first. @p a must be simple on M2.
+    /// sides of the first. @p a may graze itself on M2 (pass a vertex twice): each pass counts
+    /// as a curve of its own.
     int crossingsOnM2(const DualLoop& a, const DualLoop& b) const;
     /// @brief Edges of @p loop (on M) that accepted loops run along.
     int sharedEdges(const DualLoop& loop) const;

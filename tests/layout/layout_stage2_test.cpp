@@ -376,6 +376,36 @@ TEST(LayoutStage2, SharedModel)
     for (const LayoutNode& n : g.nodes) EXPECT_EQ(n.valence == 4, n.singularities.empty());
 }
 
+/// A loop may graze itself on M2 (pass one M2 vertex twice, on two M4 sheets); a later loop
+/// running along its second pass and crossing it there must count as crossing. rocker-arm.obj
+/// with 256 rounding solves is such a case: loop 6 passes two M2 vertices twice, and loop 8
+/// crossed it at vertex 7835 unseen by the builder's check (one pass per vertex), so the
+/// layout failed (D1). Every pair of accepted loops now reads 0 crossings both ways.
+TEST(LayoutStage2, LoopGrazingItselfOnM2IsNotCrossedUnseen)
+{
+    const std::string dir = test::sharedDataDir();
+    if (dir.empty()) return;
+    const TriangleMeshDomain d(io::read(dir + "/clean/rocker-arm.obj"));
+    CrossFieldOptions fo;
+    fo.maxRoundingSolves = 256;
+    CrossField f = computeCrossField(d, fo);
+    const SingularityReport rep = findSingularities(d, f, fo);
+    const DualLoopLayout L = buildDualLoopLayout(d, f, rep.nodes);
+    EXPECT_TRUE(L.graph.validity.valid) << L.graph.validity.failure;
+    EXPECT_TRUE(L.graph.validity.d1Transversal);
+    const DualLoopBuilder b(L.domain(d), f);
+    int grazing = 0;
+    for (std::size_t i = 0; i < L.loops.size(); ++i) {
+        std::set<std::uint32_t> m2;
+        for (const LoopVertex& v : L.loops[i].vertices) m2.insert(v.m2Vertex);
+        grazing += m2.size() < L.loops[i].vertices.size();
+        for (std::size_t j = 0; j < L.loops.size(); ++j)
+            if (i != j) EXPECT_EQ(b.crossingsOnM2(L.loops[i], L.loops[j]), 0) << "loops " << i << ", " << j;
+    }
+    std::printf("rocker-arm, 256 rounding solves: %zu loops (%d grazing themselves on M2), %zu patches\n",
+                L.loops.size(), grazing, L.graph.patches.size());
+}
+
 /// The shared clean models that run in seconds, among them joint.off, whose 446 faces are too
 /// coarse for the loops its 15 singularities need: valid only on the refined mesh. The others
 /// run by hand in the table below.
