@@ -112,35 +112,10 @@ double gaussian(std::mt19937_64& rng)
     return std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * M_PI * u2);
 }
 
-/// The vertices of @p g alone (a point cloud); with @p normals the area-weighted vertex
-/// normals of the faces around each (outward on the consistently oriented clean models).
-io::RawGeometry pointsOf(const io::RawGeometry& g, bool normals)
-{
-    io::RawGeometry p;
-    p.positions = g.positions;
-    if (!normals) return p;
-    std::vector<Vec3d> n(g.vertexCount(), Vec3d{0, 0, 0});
-    for (std::size_t f = 0; f < g.faceCount(); ++f) {
-        const std::uint32_t* c = g.faceBegin(f);
-        for (std::uint32_t k = 1; k + 1 < g.faceDegree(f); ++k) { // fan: polygons too
-            const Vec3d a = cross(sub(g.positions[c[k]], g.positions[c[0]]),
-                                  sub(g.positions[c[k + 1]], g.positions[c[0]]));
-            for (std::uint32_t v : {c[0], c[k], c[k + 1]})
-                for (int i = 0; i < 3; ++i) n[v][i] += a[i];
-        }
-    }
-    p.normals.resize(n.size());
-    for (std::size_t v = 0; v < n.size(); ++v) {
-        const double l = length(n[v]);
-        for (int i = 0; i < 3; ++i) p.normals[v][i] = l > 0 ? float(n[v][i] / l) : (i == 2 ? 1.0f : 0.0f);
-    }
-    return p;
-}
-
 /// @p g's vertices, each moved by a Gaussian of standard deviation @p sigma per coordinate.
 io::RawGeometry noisyPointsOf(const io::RawGeometry& g, double sigma, std::uint64_t seed)
 {
-    io::RawGeometry p = pointsOf(g, false);
+    io::RawGeometry p = test::vertexPoints(g, false);
     std::mt19937_64 rng(seed);
     for (Vec3d& x : p.positions)
         for (double& c : x) c += sigma * gaussian(rng);
@@ -336,10 +311,10 @@ Input makeVariant(const std::string& model, const std::string& modelPath, const 
         in.path = modelPath;
         g = mesh;
     } else if (variant == "points") {
-        g = pointsOf(mesh, false);
+        g = test::vertexPoints(mesh, false);
         writeXyz(in.path = stem + ".xyz", g);
     } else if (variant == "points_normals") {
-        g = pointsOf(mesh, true);
+        g = test::vertexPoints(mesh, true);
         io::writePly(in.path = stem + ".ply", g);
         std::snprintf(note, sizeof note, "area-weighted vertex normals");
     } else if (variant == "noisy") {

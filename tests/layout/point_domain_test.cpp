@@ -14,6 +14,7 @@
 #include "layout/triangle_mesh_domain.h"
 #include "voxel/crust.h"
 #include "voxel/grid_spec.h"
+#include "tests/layout/shapes.h"
 #include "tests/support/test_data.h"
 
 #include <gtest/gtest.h>
@@ -385,17 +386,7 @@ TEST(PointDomain, MeshVertexNormalsAtCreasesKeepBlockClosed)
     const std::string dir = test::sharedDataDir();
     if (dir.empty()) return;
     const io::RawGeometry mesh = io::read(dir + "/clean/block.off");
-    io::RawGeometry g = pointsOf(mesh);
-    std::vector<std::array<double, 3>> acc(mesh.vertexCount(), {0, 0, 0});
-    for (std::size_t f = 0; f < mesh.faceCount(); ++f) {
-        const std::uint32_t* c = mesh.faceBegin(f);
-        const auto &a = mesh.positions[c[0]], &b = mesh.positions[c[1]], &e = mesh.positions[c[2]];
-        const double u[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]}, v[3] = {e[0] - a[0], e[1] - a[1], e[2] - a[2]};
-        const double n[3] = {u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2], u[0] * v[1] - u[1] * v[0]};
-        for (int k = 0; k < 3; ++k)
-            for (int i = 0; i < 3; ++i) acc[c[k]][i] += n[i];
-    }
-    for (const auto& n : acc) g.normals.push_back({float(n[0]), float(n[1]), float(n[2])});
+    const io::RawGeometry g = test::vertexPoints(mesh, true);
     const PointDomain d(g);
     printStats("block, vertex normals", d);
     EXPECT_TRUE(d.stats().givenNormals);

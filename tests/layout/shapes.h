@@ -9,6 +9,7 @@
 #include "io/raw_geometry.h"
 #include "io/synthetic.h"
 
+#include <array>
 #include <cmath>
 #include <cstdint>
 #include <map>
@@ -129,6 +130,34 @@ inline io::RawGeometry makeHoledSphere(std::uint32_t nu, std::uint32_t nv, doubl
     }
     g.fileFaces = g.faceCount();
     return g;
+}
+
+/// @brief The vertices of @p g as a point cloud (no faces); with @p normals, each with the
+/// area-weighted normal of the faces around it (polygons as fans; outward on a consistently
+/// oriented closed mesh; +z where a vertex has no face).
+inline io::RawGeometry vertexPoints(const io::RawGeometry& g, bool normals)
+{
+    io::RawGeometry p;
+    p.positions = g.positions;
+    if (!normals) return p;
+    std::vector<std::array<double, 3>> n(g.vertexCount(), {0, 0, 0});
+    for (std::size_t f = 0; f < g.faceCount(); ++f) {
+        const std::uint32_t* c = g.faceBegin(f);
+        const auto& o = g.positions[c[0]];
+        for (std::uint32_t k = 1; k + 1 < g.faceDegree(f); ++k) {
+            const auto &b = g.positions[c[k]], &e = g.positions[c[k + 1]];
+            const double u[3] = {b[0] - o[0], b[1] - o[1], b[2] - o[2]}, v[3] = {e[0] - o[0], e[1] - o[1], e[2] - o[2]};
+            const double a[3] = {u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2], u[0] * v[1] - u[1] * v[0]};
+            for (std::uint32_t w : {c[0], c[k], c[k + 1]})
+                for (int i = 0; i < 3; ++i) n[w][i] += a[i];
+        }
+    }
+    p.normals.resize(n.size());
+    for (std::size_t w = 0; w < n.size(); ++w) {
+        const double l = std::sqrt(n[w][0] * n[w][0] + n[w][1] * n[w][1] + n[w][2] * n[w][2]);
+        for (int i = 0; i < 3; ++i) p.normals[w][i] = l > 0 ? float(n[w][i] / l) : (i == 2 ? 1.0f : 0.0f);
+    }
+    return p;
 }
 
 /// @brief @p g as a polygon soup: every face with its own copies of its corners (no two faces

@@ -226,20 +226,13 @@ TEST(LayoutPointsCli, BlockPointsNormalsAndHolesStayCloseToTheCleanMesh)
     ASSERT_FALSE(m.is_null());
 
     std::vector<std::array<double, 3>> pts(mesh.positions.begin(), mesh.positions.end());
-    std::vector<std::array<double, 3>> normals(mesh.vertexCount(), {0, 0, 0});
-    for (std::size_t f = 0; f < mesh.faceCount(); ++f) {
-        const std::uint32_t* c = mesh.faceBegin(f);
-        const auto &a = mesh.positions[c[0]], &b = mesh.positions[c[1]], &e = mesh.positions[c[2]];
-        const double u[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]}, v[3] = {e[0] - a[0], e[1] - a[1], e[2] - a[2]};
-        const double n[3] = {u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2], u[0] * v[1] - u[1] * v[0]};
-        for (int k = 0; k < 3; ++k)
-            for (int i = 0; i < 3; ++i) normals[c[k]][i] += n[i];
-    }
+    const io::RawGeometry withVertexNormals = test::vertexPoints(mesh, true);
     std::string withNormals;
     for (std::size_t i = 0; i < pts.size(); ++i) {
         char line[256];
         std::snprintf(line, sizeof line, "%.17g %.17g %.17g %.9g %.9g %.9g\n", pts[i][0], pts[i][1], pts[i][2],
-                      normals[i][0], normals[i][1], normals[i][2]);
+                      withVertexNormals.normals[i][0], withVertexNormals.normals[i][1],
+                      withVertexNormals.normals[i][2]);
         withNormals += line;
     }
     double lo[3] = {1e300, 1e300, 1e300}, hi[3] = {-1e300, -1e300, -1e300};
