@@ -2,6 +2,7 @@
 /// @file distance_cli_test.cpp
 /// @brief `quadcrust distance` on the crust (default) and `--domain mesh`: outputs, JSON keys,
 /// usage and input errors.
+#include "tests/support/sanitizers.h"
 #include "tests/support/test_data.h"
 
 #include <gtest/gtest.h>
@@ -258,9 +259,6 @@ TEST(DistanceCli, MemoryBudgetSuggestsSweepAndTheSweepRefusesWhatItCannotFit)
     std::vector<std::string> sweep = args;
     sweep.push_back("--sweep");
     sweep.push_back("--quiet");
-    const auto ok = runCli(sweep);
-    ASSERT_EQ(ok.exitCode, 0) << ok.err;
-    EXPECT_FALSE(readFile(out).empty());
     // A budget below the process itself: even the sweep refuses, in one line, before working.
     std::vector<std::string> tiny = sweep;
     tiny[9] = "1M";
@@ -269,4 +267,9 @@ TEST(DistanceCli, MemoryBudgetSuggestsSweepAndTheSweepRefusesWhatItCannotFit)
     expectUsageError({"distance", in, "--source-vertex", "0", "--sweep", "--domain", "mesh", "-o", out}, "--sweep");
     expectUsageError({"distance", in, "--source-vertex", "0", "--memory-budget", "lots", "-o", out},
                      "--memory-budget");
+    // The sweep's estimate adds the process' peak RSS so far: about 71M here, 209M under ASan.
+    if (quadcrust::test::kAddressSanitizer) GTEST_SKIP() << "AddressSanitizer inflates the resident set past 100M";
+    const auto ok = runCli(sweep);
+    ASSERT_EQ(ok.exitCode, 0) << ok.err;
+    EXPECT_FALSE(readFile(out).empty());
 }

@@ -7,6 +7,7 @@
 #include "io/read.h"
 #include "io/write.h"
 #include "tests/layout/shapes.h"
+#include "tests/support/sanitizers.h"
 #include "tests/tools/cli_runner.h"
 
 #include <gtest/gtest.h>
@@ -400,6 +401,8 @@ TEST(LayoutCli, MemoryBudgetRefusesStageTwoBeforeBuildingAndBoundsThePeak)
     EXPECT_NE(small.err.find("6912 faces"), std::string::npos) << small.err;
     EXPECT_EQ(test::listDir(dir), before); // no OBJ, no temporary file
     // "stage 2 needs at least <size>": 1.5 times that is enough, and the peak stays inside it.
+    // Not under ASan: its shadow memory inflates the peak the estimate starts from.
+    if (test::kAddressSanitizer) GTEST_SKIP() << "peak resident size under AddressSanitizer";
     const std::size_t at = small.err.find("needs at least ");
     ASSERT_NE(at, std::string::npos) << small.err;
     const std::string need = small.err.substr(at + 15, small.err.find(' ', at + 15) - at - 15);

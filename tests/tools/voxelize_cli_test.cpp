@@ -7,6 +7,7 @@
 /// `--preview` (pixel statistics: bridge colour present exactly when there are bridge cells).
 #include "io/synthetic.h"
 #include "io/write.h"
+#include "tests/support/sanitizers.h"
 #include "tests/support/test_data.h"
 #include "voxel/crust_io.h"
 
@@ -150,6 +151,9 @@ TEST(VoxelizeCli, MemoryBudgetChoosesTilesThatKeepThePeakWithinIt)
     const std::string bunny = data + "/scans/stanford-bunny_zipper.obj";
     const std::string plain = tempDir() + "/budget_plain.vdb", tiled = tempDir() + "/budget_tiled.vdb";
 
+    // The estimate models the plain build: ASan's shadow memory and quarantine take the measured
+    // peak RSS past it (282 MiB against 204 MiB here).
+    if (quadcrust::test::kAddressSanitizer) GTEST_SKIP() << "AddressSanitizer inflates the resident set";
     const auto free = runCli(with(bunnyArgs(bunny, plain), {"--memory-budget", "100G"}));
     ASSERT_EQ(free.exitCode, 0) << free.err;
     const json jf = json::parse(free.out);
@@ -196,6 +200,15 @@ TEST(VoxelizeCli, ImpossibleBudgetsAreRefusedBeforeTheBuildWithASufficientMinimu
     const auto huge = runCli({"voxelize", bunny, "--resolution", "8192", "--memory-budget", "512M", "-o", out, "--quiet"});
     expectRefused(huge, "8192");
     EXPECT_NE(statedMinimum(huge.err, true), "") << huge.err;
+    // Malformed sizes are usage errors too.
+    for (const char* bad : {"4Q", "-1G", "0"}) {
+        const auto r = runCli({"voxelize", brokenTorusPly(), "--memory-budget", bad, "-o", out});
+        EXPECT_EQ(r.exitCode, 2) << bad << ": " << r.err;
+        EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+    }
+    // The minimums below start from the measured baseline, which ASan inflates several times: a
+    // budget just above it then fits the tiles, unlike in the plain build.
+    if (quadcrust::test::kAddressSanitizer) GTEST_SKIP() << "AddressSanitizer inflates the resident set";
 
     // Above that bound, after the count pass: the stated minimum is what the smallest tiles
     // need (more than the bound), named with their tile size.
@@ -225,13 +238,6 @@ TEST(VoxelizeCli, ImpossibleBudgetsAreRefusedBeforeTheBuildWithASufficientMinimu
     ASSERT_EQ(ok.exitCode, 0) << ok.err;
     EXPECT_LE(json::parse(ok.out)["peak_rss_mb"].get<double>(), double(quadcrust::tools::parseMemorySize(enough)) / 1048576.0);
     std::remove(out.c_str());
-
-    // Malformed sizes are usage errors too.
-    for (const char* bad : {"4Q", "-1G", "0"}) {
-        const auto r = runCli({"voxelize", brokenTorusPly(), "--memory-budget", bad, "-o", out});
-        EXPECT_EQ(r.exitCode, 2) << bad << ": " << r.err;
-        EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
-    }
 }
 
 // === --preview
