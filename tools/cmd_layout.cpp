@@ -377,7 +377,7 @@ void runLayoutJob(Context& ctx, const LayoutArgs& a)
     // --memory-budget the machine's memory is the budget, so a run that cannot fit is refused.
     const std::uint64_t budget = a.memoryBudget.empty() ? physicalMemoryBytes() : parseMemorySize(a.memoryBudget);
     const std::uint64_t inUse = std::uint64_t(peakRssMb() * 1048576.0);
-    lo.memoryBudget = budget > inUse ? budget - inUse : 1;
+    lo.memoryBudget = budget == 0 ? 0 : budget > inUse ? budget - inUse : 1; // 0: the machine's size is unknown
     const layout::DualLoopLayout L = [&] {
         try {
             return layout::buildDualLoopLayout(*domain, field, sing.nodes, lo);
