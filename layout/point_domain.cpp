@@ -395,6 +395,52 @@ std::size_t PointDomain::Impl::fillHoles(Complex& cx, const std::vector<Vec3>& p
             if (m == 3) break;
             poly.erase(poly.begin() + std::ptrdiff_t(k));
         }
+        if (failed && folded) {
+            // Ear clipping in one plane fails on a hole across a crease (on noisy points: a
+            // 9-edge hole over a 60° edge of block.off, whose ears face up to 125° from the
+            // loop's mean normal). The minimum-area triangulation of the loop (dynamic
+            // programming over its sub-polygons, after Barequet & Sharir) needs no plane; its
+            // triangles keep the loop's order, may not repeat an existing edge as a diagonal,
+            // nor be degenerate.
+            const std::size_t m = loop.size();
+            constexpr double kInf = std::numeric_limits<double>::infinity();
+            std::vector<double> cost(m * m, kInf);
+            std::vector<std::size_t> split(m * m, 0);
+            auto diagonalOk = [&](std::size_t i, std::size_t j) {
+                return j == i + 1 || (i == 0 && j == m - 1) || !cx.hasEdge(loop[i], loop[j]);
+            };
+            for (std::size_t i = 0; i + 1 < m; ++i) cost[i * m + i + 1] = 0;
+            for (std::size_t len = 2; len < m; ++len)
+                for (std::size_t i = 0; i + len < m; ++i) {
+                    const std::size_t j = i + len;
+                    if (!diagonalOk(i, j)) continue;
+                    for (std::size_t k = i + 1; k < j; ++k) {
+                        const double inner = cost[i * m + k] + cost[k * m + j];
+                        if (!(inner < kInf)) continue;
+                        const Tri t{loop[i], loop[k], loop[j]};
+                        if (minAngle(pos, t) < kMinFoldedEarAngle) continue;
+                        const double area = 0.5 * norm(cross(sub(pos[t[1]], pos[t[0]]), sub(pos[t[2]], pos[t[0]])));
+                        if (inner + area < cost[i * m + j]) {
+                            cost[i * m + j] = inner + area;
+                            split[i * m + j] = k;
+                        }
+                    }
+                }
+            if (cost[m - 1] < kInf) {
+                fill.clear();
+                std::vector<std::pair<std::size_t, std::size_t>> stack{{0, m - 1}};
+                while (!stack.empty()) {
+                    const auto [i, j] = stack.back();
+                    stack.pop_back();
+                    if (j < i + 2) continue;
+                    const std::size_t k = split[i * m + j];
+                    fill.push_back({loop[i], loop[k], loop[j]});
+                    stack.push_back({i, k});
+                    stack.push_back({k, j});
+                }
+                failed = false;
+            }
+        }
         if (failed) continue;
         for (const Tri& t : fill)
             if (!cx.fits(t)) failed = true;

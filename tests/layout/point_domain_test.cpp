@@ -394,6 +394,21 @@ TEST(PointDomain, MeshVertexNormalsAtCreasesKeepBlockClosed)
     EXPECT_EQ(d.eulerCharacteristic(), test::statsFor("clean/block.off")["euler"].get<long>());
 }
 
+/// fertility.off's vertices with the mesh's vertex normals leave one 13-edge hole whose loop is
+/// far from planar: ear clipping in the loop's mean plane ends with a last triangle facing
+/// away. The minimum-area triangulation closes it, with fertility's χ = −6 (genus 4).
+TEST(PointDomain, HoleEarClippingCannotCloseIsTriangulatedByMinimumArea)
+{
+    const std::string dir = test::sharedDataDir();
+    if (dir.empty()) return;
+    const io::RawGeometry mesh = io::read(dir + "/clean/fertility.off");
+    const PointDomain d(test::vertexPoints(mesh, true));
+    printStats("fertility, vertex normals", d);
+    EXPECT_EQ(d.boundaryLoops(), 0u);
+    EXPECT_EQ(d.eulerCharacteristic(), test::statsFor("clean/fertility.off")["euler"].get<long>());
+    EXPECT_NEAR(defectSum(d), 2 * M_PI * double(d.eulerCharacteristic()), 1e-6);
+}
+
 TEST(PointDomain, SoupVerticesAreWelded)
 {
     // Every triangle of a sphere with its own three corners: 3F positions, V distinct.
