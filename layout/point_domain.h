@@ -56,7 +56,8 @@ struct PointDomainOptions {
     double cocircularTolerance = 0.05;
     /// Holes of the complex bounded by at most this many edges are filled (ear clipping in
     /// the plane of the loop's mean normal; where no ear is convex there, ears turned up to
-    /// 120° from that normal, and any proper triangle for a three-edge hole). Most come from neighbourhoods whose rings chose
+    /// 120° from that normal, and any proper triangle for a three-edge hole; where that still
+    /// fails, as on a loop across a crease, the loop's minimum-area triangulation). Most come from neighbourhoods whose rings chose
     /// different triangulations, or from irregular and creased samplings; holes of the data
     /// this small are closed too, like the crust's bridges close gaps. 0 = no filling.
     int maxHoleEdges = 16;
