@@ -396,9 +396,9 @@ std::size_t PointDomain::Impl::fillHoles(Complex& cx, const std::vector<Vec3>& p
             poly.erase(poly.begin() + std::ptrdiff_t(k));
         }
         if (failed && folded) {
-            // Ear clipping in one plane fails on a hole across a crease (on noisy points: a
-            // 9-edge hole over a 60° edge of block.off, whose ears face up to 125° from the
-            // loop's mean normal). The minimum-area triangulation of the loop (dynamic
+            // Ear clipping in one plane fails on a loop far from planar (fertility.off's
+            // vertices with mesh vertex normals leave a 13-edge hole across a bend whose last
+            // ear faces away). The minimum-area triangulation of the loop (dynamic
             // programming over its sub-polygons, after Barequet & Sharir) needs no plane; its
             // triangles keep the loop's order, may not repeat an existing edge as a diagonal,
             // nor be degenerate.
@@ -419,6 +419,10 @@ std::size_t PointDomain::Impl::fillHoles(Complex& cx, const std::vector<Vec3>& p
                         if (!(inner < kInf)) continue;
                         const Tri t{loop[i], loop[k], loop[j]};
                         if (minAngle(pos, t) < kMinFoldedEarAngle) continue;
+                        // Not facing away from its own points' normals: that would fold it
+                        // back over its neighbours (a closed pillow over two triangles).
+                        const Vec3 tn = cross(sub(pos[t[1]], pos[t[0]]), sub(pos[t[2]], pos[t[0]]));
+                        if (dot(tn, add(add(normals[t[0]], normals[t[1]]), normals[t[2]])) <= 0) continue;
                         const double area = 0.5 * norm(cross(sub(pos[t[1]], pos[t[0]]), sub(pos[t[2]], pos[t[0]])));
                         if (inner + area < cost[i * m + j]) {
                             cost[i * m + j] = inner + area;
