@@ -163,8 +163,8 @@ struct Greedy {
         if (!in.cycle) return pairs.touches(lc, *in.path) && pairs.estimateCut(builder, lc, *in.path).cut;
         // Z/2 intersection number of the loop with the face cycle: traversals of crossed edges.
         std::size_t n = 0;
-        const auto& vs = lc.loop().vertices;
-        for (std::size_t i = 0; i < vs.size(); ++i) n += in.crossed.count(key(vs[i].cell, vs[(i + 1) % vs.size()].cell));
+        const DualLoop& l = lc.loop();
+        for (std::size_t i = 0; i < l.edgeCount(); ++i) n += in.crossed.count(key(l.vertices[i].cell, l.edgeEnd(i).cell));
         return n % 2 == 1;
     }
     bool cuts(const Indicator& in, const DualLoop& loop) const { return cuts(in, LoopCells(loop, base.nv)); }
@@ -270,7 +270,8 @@ struct Greedy {
         const std::unordered_set<std::uint64_t> edges = loopEdges(accepted);
         tbb::parallel_for(std::size_t(0), keys.size(), [&](std::size_t k) {
             const DualLoop& l = built.at(keys[k]);
-            drop[k] = l.found && ((costsRise && sharesEdge(edges, l)) || builder.crossingsOnM2(accepted, l) > 0);
+            drop[k] = l.found && ((costsRise && sharesEdge(edges, l)) || sharesEnd(accepted, l) ||
+                                  builder.crossingsOnM2(accepted, l) > 0);
         });
         for (std::size_t k = 0; k < keys.size(); ++k)
             if (drop[k]) built.erase(keys[k]);
@@ -279,14 +280,22 @@ struct Greedy {
     static std::unordered_set<std::uint64_t> loopEdges(const DualLoop& l)
     {
         std::unordered_set<std::uint64_t> out;
-        for (std::size_t i = 0; i < l.vertices.size(); ++i)
-            out.insert(key(l.vertices[i].cell, l.vertices[(i + 1) % l.vertices.size()].cell));
+        for (std::size_t i = 0; i < l.edgeCount(); ++i) out.insert(key(l.vertices[i].cell, l.edgeEnd(i).cell));
         return out;
+    }
+    /// Two curves that end at one boundary vertex (the builder admits one curve per vertex).
+    static bool sharesEnd(const DualLoop& a, const DualLoop& b)
+    {
+        if (!a.open || !b.open) return false;
+        for (const LoopVertex* x : {&a.vertices.front(), &a.vertices.back()})
+            for (const LoopVertex* y : {&b.vertices.front(), &b.vertices.back()})
+                if (x->cell == y->cell) return true;
+        return false;
     }
     static bool sharesEdge(const std::unordered_set<std::uint64_t>& edges, const DualLoop& l)
     {
-        for (std::size_t i = 0; i < l.vertices.size(); ++i)
-            if (edges.count(key(l.vertices[i].cell, l.vertices[(i + 1) % l.vertices.size()].cell))) return true;
+        for (std::size_t i = 0; i < l.edgeCount(); ++i)
+            if (edges.count(key(l.vertices[i].cell, l.edgeEnd(i).cell))) return true;
         return false;
     }
 
@@ -358,6 +367,7 @@ struct Greedy {
             const std::unordered_set<std::uint64_t> acceptedEdges = costsRose ? loopEdges(c.loop) : std::unordered_set<std::uint64_t>{};
             for (Candidate& o : cand) {
                 if (opts.keepArrangementM2Simple && builder.crossingsOnM2(c.loop, o.loop) > 0) continue;
+                if (sharesEnd(c.loop, o.loop)) continue;
                 if (costsRose && sharesEdge(acceptedEdges, o.loop)) continue;
                 std::vector<std::uint32_t> live;
                 for (std::uint32_t i : o.cuts)
@@ -377,32 +387,65 @@ struct Greedy {
                                      const std::unordered_set<std::uint64_t>& loopEdges,
                                      const std::vector<char>& singular) const
     {
+        std::vector<char> target(base.nv, 0);
+        target[b] = 1;
+        return shortestPath({a}, target, r, &reg, loopEdges, singular);
+    }
+
+    /// Shortest vertex path from any of @p sources to a vertex marked in @p target: over edges
+    /// no loop runs along, inside region r (any region without @p reg), with inner vertices
+    /// neither singular nor on the surface boundary (a curve could not cross the path there).
+    SeparationIndicator shortestPath(const std::vector<std::uint32_t>& sources, const std::vector<char>& target,
+                                     std::uint32_t r, const ArrangementRegions* reg,
+                                     const std::unordered_set<std::uint64_t>& loopEdges,
+                                     const std::vector<char>& singular) const
+    {
         std::vector<double> dist(base.nv, std::numeric_limits<double>::infinity());
         std::vector<std::uint32_t> pred(base.nv, kNoIndex);
         using Item = std::pair<double, std::uint32_t>;
         std::priority_queue<Item, std::vector<Item>, std::greater<>> heap;
-        dist[a] = 0;
-        heap.push({0.0, a});
+        for (std::uint32_t a : sources) dist[a] = 0, heap.push({0.0, a});
+        std::uint32_t reached = kNoIndex;
         while (!heap.empty()) {
             const auto [du, u] = heap.top();
             heap.pop();
-            if (du > dist[u] || u == b) continue;
-            if (u != a && singular[u]) continue;
+            if (du > dist[u]) continue;
+            if (target[u]) {
+                reached = u;
+                break;
+            }
+            if (pred[u] != kNoIndex && (singular[u] || domain.cell(u).boundary)) continue;
             for (std::uint32_t w : base.nbr[u]) {
                 if (loopEdges.count(key(u, w))) continue;
                 const std::uint32_t f = base.faceLeft(u, w);
-                if (f == kNoIndex || reg.sampleRegion[f] != r) continue;
+                if (f == kNoIndex || (reg && reg->sampleRegion[f] != r)) continue;
                 const double dw = du + detail::norm(detail::sub(domain.cell(w).position, domain.cell(u).position));
                 if (dw < dist[w]) dist[w] = dw, pred[w] = u, heap.push({dw, w});
             }
         }
         SeparationIndicator si;
-        if (!std::isfinite(dist[b])) return si;
-        si.a = a;
-        si.b = b;
-        for (std::uint32_t v = b; v != kNoIndex; v = pred[v]) si.cells.push_back(v);
+        if (reached == kNoIndex) return si;
+        for (std::uint32_t v = reached; v != kNoIndex; v = pred[v]) si.cells.push_back(v);
         std::reverse(si.cells.begin(), si.cells.end());
+        si.a = si.cells.front();
+        si.b = si.cells.back();
         return si;
+    }
+
+    /// The thesis' boundary separation indicators (5.3): the shortest path between every pair
+    /// of boundary loops, so that no region ends up holding two of them.
+    void addBoundaryPairs(const std::vector<std::vector<std::uint32_t>>& boundaryLoops, const std::vector<char>& singular)
+    {
+        for (std::size_t i = 0; i < boundaryLoops.size(); ++i)
+            for (std::size_t j = i + 1; j < boundaryLoops.size(); ++j) {
+                std::vector<char> target(base.nv, 0);
+                for (std::uint32_t c : boundaryLoops[j]) target[c] = 1;
+                SeparationIndicator si = shortestPath(boundaryLoops[i], target, kNoIndex, nullptr, {}, singular);
+                if (si.cells.size() < 3) continue;
+                extra.push_back(std::move(si));
+                addPair(extra.back());
+                ++stats.boundaryIndicators;
+            }
     }
 
     /// Generators of H1 of region r's edge-connected faces (tree–cotree [EW05] with every loop
@@ -438,7 +481,8 @@ struct Greedy {
                 }
             }
         }
-        // === Primal spanning forest T of the remaining free edges, loop vertices as one point.
+        // === Primal spanning forest T of the remaining free edges, loop vertices (and boundary
+        // vertices) as one point.
         const std::uint32_t super = std::uint32_t(base.nv);
         std::vector<std::uint32_t> uf(base.nv + 1);
         std::iota(uf.begin(), uf.end(), 0u);
@@ -447,12 +491,16 @@ struct Greedy {
             return x;
         };
         std::vector<std::vector<std::array<std::uint32_t, 2>>> out;
+        // The surface boundary joins the loops' point: an annulus between a loop and a boundary
+        // loop then keeps its generator, which a curve ending on that boundary cuts.
+        auto point = [&](std::uint32_t v) { return onLoop[v] || domain.cell(v).boundary ? super : v; };
         for (std::uint32_t f = 0; f < nf && out.size() < maxCycles; ++f) {
             if (reg.sampleRegion[f] != r) continue;
             for (int k = 0; k < 3 && out.size() < maxCycles; ++k) {
                 const std::uint32_t a = base.tri[f][k], b = base.tri[f][(k + 1) % 3];
-                if (a > b || loopEdges.count(key(a, b)) || treeEdge.count(key(a, b))) continue;
-                const std::uint32_t ra = find(onLoop[a] ? super : a), rb = find(onLoop[b] ? super : b);
+                if (a > b || loopEdges.count(key(a, b)) || treeEdge.count(key(a, b)) || base.faceLeft(b, a) == kNoIndex)
+                    continue;
+                const std::uint32_t ra = find(point(a)), rb = find(point(b));
                 if (ra != rb) {
                     uf[ra] = rb;
                     continue;
@@ -482,7 +530,7 @@ struct Greedy {
         std::vector<char> onLoop(base.nv, 0), singular(base.nv, 0);
         for (const DualLoop& l : builder.accepted())
             for (std::size_t i = 0; i < l.vertices.size(); ++i) {
-                loopEdges.insert(key(l.vertices[i].cell, l.vertices[(i + 1) % l.vertices.size()].cell));
+                if (i < l.edgeCount()) loopEdges.insert(key(l.vertices[i].cell, l.edgeEnd(i).cell));
                 onLoop[l.vertices[i].cell] = 1;
             }
         for (const Singularity& s : sing) singular[s.cell] = 1;
@@ -510,8 +558,101 @@ struct Greedy {
                 }
             }
         }
+        // === Surface boundary (5.3): a region holds one boundary segment at most (its node is
+        // one point on the boundary), and that segment turns by about a quarter turn at most
+        // (the corner of a patch: 90° where the node has one patch, flat with two, −90° with
+        // three). Otherwise a path inside the region between two segments, or between two
+        // points of the segment that split its turning, is an SI: a curve cuts it by ending on
+        // the boundary in between.
+        std::vector<std::vector<std::uint32_t>> segmentsOf(reg.count);
+        for (std::uint32_t k = 0; k < reg.boundarySegments.size(); ++k)
+            if (reg.boundarySegments[k].region != kNoIndex) segmentsOf[reg.boundarySegments[k].region].push_back(k);
+        for (std::uint32_t r = 0; r < reg.count; ++r) {
+            const auto& segs = segmentsOf[r];
+            if (segs.empty()) continue;
+            std::vector<std::uint32_t> from;
+            std::vector<char> target(base.nv, 0);
+            if (segs.size() > 1) {
+                from = innerCells(reg.boundarySegments[segs[0]]);
+                for (std::uint32_t c : innerCells(reg.boundarySegments[segs[1]])) target[c] = 1;
+            } else {
+                const BoundarySegment& seg = reg.boundarySegments[segs[0]];
+                if (!(std::abs(seg.turning) > kMaxSegmentTurning)) continue;
+                // The quarter of the turning on either side of its middle: a cut anywhere there
+                // leaves both parts at most three quarters of the whole. The path may leave from
+                // a few boundary vertices round each point (a corner may have no inner neighbour).
+                const auto [lo, hi] = turningQuarters(seg);
+                if (lo + 1 >= hi) continue; // too short to split
+                const std::size_t reach = std::max<std::size_t>(1, (hi - lo) / 4);
+                for (std::size_t t = 0; t <= reach; ++t) {
+                    if (lo + t < hi) from.push_back(seg.cells[lo + t]);
+                    if (hi >= lo + t + 1) target[seg.cells[hi - t]] = 1;
+                }
+            }
+            ok = false;
+            if (from.empty()) continue;
+            const std::uint64_t id = (std::uint64_t(from.front()) << 32) | r;
+            if (!triedBoundary.insert(id).second) continue;
+            SeparationIndicator si = shortestPath(from, target, r, &reg, loopEdges, singular);
+            if (si.cells.size() < 3) continue;
+            extra.push_back(std::move(si));
+            addPair(extra.back());
+            ++stats.boundaryIndicators;
+            ++added;
+        }
         separated = ok;
         return added;
+    }
+
+    /// Quarter turn and a half: more than this on one boundary segment needs a cut (5.3).
+    static constexpr double kMaxSegmentTurning = 1.25 * M_PI / 2;
+    std::set<std::uint64_t> triedBoundary;
+
+    /// The vertices of a boundary segment a path may start from (not the curve ends).
+    static std::vector<std::uint32_t> innerCells(const BoundarySegment& seg)
+    {
+        if (seg.wholeLoop || seg.cells.size() <= 2) return seg.wholeLoop ? seg.cells : std::vector<std::uint32_t>{};
+        return std::vector<std::uint32_t>(seg.cells.begin() + 1, seg.cells.end() - 1);
+    }
+
+    /// Positions along a segment where its accumulated turning passes 1/4 and 3/4 of the whole;
+    /// on a whole boundary loop they lie opposite each other.
+    std::pair<std::size_t, std::size_t> turningQuarters(const BoundarySegment& seg) const
+    {
+        const std::size_t n = seg.cells.size();
+        std::vector<double> acc(n, 0);
+        double sum = 0;
+        for (std::size_t i = 0; i < n; ++i) {
+            const double t = domain.cell(seg.cells[i]).angleDefect;
+            sum += (!seg.wholeLoop && (i == 0 || i + 1 == n)) ? t / 2 : t;
+            acc[i] = sum;
+        }
+        const double total = sum;
+        std::size_t lo = 0, hi = n - 1;
+        if (seg.wholeLoop) {
+            // Opposite points of the loop, half the turning apart.
+            lo = 0;
+            hi = n / 2;
+            for (std::size_t i = 0; i < n; ++i)
+                if (std::abs(acc[i]) >= std::abs(total) / 2) {
+                    hi = i;
+                    break;
+                }
+            return {lo, std::max<std::size_t>(hi, 2) < n ? std::max<std::size_t>(hi, 2) : n - 1};
+        }
+        for (std::size_t i = 0; i < n; ++i)
+            if (std::abs(acc[i]) >= std::abs(total) / 4) {
+                lo = i;
+                break;
+            }
+        for (std::size_t i = lo; i < n; ++i)
+            if (std::abs(acc[i]) >= 3 * std::abs(total) / 4) {
+                hi = i;
+                break;
+            }
+        lo = std::max<std::size_t>(lo, 1);
+        hi = std::min(hi, n - 2);
+        return {lo, hi};
     }
 };
 
@@ -540,6 +681,41 @@ void removeRedundantLoops(const TriangleMeshDomain& domain, const std::vector<Si
             removed = true;
         }
     }
+}
+
+/// The boundary loops of a mesh as lists of their vertices.
+std::vector<std::vector<std::uint32_t>> boundaryLoops(const TriangleMeshDomain& domain)
+{
+    std::unordered_map<std::uint32_t, std::uint32_t> nextOnBoundary; // the surface on the left
+    std::unordered_set<std::uint64_t> directed;
+    for (std::uint32_t f = 0; f < domain.sampleCount(); ++f) {
+        const auto t = domain.sampleCells(f);
+        for (int k = 0; k < 3; ++k) directed.insert((std::uint64_t(t[k]) << 32) | t[(k + 1) % 3]);
+    }
+    for (std::uint32_t f = 0; f < domain.sampleCount(); ++f) {
+        const auto t = domain.sampleCells(f);
+        for (int k = 0; k < 3; ++k) {
+            const std::uint32_t a = t[k], b = t[(k + 1) % 3];
+            if (!directed.count((std::uint64_t(b) << 32) | a)) nextOnBoundary[a] = b;
+        }
+    }
+    std::vector<std::uint32_t> starts;
+    for (const auto& [a, b] : nextOnBoundary) starts.push_back(a);
+    std::sort(starts.begin(), starts.end());
+    std::unordered_set<std::uint32_t> done;
+    std::vector<std::vector<std::uint32_t>> out;
+    for (std::uint32_t s : starts) {
+        if (done.count(s)) continue;
+        std::vector<std::uint32_t> loop;
+        for (std::uint32_t v = s; done.insert(v).second;) {
+            loop.push_back(v);
+            const auto it = nextOnBoundary.find(v);
+            if (it == nextOnBoundary.end()) break;
+            v = it->second;
+        }
+        out.push_back(std::move(loop));
+    }
+    return out;
 }
 
 /// Stage 2 on one domain, without refinement.
@@ -578,6 +754,11 @@ DualLoopLayout buildOnce(const TriangleMeshDomain& domain, const CrossField& fie
         else if (si.homotopyClass > 0) ++st.homotopyIndicators;
     }
     st.pairIndicators = pairs.indicators().size();
+    {
+        std::vector<char> singular(domain.cellCount(), 0);
+        for (const Singularity& s : singularities) singular[s.cell] = 1;
+        g.addBoundaryPairs(boundaryLoops(domain), singular);
+    }
     st.secondsIndicators = since(t);
 
     // === Greedy steps, then post-validation rounds with further steps.
@@ -630,9 +811,6 @@ DualLoopLayout buildDualLoopLayout(const TriangleMeshDomain& domain, const Cross
     for (const Singularity& s : singularities)
         if (s.cell >= domain.cellCount())
             throw InputError("", "dual loop layout: singularity cell " + std::to_string(s.cell) + " out of range");
-    for (std::uint32_t c = 0; c < domain.cellCount(); ++c)
-        if (domain.cell(c).boundary)
-            throw InputError("", "dual loop layout: the mesh has a boundary (closed meshes only so far)");
 
     DualLoopLayout out = buildOnce(domain, field, singularities, opts, 0);
     // === Too coarse: refine (field and singularities carried over) and start again. The

@@ -31,7 +31,10 @@
 /// the new costs, and the maximum-first choice compares plain c_α. If the last attempt is not
 /// valid with the factor, it runs once more with plain c_α (DualLoopLayoutStats::plainRetry).
 /// @see DualLoopOptions::alongLoopCostFactor for the measured effect on the shared models.
-/// Closed meshes only (no boundary curves or feature curves yet, thesis 5.3).
+/// Surfaces with boundary (thesis 5.3): loops and boundary-to-boundary curves (DualLoop::open)
+/// together; boundary SIs join every pair of boundary loops, and post-validation adds SIs so
+/// that every region touches the boundary in one segment at most, turning by about a quarter
+/// turn at most. No feature curves yet.
 #pragma once
 
 #include "layout/dual_loops.h"
@@ -106,6 +109,9 @@ struct DualLoopLayoutStats {
     std::size_t homotopyIndicators = 0; ///< of these: classes 1..2g of pairs a ≠ b
     std::size_t selfPairIndicators = 0; ///< of these: self-pairs
     std::size_t addedPairIndicators = 0; ///< pair SIs from post-validation
+    /// Boundary SIs (thesis 5.3): between pairs of boundary loops, and from post-validation
+    /// between two boundary segments of a region or across one that turns too far.
+    std::size_t boundaryIndicators = 0;
     std::size_t cycleIndicators = 0;    ///< cycle SIs from post-validation
     /// SIs left uncut because no loop cuts them (of these, how many join two singularities
     /// on one mesh edge: no inner vertex to start a loop from).

@@ -79,9 +79,15 @@ struct DualLoopBuilder::Impl {
     std::unique_ptr<geodesy::StvdMetaGraph> graph;
     std::vector<std::uint32_t> m4ToM2, deck2;
     std::vector<char> branch;
+    /// Per M4 vertex: over a boundary vertex of the mesh (where curves end, thesis 5.3).
+    std::vector<char> boundary;
+    bool hasBoundary = false;
+    /// Cells where accepted curves end: no second curve may end there.
+    std::unordered_set<std::uint32_t> usedEnds;
     std::vector<DualLoop> accepted;
     /// Curves on M4 the front may not cross: both pre-images of every accepted loop's M2 image.
     std::vector<std::vector<std::uint32_t>> curves;
+    std::vector<char> curveOpen; ///< per curve: the pre-image of an open curve (no wrap at the ends)
     /// Per M4 vertex: (curve, position on it), sorted by curve.
     std::vector<std::vector<std::pair<std::uint32_t, std::uint32_t>>> onCurve;
     /// Base mesh edges (cell pairs) accepted loops run along.
@@ -97,19 +103,27 @@ struct DualLoopBuilder::Impl {
     {
         return (std::uint64_t(std::min(a, b)) << 32) | std::max(a, b);
     }
-    int sharedEdges(const std::vector<std::uint32_t>& seq) const
+    /// Edges of a vertex sequence: all n of a closed one, n − 1 of an open one.
+    static std::size_t edges(const std::vector<std::uint32_t>& seq, bool open)
+    {
+        return open ? (seq.empty() ? 0 : seq.size() - 1) : seq.size();
+    }
+    int sharedEdges(const std::vector<std::uint32_t>& seq, bool open) const
     {
         int n = 0;
-        for (std::size_t i = 0; i < seq.size() && !loopEdges.empty(); ++i)
+        for (std::size_t i = 0; i < edges(seq, open) && !loopEdges.empty(); ++i)
             n += int(loopEdges.count(cellKey(mesh4.vertexCell[seq[i]], mesh4.vertexCell[seq[(i + 1) % seq.size()]])));
         return n;
     }
 
+    /// Neighbour of position @p pos on curve @p c; kNoIndex past the end of an open curve.
     std::uint32_t curveNeighbour(std::uint32_t c, std::uint32_t pos, int delta) const
     {
         const auto& cv = curves[c];
         const std::size_t n = cv.size();
-        return cv[std::size_t(long(pos) + long(n) + delta) % n];
+        const long at = long(pos) + delta;
+        if (curveOpen[c] && (at < 0 || at >= long(n))) return kNoIndex;
+        return cv[std::size_t(at + long(n)) % n];
     }
     int curveSide(std::uint32_t c, std::uint32_t pos, std::uint32_t y) const
     {
@@ -200,7 +214,7 @@ struct DualLoopBuilder::Impl {
             for (std::uint32_t i = 0; i < layer[t - 1].size(); ++i) {
                 const Entry x = layer[t - 1][i];
                 if (x.v == w) continue;
-                if (t > 1 && (branch[x.v] || !onCurve[x.v].empty())) continue;
+                if (t > 1 && (branch[x.v] || boundary[x.v] || !onCurve[x.v].empty())) continue;
                 for (std::uint32_t sl = sm4->slotBegin(x.v); sl < sm4->slotEnd(x.v); ++sl) {
                     const std::uint32_t y = sm4->slotTarget(sl);
                     const double len = x.len + detail::norm(detail::sub(sm4->position(y), sm4->position(x.v)));
@@ -335,12 +349,27 @@ struct DualLoopBuilder::Impl {
         return seq.size() >= 3;
     }
 
-    DualLoop makeLoop(const std::vector<std::uint32_t>& seq) const
+    /// An open curve: consecutive vertices adjacent, boundary vertices at both ends (over two
+    /// different cells) and nowhere else.
+    bool boundaryCurve(const std::vector<std::uint32_t>& seq) const
+    {
+        if (seq.size() < 3 || !boundary[seq.front()] || !boundary[seq.back()] ||
+            mesh4.vertexCell[seq.front()] == mesh4.vertexCell[seq.back()])
+            return false;
+        for (std::size_t i = 0; i + 1 < seq.size(); ++i) {
+            if (sm4->findSlot(seq[i], seq[i + 1]) == geodesy::kNone) return false;
+            if (i > 0 && boundary[seq[i]]) return false;
+        }
+        return true;
+    }
+
+    DualLoop makeLoop(const std::vector<std::uint32_t>& seq, bool open = false) const
     {
         DualLoop loop;
         loop.found = true;
+        loop.open = open;
         for (std::uint32_t v : seq) loop.vertices.push_back(vertex(v));
-        for (std::size_t i = 0; i < seq.size(); ++i)
+        for (std::size_t i = 0; i < edges(seq, open); ++i)
             loop.length += detail::norm(detail::sub(sm4->position(seq[(i + 1) % seq.size()]), sm4->position(seq[i])));
         return loop;
     }
@@ -433,6 +462,11 @@ DualLoopBuilder::DualLoopBuilder(const TriangleMeshDomain& d, const CrossField& 
         }
     }
     for (std::uint32_t v = 0; v < nv4; ++v) m.branch[v] = m.mesh4.vertexRamification[v] > 1;
+    m.boundary.assign(nv4, 0);
+    for (std::uint32_t v = 0; v < nv4; ++v) {
+        m.boundary[v] = d.cell(m.mesh4.vertexCell[v]).boundary ? 1 : 0;
+        m.hasBoundary = m.hasBoundary || m.boundary[v];
+    }
 
     // === c_α as a tensor norm, its meta-graph, and the static constraints.
     m.norm = std::make_unique<geodesy::TensorNorm>(geodesy::directionFieldNorm(*m.sm4, dirs, o.alpha));
@@ -440,7 +474,11 @@ DualLoopBuilder::DualLoopBuilder(const TriangleMeshDomain& d, const CrossField& 
     const double cosMax = std::cos(o.maxDeviationDeg * M_PI / 180) - 1e-9;
     geodesy::StvdMetaGraph& g = *m.graph;
     for (std::uint32_t e = 0; e < g.metaEdgeCount(); ++e) {
-        bool bad = m.branch[g.origin(e)] != 0;
+        // Fronts stop at the boundary: no step leaves a boundary vertex or runs through one
+        // (a chain may end on one, where a curve then ends).
+        bool bad = m.branch[g.origin(e)] != 0 || m.boundary[g.origin(e)] != 0;
+        for (const std::uint32_t* s = g.chainBegin(e); s + 1 < g.chainEnd(e) && !bad; ++s)
+            bad = m.boundary[m.sm4->slotTarget(*s)] != 0;
         const geodesy::Vec3 D = geodesy::operator-(m.sm4->position(g.target(e)), m.sm4->position(g.origin(e)));
         for (const std::uint32_t* s = g.chainBegin(e); s != g.chainEnd(e) && !bad; ++s) {
             bad = m.branch[m.sm4->slotTarget(*s)] != 0;
@@ -492,11 +530,12 @@ DualLoop DualLoopBuilder::build(std::uint32_t start) const
     const geodesy::StvdMetaGraph& g = *m.graph;
     if (start >= m.sm4->vertexCount())
         throw InputError("", "dual loops: start vertex " + std::to_string(start) + " out of range");
-    if (m.branch[start]) return {};
+    if (m.branch[start] || m.boundary[start]) return {};
     const bool constrained = m.opts.forbidCrossings && !m.curves.empty();
 
     std::vector<std::vector<std::uint32_t>> acceptedM2;
     for (const DualLoop& a : m.accepted) acceptedM2.push_back(m.m2Sequence(a));
+    // The closed-loop search below never passes a boundary vertex (the meta-graph forbids it).
     std::vector<std::uint32_t> predecessor(m.sm4->vertexCount(), kNoIndex);
 
     // === One closing meta-edge (u → start) expanded into a cycle of M4 vertices, repaired
@@ -540,7 +579,7 @@ DualLoop DualLoopBuilder::build(std::uint32_t start) const
         loop.cost = closing.cost;
         loop.alphaCost = 0;
         for (std::uint32_t e : metas) loop.alphaCost += g.weight(e);
-        loop.sharedEdges = m.sharedEdges(seq);
+        loop.sharedEdges = m.sharedEdges(seq, false);
         loop.reconnections = reconnections;
         loop.lassosRemoved = lassos;
         return loop;
@@ -597,8 +636,13 @@ DualLoop DualLoopBuilder::build(std::uint32_t start) const
     geodesy::MetaGraphQuery q;
     if (constrained)
         q.transition = [&m](std::uint32_t e, VertexFlags from, VertexFlags& to) { return m.walk(e, from, to); };
+    // The first boundary vertex the front settles where no accepted curve ends (thesis 5.3).
+    auto freeEnd = [&m](std::uint32_t u) { return m.boundary[u] && !m.usedEnds.count(m.mesh4.vertexCell[u]); };
+    std::uint32_t forwardEnd = kNoIndex;
+    double forwardDistance = std::numeric_limits<double>::infinity();
     q.settled = [&](std::uint32_t u, double d, std::uint32_t pred, VertexFlags flags) {
         predecessor[u] = pred;
+        if (forwardEnd == kNoIndex && u != start && freeEnd(u)) forwardEnd = u, forwardDistance = d;
         if (tryCheaperThan(d)) return true;
         const std::uint32_t lo = closingEdge[u];
         if (lo == kNoIndex || g.forbidden(lo)) return false;
@@ -609,9 +653,74 @@ DualLoop DualLoopBuilder::build(std::uint32_t start) const
     };
     g.distance({start}, q, m.opts.progress);
     tryCheaperThan(std::numeric_limits<double>::infinity());
-    if (!result.found) return {};
-    result.closingsTried = int(tried);
-    return result;
+    result.closingsTried = result.found ? int(tried) : 0;
+    if (!m.hasBoundary || forwardEnd == kNoIndex) return result.found ? result : DualLoop{};
+
+    // === Boundaries (thesis 5.3): a second front from the start in the opposite direction (on
+    // the opposite M4 sheet). Two fronts of radius r meet once the loop has length 2r, and both
+    // reach the boundary at radius max(forward, backward): the curve wins if that comes first.
+    const double loopHalf = result.found ? result.cost / 2 : std::numeric_limits<double>::infinity();
+    if (!(forwardDistance < loopHalf)) return result;
+    const std::uint32_t back = m.deck2[start];
+    std::vector<std::uint32_t> backPredecessor(m.sm4->vertexCount(), kNoIndex);
+    std::uint32_t backwardEnd = kNoIndex;
+    double backwardDistance = std::numeric_limits<double>::infinity();
+    geodesy::MetaGraphQuery qb;
+    qb.transition = q.transition;
+    qb.settled = [&](std::uint32_t u, double d, std::uint32_t pred, VertexFlags) {
+        backPredecessor[u] = pred;
+        if (d >= loopHalf) return true;
+        if (u != back && freeEnd(u) && m.mesh4.vertexCell[u] != m.mesh4.vertexCell[forwardEnd]) {
+            backwardEnd = u;
+            backwardDistance = d;
+            return true;
+        }
+        return false;
+    };
+    g.distance({back}, qb, nullptr);
+    if (backwardEnd == kNoIndex) return result;
+    // Vertices from a source to an end along the propagation tree, with the meta-edges used.
+    auto trace = [&](std::uint32_t from, std::uint32_t end, const std::vector<std::uint32_t>& pred,
+                     std::vector<std::uint32_t>& metas) {
+        metas.clear();
+        for (std::uint32_t v = end; v != from;) {
+            const std::uint32_t e = pred[v];
+            metas.push_back(e);
+            v = g.origin(e);
+        }
+        std::reverse(metas.begin(), metas.end());
+        std::vector<std::uint32_t> seq{from};
+        for (std::uint32_t e : metas) {
+            const std::vector<std::uint32_t> step = m.straightChain(e);
+            seq.insert(seq.end(), step.begin(), step.end());
+        }
+        return seq;
+    };
+    std::vector<std::uint32_t> metasF, metasB;
+    const std::vector<std::uint32_t> fwd = trace(start, forwardEnd, predecessor, metasF);
+    const std::vector<std::uint32_t> bwd = trace(back, backwardEnd, backPredecessor, metasB);
+    // The backward half walked the other way round on the sheets of the forward direction.
+    std::vector<std::uint32_t> seq;
+    for (std::size_t i = bwd.size(); i-- > 1;) seq.push_back(m.deck2[bwd[i]]);
+    seq.insert(seq.end(), fwd.begin(), fwd.end());
+    bool ok = m.boundaryCurve(seq);
+    if (ok) {
+        std::vector<std::uint32_t> sorted = seq;
+        std::sort(sorted.begin(), sorted.end());
+        ok = std::adjacent_find(sorted.begin(), sorted.end()) == sorted.end();
+    }
+    const std::vector<std::uint32_t> m2 = m.m2Sequence(seq);
+    if (ok) m.forEachSelfMeeting(m2, [&](std::size_t, std::size_t, bool crossing) { return !(ok = !crossing); });
+    if (ok && m.opts.forbidCrossings)
+        for (const auto& a : acceptedM2) ok = ok && m.crossings(a, m2) == 0;
+    if (!ok) return result; // the two halves cross each other or an accepted loop on M2
+    DualLoop curve = m.makeLoop(seq, true);
+    curve.cost = forwardDistance + backwardDistance;
+    curve.alphaCost = 0;
+    for (std::uint32_t e : metasF) curve.alphaCost += g.weight(e);
+    for (std::uint32_t e : metasB) curve.alphaCost += g.weight(e);
+    curve.sharedEdges = m.sharedEdges(seq, true);
+    return curve;
 }
 
 DualLoop DualLoopBuilder::liftCycle(std::uint32_t start, const std::vector<std::uint32_t>& cells) const
@@ -637,18 +746,25 @@ void DualLoopBuilder::accept(const DualLoop& loop)
 {
     Impl& m = *mImpl;
     const std::vector<std::uint32_t> seq = m.m4Sequence(loop);
-    if (!loop.found || !m.adjacentCycle(seq))
-        throw InputError("", "dual loops: accepted loop is not a closed cycle on M4");
+    if (!loop.found || (loop.open ? !m.boundaryCurve(seq) : !m.adjacentCycle(seq)))
+        throw InputError("", loop.open ? "dual loops: accepted curve is not a path on M4 between two boundary vertices"
+                                       : "dual loops: accepted loop is not a closed cycle on M4");
+    if (loop.open && (m.usedEnds.count(loop.vertices.front().cell) || m.usedEnds.count(loop.vertices.back().cell)))
+        throw InputError("", "dual loops: accepted curve ends where another curve ends");
     std::vector<std::uint32_t> sorted = seq;
     std::sort(sorted.begin(), sorted.end());
     if (std::adjacent_find(sorted.begin(), sorted.end()) != sorted.end())
         throw InputError("", "dual loops: accepted loop repeats an M4 vertex");
     m.accepted.push_back(loop);
+    if (loop.open) {
+        m.usedEnds.insert(loop.vertices.front().cell);
+        m.usedEnds.insert(loop.vertices.back().cell);
+    }
 
     // === Steps along its mesh edges cost more from now on (where loops share edges the
     // factor applies once, it does not compound).
     bool added = false;
-    for (std::size_t i = 0; i < seq.size(); ++i)
+    for (std::size_t i = 0; i < Impl::edges(seq, loop.open); ++i)
         added |= m.loopEdges.insert(m.cellKey(m.mesh4.vertexCell[seq[i]], m.mesh4.vertexCell[seq[(i + 1) % seq.size()]])).second;
     if (added && m.opts.alongLoopCostFactor != 1) {
         const SurfaceMesh& sm = *m.sm4;
@@ -671,6 +787,7 @@ void DualLoopBuilder::accept(const DualLoop& loop)
             if (m.onCurve[(*cv)[p]].size() >= kMaxCurvesPerVertex)
                 throw RuntimeError("", "dual loops: more than 32 loops through one vertex");
         m.curves.push_back(*cv);
+        m.curveOpen.push_back(loop.open ? 1 : 0);
         std::vector<std::uint32_t>& offsets = m.sideOffset.emplace_back(cv->size());
         for (std::uint32_t p = 0; p < cv->size(); ++p) {
             const std::uint32_t x = (*cv)[p];
@@ -701,6 +818,7 @@ DualLoop DualLoopBuilder::repairOnM2(const DualLoop& loop) const
     const Impl& m = *mImpl;
     std::vector<std::uint32_t> seq = m.m4Sequence(loop);
     if (!loop.found || seq.empty()) return {};
+    if (loop.open) return m.boundaryCurve(seq) ? loop : DualLoop{}; // built whole, nothing to repair
     const std::uint32_t start = seq.front();
     int lassos = m.removeLassos(seq), reconnections = 0;
     while (reconnections < 16 && m.reconnectOnce(seq, start)) {
@@ -711,7 +829,7 @@ DualLoop DualLoopBuilder::repairOnM2(const DualLoop& loop) const
     DualLoop out = m.makeLoop(seq);
     out.cost = loop.cost;
     out.alphaCost = loop.alphaCost;
-    out.sharedEdges = mImpl->sharedEdges(seq);
+    out.sharedEdges = mImpl->sharedEdges(seq, false);
     out.reconnections = reconnections;
     out.lassosRemoved = lassos;
     return out;
@@ -722,7 +840,10 @@ int DualLoopBuilder::crossingsOnM2(const DualLoop& a, const DualLoop& b) const
     return mImpl->crossings(mImpl->m2Sequence(a), mImpl->m2Sequence(b));
 }
 
-int DualLoopBuilder::sharedEdges(const DualLoop& loop) const { return mImpl->sharedEdges(mImpl->m4Sequence(loop)); }
+int DualLoopBuilder::sharedEdges(const DualLoop& loop) const
+{
+    return mImpl->sharedEdges(mImpl->m4Sequence(loop), loop.open);
+}
 
 int DualLoopBuilder::selfCrossingsOnM2(const DualLoop& loop) const
 {

@@ -73,10 +73,19 @@ struct LoopVertex {
     Vec3 position{};                 ///< model units
 };
 
-/// @brief A closed loop; vertices[0] is the start, the edge back to it is implied.
+/// @brief A closed loop (vertices[0] is the start, the edge back to it is implied) or, on a
+/// surface with boundary, an open boundary-to-boundary curve (thesis 5.3): vertices[0] and
+/// vertices.back() are boundary vertices, every other vertex is interior, and no edge joins
+/// the ends. Curves and loops never pass a boundary vertex otherwise, and no two curves end at
+/// the same boundary vertex.
 struct DualLoop {
     std::vector<LoopVertex> vertices;
     bool found = false;              ///< false: no admissible loop through the start
+    bool open = false;               ///< a boundary-to-boundary curve
+    /// @brief Mesh edges of the loop: n for a closed loop (the last back to the first), n − 1 open.
+    std::size_t edgeCount() const { return open ? (vertices.empty() ? 0 : vertices.size() - 1) : vertices.size(); }
+    /// @brief The vertex after @p i along edge i (i < edgeCount()).
+    const LoopVertex& edgeEnd(std::size_t i) const { return vertices[i + 1 == vertices.size() ? 0 : i + 1]; }
     /// What the propagation minimised (model units): c_α, with steps along accepted loops
     /// scaled by DualLoopOptions::alongLoopCostFactor.
     double cost = std::numeric_limits<double>::infinity();
@@ -84,7 +93,7 @@ struct DualLoop {
     double alphaCost = std::numeric_limits<double>::infinity();
     /// Edges of the loop (on M) that loops accepted before it was built already run along.
     int sharedEdges = 0;
-    double length = 0;               ///< Euclidean length of the closed polyline (model units)
+    double length = 0;               ///< Euclidean length of the polyline (model units)
     int reconnections = 0;           ///< self-intersections on M2 resolved by cut-and-reconnect
     int lassosRemoved = 0;           ///< repeated M4 vertices cut out
     /// Closing meta-edges tried before this loop was valid (1: the propagation's own answer;

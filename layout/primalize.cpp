@@ -34,9 +34,10 @@ struct UnionFind {
     std::vector<std::uint32_t> parent;
 };
 
-/// Rings of a closed, consistently oriented triangle mesh: neighbours of every vertex in
+/// Rings of a consistently oriented manifold triangle mesh: neighbours of every vertex in
 /// counter-clockwise order, the face between ring positions p and p + 1, and the face on the
-/// left of every directed edge.
+/// left of every directed edge. A boundary vertex's ring is open: it starts and ends at its two
+/// boundary neighbours and has one face fewer than neighbours.
 struct BaseMesh {
     explicit BaseMesh(const TriangleMeshDomain& d)
     {
@@ -53,23 +54,31 @@ struct BaseMesh {
         }
         ring.resize(nv);
         ringFace.resize(nv);
+        onBoundary.assign(nv, 0);
         for (std::uint32_t v = 0; v < nv; ++v) {
             auto& w = wedges[v];
             if (w.empty()) continue;
             std::unordered_map<std::uint32_t, std::size_t> from;
-            for (std::size_t i = 0; i < w.size(); ++i) from.emplace(w[i][0], i);
+            std::unordered_set<std::uint32_t> ends;
+            for (std::size_t i = 0; i < w.size(); ++i) from.emplace(w[i][0], i), ends.insert(w[i][1]);
+            // An open fan starts at the wedge whose first neighbour ends no other wedge.
             std::size_t i = 0;
+            for (std::size_t j = 0; j < w.size(); ++j)
+                if (!ends.count(w[j][0])) i = j, onBoundary[v] = 1;
+            const std::size_t first = i;
             for (std::size_t t = 0; t < w.size(); ++t) {
                 ring[v].push_back(w[i][0]);
                 ringFace[v].push_back(w[i][2]);
                 const auto it = from.find(w[i][1]);
                 if (it == from.end()) {
-                    closed = false;
+                    if (onBoundary[v] && t + 1 == w.size()) ring[v].push_back(w[i][1]);
+                    else manifold = false;
                     break;
                 }
                 i = it->second;
             }
-            if (i != 0 || ring[v].size() != w.size()) closed = false;
+            if (ringFace[v].size() != w.size() || (!onBoundary[v] && i != first)) manifold = false;
+            if (onBoundary[v]) closed = false;
         }
     }
     int position(std::uint32_t v, std::uint32_t w) const
@@ -86,7 +95,9 @@ struct BaseMesh {
     std::vector<std::array<std::uint32_t, 3>> tri;
     std::vector<std::vector<std::uint32_t>> ring, ringFace;
     std::unordered_map<std::uint64_t, std::uint32_t> leftFace;
-    bool closed = true;
+    std::vector<char> onBoundary;
+    bool closed = true;   ///< no boundary vertex
+    bool manifold = true; ///< every ring is one fan
 };
 
 /// One pass of a loop through a vertex: a chord of the vertex's ring from `in` to `out`.
@@ -121,7 +132,7 @@ struct Arrangement {
     Arrangement(const TriangleMeshDomain& d, const std::vector<DualLoop>& loops, const std::vector<Singularity>& sing)
         : mesh(d), loopsRef(loops), uf(0)
     {
-        if (!mesh.closed) throw InputError("", "primalize: the mesh has a boundary (closed meshes only so far)");
+        if (!mesh.manifold) throw InputError("", "primalize: the mesh is not a consistently oriented manifold");
         const std::size_t nv = d.cellCount(), nf = d.sampleCount();
         atCell.resize(nv);
         passOf.resize(loops.size());
@@ -131,20 +142,30 @@ struct Arrangement {
         for (std::uint32_t l = 0; l < loops.size() && failure.empty(); ++l) {
             const auto& vs = loops[l].vertices;
             const std::size_t n = vs.size();
+            const bool open = loops[l].open;
             if (n < 3) failure = "loop " + std::to_string(l) + " has fewer than 3 vertices";
             for (std::uint32_t i = 0; i < n && failure.empty(); ++i) {
                 const std::uint32_t v = vs[i].cell, p = vs[(i + n - 1) % n].cell, q = vs[(i + 1) % n].cell;
-                Pass ps{l, i, v, mesh.position(v, p), mesh.position(v, q), {}};
-                if (ps.in < 0 || ps.out < 0 || ps.in == ps.out)
-                    failure = "loop " + std::to_string(l) + " is not a cycle of adjacent vertices at index " + std::to_string(i);
+                // An open curve's end is a chord from its one neighbour to the ring's gap (-1).
+                const bool head = open && i == 0, tail = open && i + 1 == n;
+                Pass ps{l, i, v, head ? -1 : mesh.position(v, p), tail ? -1 : mesh.position(v, q), {}};
+                const std::string at = std::to_string(l) + " at index " + std::to_string(i);
+                if ((!head && ps.in < 0) || (!tail && ps.out < 0) || ps.in == ps.out)
+                    failure = "loop " + at + " is not a path of adjacent vertices";
                 else if (singular[v])
                     failure = "loop " + std::to_string(l) + " passes singularity cell " + std::to_string(v);
+                else if (bool(mesh.onBoundary[v]) != (head || tail))
+                    failure = (head || tail) ? "curve " + at + " ends inside the surface"
+                                             : "loop " + at + " passes boundary vertex " + std::to_string(v);
                 passOf[l].push_back(std::uint32_t(passes.size()));
                 atCell[v].push_back(std::uint32_t(passes.size()));
-                edgeStrands[key(std::min(v, q), std::max(v, q))].push_back(std::uint32_t(passes.size()));
+                if (!tail) edgeStrands[key(std::min(v, q), std::max(v, q))].push_back(std::uint32_t(passes.size()));
                 passes.push_back(ps);
             }
         }
+        for (std::uint32_t v = 0; v < nv && failure.empty(); ++v)
+            if (mesh.onBoundary[v] && atCell[v].size() > 1)
+                failure = "two curves end at boundary vertex " + std::to_string(v);
         if (!failure.empty()) return;
         orderStrands();
         if (!failure.empty()) return;
@@ -170,7 +191,8 @@ struct Arrangement {
 
     bool isLoopEdge(std::uint32_t a, std::uint32_t b) const { return edgeStrands.count(key(std::min(a, b), std::max(a, b))) > 0; }
 
-    /// Cell at step k of strand s walked from its edge's smaller end (k = 0) to its larger (k = 1).
+    /// Cell at step k of strand s walked from its edge's smaller end (k = 0) to its larger (k = 1);
+    /// kNoIndex past the ends of an open curve.
     std::uint32_t walkCell(std::uint32_t s, long k) const
     {
         const Pass& p = passes[s];
@@ -178,6 +200,7 @@ struct Arrangement {
         const long n = long(vs.size());
         const std::uint32_t a = vs[p.index].cell, b = vs[std::size_t((p.index + 1) % n)].cell;
         const long at = a < b ? long(p.index) + k : long(p.index) + 1 - k;
+        if (loopsRef[p.loop].open && (at < 0 || at >= n)) return kNoIndex;
         return vs[std::size_t(((at % n) + n) % n)].cell;
     }
 
@@ -199,7 +222,7 @@ struct Arrangement {
                                                loopsRef[passes[t].loop].vertices.size()));
                 for (long step = 1; step <= cap && fwd == 0; ++step) {
                     const std::uint32_t c = walkCell(s, step), ns = walkCell(s, step + 1), nt = walkCell(t, step + 1);
-                    if (walkCell(t, step) != c) break;
+                    if (c == kNoIndex || walkCell(t, step) != c || ns == kNoIndex || nt == kNoIndex) break;
                     if (ns == nt) continue;
                     const int d = int(mesh.ring[c].size());
                     const int q = mesh.position(c, walkCell(s, step - 1));
@@ -207,7 +230,7 @@ struct Arrangement {
                 }
                 for (long step = 0; step >= -cap && bwd == 0; --step) {
                     const std::uint32_t c = walkCell(s, step), ns = walkCell(s, step - 1), nt = walkCell(t, step - 1);
-                    if (walkCell(t, step) != c) break;
+                    if (c == kNoIndex || walkCell(t, step) != c || ns == kNoIndex || nt == kNoIndex) break;
                     if (ns == nt) continue;
                     const int d = int(mesh.ring[c].size());
                     const int q = mesh.position(c, walkCell(s, step + 1));
@@ -471,7 +494,7 @@ ArrangementRegions makeRegions(Arrangement& ar, const TriangleMeshDomain& d, con
         ++r.euler[reg];
         for (int k = 0; k < 3; ++k) {
             const std::uint32_t a = ar.mesh.tri[f][k], b = ar.mesh.tri[f][(k + 1) % 3];
-            if (a < b && !ar.isLoopEdge(a, b)) --r.euler[reg];
+            if ((a < b || ar.mesh.left(b, a) == kNoIndex) && !ar.isLoopEdge(a, b)) --r.euler[reg];
         }
     }
     for (std::uint32_t v = 0; v < d.cellCount(); ++v)
@@ -479,6 +502,53 @@ ArrangementRegions makeRegions(Arrangement& ar, const TriangleMeshDomain& d, con
     for (std::size_t e = 0; e < ar.stripEdge.size(); ++e) ++r.euler[ar.elementRegion[nf + e]]; // strips
     for (const auto& [el, gaps] : ar.pieces)
         if (ar.elementRegion[el] != kNoIndex) r.euler[ar.elementRegion[el]] += 1 - long(gaps);
+    // === Boundary loops (the surface on the left: from v on to its ring's first neighbour), cut
+    // at the curve ends.
+    r.boundarySegmentCount.assign(r.count, 0);
+    std::vector<char> walked(d.cellCount(), 0);
+    for (std::uint32_t v0 = 0; v0 < d.cellCount(); ++v0) {
+        if (!ar.mesh.onBoundary[v0] || walked[v0]) continue;
+        std::vector<std::uint32_t> loop;
+        for (std::uint32_t v = v0; !walked[v] && ar.mesh.onBoundary[v] && loop.size() <= d.cellCount();) {
+            walked[v] = 1;
+            loop.push_back(v);
+            v = ar.mesh.ring[v].front();
+        }
+        const std::size_t n = loop.size();
+        std::vector<std::size_t> ends;
+        for (std::size_t i = 0; i < n; ++i)
+            if (!ar.atCell[loop[i]].empty()) ends.push_back(i);
+        auto turning = [&](std::uint32_t c) { return d.cell(c).angleDefect; };
+        if (ends.empty()) {
+            BoundarySegment seg;
+            seg.wholeLoop = true;
+            seg.cells = loop;
+            for (std::uint32_t c : loop) seg.turning += turning(c);
+            seg.region = r.sampleRegion[ar.mesh.ringFace[loop[0]][0]];
+            r.boundarySegments.push_back(std::move(seg));
+            continue;
+        }
+        for (std::size_t k = 0; k < ends.size(); ++k) {
+            const std::size_t from = ends[k], to = ends[(k + 1) % ends.size()];
+            BoundarySegment seg;
+            for (std::size_t i = from;; i = (i + 1) % n) {
+                seg.cells.push_back(loop[i]);
+                seg.turning += (i == from || i == to) ? turning(loop[i]) / 2 : turning(loop[i]);
+                if (seg.cells.size() > 1 && i == to) break;
+            }
+            const std::uint32_t f = ar.mesh.left(seg.cells[0], seg.cells[1]);
+            seg.region = f == kNoIndex ? kNoIndex : r.sampleRegion[f];
+            r.boundarySegments.push_back(std::move(seg));
+        }
+    }
+    // The count above leaves out the loops' vertices and edges: nothing on a closed frontier
+    // cycle, but one for every stretch of curves between two curve ends, which a boundary
+    // segment closes off.
+    for (const BoundarySegment& seg : r.boundarySegments)
+        if (seg.region != kNoIndex) {
+            ++r.boundarySegmentCount[seg.region];
+            if (!seg.wholeLoop) ++r.euler[seg.region];
+        }
     if (r.failure.empty()) ar.failure.clear();
     else ar.failure = r.failure;
     return r;
@@ -519,9 +589,10 @@ QuadLayoutGraph primalize(const TriangleMeshDomain& domain, const std::vector<Du
     struct Segment {
         std::uint32_t loop, first, edges; // first loop index, number of mesh edges
         std::uint32_t left = kNoIndex, right = kNoIndex;
+        bool boundaryStart = false, boundaryEnd = false; ///< an end of an open curve on the boundary
     };
     std::vector<Segment> segs;
-    bool d1 = true, d3 = true;
+    bool d1 = true, d3 = true, d4 = true;
     for (std::uint32_t l = 0; l < loops.size(); ++l) {
         std::vector<Event> ev;
         for (std::uint32_t pid : ar.passOf[l])
@@ -533,36 +604,51 @@ QuadLayoutGraph primalize(const TriangleMeshDomain& domain, const std::vector<Du
         }
         const std::uint32_t n = std::uint32_t(loops[l].vertices.size()), m = std::uint32_t(ev.size());
         const std::uint32_t base = std::uint32_t(segs.size());
-        for (std::uint32_t k = 0; k < m; ++k) {
-            const Event &e0 = ev[k], &e1 = ev[(k + 1) % m];
-            std::uint32_t edges = (e1.index + n - e0.index) % n;
-            if (edges == 0 && k + 1 == m) edges = n;
-            segs.push_back({l, e0.index, edges});
+        const bool open = loops[l].open;
+        // An open curve has a segment more: from its first end to the first crossing (k = 0,
+        // no e0) and from the last crossing to its other end (k = m, no e1).
+        const std::uint32_t count = open ? m + 1 : m;
+        for (std::uint32_t k = 0; k < count; ++k) {
+            const bool head = open && k == 0, tail = open && k == m;
+            const Event* p0 = head ? nullptr : &ev[open ? k - 1 : k];
+            const Event* p1 = tail ? nullptr : &ev[open ? k : (k + 1) % m];
+            const std::uint32_t i0 = head ? 0 : p0->index, i1 = tail ? n - 1 : p1->index;
+            std::uint32_t edges = open ? i1 - i0 : (i1 + n - i0) % n;
+            if (!open && edges == 0 && k + 1 == m) edges = n;
+            segs.push_back({l, i0, edges});
             // Rays: a's outgoing is ray 0, incoming ray 2; b's outgoing is 1 (R→L) or 3 (L→R).
             auto rays = [&](const Event& e, bool outgoing) {
                 const Crossing& c = ar.crossings[e.crossing];
                 if (e.isA) return outgoing ? 0 : 2;
                 return c.bRightToLeft == outgoing ? 1 : 3;
             };
-            Crossing& cs = ar.crossings[e0.crossing];
-            const int ro = rays(e0, true);
-            cs.segment[std::size_t(ro)] = base + k;
-            cs.outgoing[std::size_t(ro)] = true;
-            Crossing& ce = ar.crossings[e1.crossing];
-            const int ri = rays(e1, false);
-            ce.segment[std::size_t(ri)] = base + k;
-            ce.outgoing[std::size_t(ri)] = false;
             // Sides: left of an outgoing ray is the quadrant after it, of an incoming one the one before.
             Segment& s = segs.back();
-            s.left = regionOf(cs.face[std::size_t(ro)]);
-            s.right = regionOf(cs.face[std::size_t((ro + 3) % 4)]);
-            if (regionOf(ce.face[std::size_t((ri + 3) % 4)]) != s.left || regionOf(ce.face[std::size_t(ri)]) != s.right)
-                fail("segment " + std::to_string(base + k) + " of loop " + std::to_string(l) +
-                     " has different regions on its sides at its two ends");
+            s.boundaryStart = head;
+            s.boundaryEnd = tail;
+            if (p0) {
+                Crossing& cs = ar.crossings[p0->crossing];
+                const int ro = rays(*p0, true);
+                cs.segment[std::size_t(ro)] = base + k;
+                cs.outgoing[std::size_t(ro)] = true;
+                s.left = regionOf(cs.face[std::size_t(ro)]);
+                s.right = regionOf(cs.face[std::size_t((ro + 3) % 4)]);
+            }
+            if (p1) {
+                Crossing& ce = ar.crossings[p1->crossing];
+                const int ri = rays(*p1, false);
+                ce.segment[std::size_t(ri)] = base + k;
+                ce.outgoing[std::size_t(ri)] = false;
+                const std::uint32_t left = regionOf(ce.face[std::size_t((ri + 3) % 4)]), right = regionOf(ce.face[std::size_t(ri)]);
+                if (!p0) s.left = left, s.right = right;
+                else if (left != s.left || right != s.right)
+                    fail("segment " + std::to_string(base + k) + " of loop " + std::to_string(l) +
+                         " has different regions on its sides at its two ends");
+            }
             const auto& vs = loops[l].vertices;
             for (std::uint32_t t = 0; t < edges; ++t) {
-                const std::uint32_t u = vs[(e0.index + t) % n].cell, w = vs[(e0.index + t + 1) % n].cell;
-                const auto [el, er] = ar.sides(ar.passOf[l][(e0.index + t) % n], u, w);
+                const std::uint32_t u = vs[(i0 + t) % n].cell, w = vs[(i0 + t + 1) % n].cell;
+                const auto [el, er] = ar.sides(ar.passOf[l][(i0 + t) % n], u, w);
                 if (regionOf(el) != s.left || regionOf(er) != s.right) {
                     fail("segment " + std::to_string(base + k) + " of loop " + std::to_string(l) +
                          " changes regions along edge " + std::to_string(u) + "-" + std::to_string(w));
@@ -613,9 +699,34 @@ QuadLayoutGraph primalize(const TriangleMeshDomain& domain, const std::vector<Du
         val.d3Valence = d3;
         return out;
     }
+    auto nodeOfHalf = [&](std::uint32_t h) { return h % 2 == 0 ? segs[h / 2].left : segs[h / 2].right; };
+
+    // === Boundary nodes: round a region on the surface boundary the crossings link the
+    // half-arcs into a chain from one curve end to the next; the hole beyond the boundary closes
+    // it. A region with more chains touches the boundary in more than one segment.
+    const std::size_t nr = reg.count;
+    std::vector<char> closing(nh, 0);
+    {
+        std::vector<int> chains(nr, 0);
+        for (std::uint32_t h = 0; h < nh; ++h) {
+            if (isValue[h]) continue;
+            std::uint32_t x = h;
+            for (std::size_t steps = 0; next[x] != kNoIndex && steps < nh; ++steps) x = next[x];
+            if (next[x] != kNoIndex) continue;
+            next[x] = h;
+            isValue[h] = 1;
+            closing[x] = 1;
+            ++chains[nodeOfHalf(h)];
+        }
+        for (std::uint32_t r = 0; r < nr; ++r)
+            if (chains[r] > 1) {
+                d4 = false;
+                fail("(D4) region " + std::to_string(r) + " touches the surface boundary in " + std::to_string(chains[r]) +
+                     " segments");
+            }
+    }
 
     // === Nodes (one per region) with representative vertex and rotation.
-    const std::size_t nr = reg.count;
     out.nodes.resize(nr);
     {
         // Free vertices, farthest (in edges) from any loop, represent regions without singularity.
@@ -630,21 +741,25 @@ QuadLayoutGraph primalize(const TriangleMeshDomain& domain, const std::vector<Du
             for (std::uint32_t w : ar.mesh.ring[v])
                 if (depth[w] == kNoIndex) depth[w] = depth[v] + 1, q.push_back(w);
         }
+        // A region on the surface boundary is represented on it (its node is a boundary node).
         std::vector<std::uint32_t> best(nr, kNoIndex);
         for (std::uint32_t v = 0; v < nv; ++v) {
             if (ar.atCell[v].size() || ar.mesh.ringFace[v].empty()) continue;
             const std::uint32_t r = regionOf(ar.mesh.ringFace[v][0]);
+            if (reg.boundarySegmentCount[r] > 0 && !ar.mesh.onBoundary[v]) continue;
             if (best[r] == kNoIndex || depth[v] > depth[best[r]]) best[r] = v;
         }
         for (std::uint32_t r = 0; r < nr; ++r) {
             LayoutNode& node = out.nodes[r];
             node.region = r;
+            node.boundary = reg.boundarySegmentCount[r] > 0;
             node.singularities = reg.singularities[r];
-            node.cell = node.singularities.empty() ? best[r] : singularities[node.singularities[0]].cell;
+            node.cell = node.singularities.empty() || node.boundary ? best[r] : singularities[node.singularities[0]].cell;
             int q4 = 0;
             for (std::uint32_t s : node.singularities) q4 += singularities[s].indexQuarters;
             node.expectedValence = 4 - q4;
-            if (node.singularities.size() > 1) out.mergedSingularities += int(node.singularities.size()) - 1;
+            if (node.boundary) out.boundarySingularities += int(node.singularities.size());
+            else if (node.singularities.size() > 1) out.mergedSingularities += int(node.singularities.size()) - 1;
         }
         for (std::uint32_t f = 0; f < domain.sampleCount(); ++f) {
             LayoutNode& node = out.nodes[regionOf(f)];
@@ -670,7 +785,6 @@ QuadLayoutGraph primalize(const TriangleMeshDomain& domain, const std::vector<Du
     }
     std::vector<char> seen(nh, 0);
     std::vector<int> cycles(nr, 0);
-    auto nodeOfHalf = [&](std::uint32_t h) { return h % 2 == 0 ? segs[h / 2].left : segs[h / 2].right; };
     for (std::uint32_t h = 0; h < nh; ++h) {
         if (seen[h]) continue;
         const std::uint32_t r = nodeOfHalf(h);
@@ -681,10 +795,10 @@ QuadLayoutGraph primalize(const TriangleMeshDomain& domain, const std::vector<Du
             if (cycles[r] == 1) out.nodes[r].rotation.push_back(x);
         }
     }
-    bool d4 = true;
     for (std::uint32_t r = 0; r < nr; ++r) {
         LayoutNode& node = out.nodes[r];
         node.valence = int(node.rotation.size());
+        if (node.boundary) node.expectedValence = node.valence; // Theorem 5.1.1 is for inner regions
         if (cycles[r] == 0) {
             d3 = false;
             fail("(D3) node " + std::to_string(r) + " has no arc");
@@ -707,6 +821,7 @@ QuadLayoutGraph primalize(const TriangleMeshDomain& domain, const std::vector<Du
     for (std::uint32_t s = 0; s < segs.size(); ++s) {
         out.arcs[s].nodes = {segs[s].left, segs[s].right};
         out.arcs[s].loop = segs[s].loop;
+        out.arcs[s].boundary = segs[s].boundaryStart || segs[s].boundaryEnd;
     }
     for (const Crossing& c : ar.crossings) {
         LayoutPatch p;
@@ -721,18 +836,30 @@ QuadLayoutGraph primalize(const TriangleMeshDomain& domain, const std::vector<Du
         out.patches.push_back(p);
     }
     // Faces of the rotation system (orbits of next ∘ opposite) must be the patches, 4 sides each.
+    // On a surface with boundary the faces through the holes' closing links are the holes, one
+    // per boundary loop.
     std::fill(seen.begin(), seen.end(), 0);
-    std::size_t faces = 0;
+    std::size_t faces = 0, holes = 0;
     bool quads = true;
     for (std::uint32_t h = 0; h < nh; ++h) {
         if (seen[h]) continue;
-        ++faces;
         int len = 0;
-        for (std::uint32_t x = h; !seen[x]; x = next[x ^ 1u]) seen[x] = 1, ++len;
+        bool hole = false;
+        for (std::uint32_t x = h; !seen[x]; x = next[x ^ 1u]) seen[x] = 1, ++len, hole = hole || closing[x ^ 1u];
+        if (hole) {
+            ++holes;
+            continue;
+        }
+        ++faces;
         quads = quads && len == 4;
     }
     val.allPatchesQuads = quads && faces == out.patches.size();
     if (!val.allPatchesQuads) fail("the rotation system has faces that are not 4-sided patches");
+    if (holes != domain.boundaryLoops()) {
+        d4 = false;
+        fail("the layout has " + std::to_string(holes) + " holes but the surface " + std::to_string(domain.boundaryLoops()) +
+             " boundary loops");
+    }
     val.euler = long(out.nodes.size()) - long(out.arcs.size()) + long(out.patches.size());
     if (val.euler != val.expectedEuler) {
         d4 = false;

@@ -9,11 +9,16 @@
 /// The discrete arrangement: loops run along mesh edges through mesh vertices. Where several
 /// loops pass one vertex they are read as chords of the vertex's ring, perturbed apart into
 /// general position: two passes cross there if their ends interleave round the ring, and the
-/// faces between two passes that only graze stay connected through the vertex. Closed meshes
-/// only. Loops that share mesh edges (running along each other, which the loop builder allows)
+/// faces between two passes that only graze stay connected through the vertex. Loops that share mesh edges (running along each other, which the loop builder allows)
 /// are ordered side by side from where they part: the thin strips between them are regions of
 /// their own or parts of the neighbouring ones. Strands that part on opposite sides at the two
 /// ends of a shared run cross once, at the end where their order flips.
+///
+/// Surfaces with boundary (thesis 2.1, 5.3): open curves end at boundary vertices, one curve
+/// per vertex. An open curve's segments include the two from its ends to its first and last
+/// crossing; their arcs are boundary arcs. A region on the boundary becomes a boundary node on
+/// it; around it the rotation continues across the hole, so the rotation system's faces are
+/// the patches and one hole per boundary loop, and |N| − |A| + |P| = χ holds as before.
 #pragma once
 
 #include "layout/dual_loops.h"
@@ -28,6 +33,19 @@ namespace quadcrust::layout {
 
 class TriangleMeshDomain;
 
+/// @brief A stretch of the surface boundary between two consecutive curve ends along one
+/// boundary loop, or a whole boundary loop no curve ends on; it lies in one region.
+struct BoundarySegment {
+    std::uint32_t region = kNoIndex;
+    /// Boundary vertices in order (the surface on the left): from one curve end to the next,
+    /// both included; for a whole loop every vertex once.
+    std::vector<std::uint32_t> cells;
+    bool wholeLoop = false;
+    /// Geodesic curvature summed along it (radians; π − the vertex's angle sum per vertex, half
+    /// of it at each curve end): how far the boundary turns.
+    double turning = 0;
+};
+
 /// @brief Regions of a loop arrangement: mesh faces (samples) connected across edges no loop
 /// runs along and, at loop vertices, between passes that do not separate them.
 struct ArrangementRegions {
@@ -40,8 +58,13 @@ struct ArrangementRegions {
     std::vector<std::vector<std::uint32_t>> singularities;
     /// Per region: Euler characteristic of the open region (faces, edges no loop runs along,
     /// vertices no loop passes, and the pieces of loop vertices' discs between passes):
-    /// 1 exactly for a disc, 0 for an annulus, less with handles.
+    /// 1 exactly for a disc, 0 for an annulus, less with handles. Boundary edges and vertices
+    /// of the surface count as part of the region.
     std::vector<long> euler;
+    /// The surface boundary cut at the curve ends (empty on a closed surface), and per region
+    /// how many of these segments it holds.
+    std::vector<BoundarySegment> boundarySegments;
+    std::vector<std::uint32_t> boundarySegmentCount;
     /// Why the arrangement cannot be read (empty if it can): a loop that is not a cycle of
     /// adjacent vertices, passes a singularity, or shares an edge with another pass.
     std::string failure;
@@ -60,6 +83,9 @@ struct LayoutNode {
     std::uint32_t sample = kNoIndex;
     Vec3 position{};                    ///< model units
     std::vector<std::uint32_t> singularities; ///< indices into the singularity list
+    /// The region touches the surface boundary: the node lies on it (a corner of the trimmed or
+    /// boundary patches there), and singularities in the region are not at the node.
+    bool boundary = false;
     int valence = 0;                    ///< arcs at the node (an arc can count twice)
     /// Valence Theorem 5.1.1 predicts for a disc region: 4 − Σ indexQuarters inside.
     int expectedValence = 4;
@@ -71,6 +97,9 @@ struct LayoutNode {
 struct LayoutArc {
     std::array<std::uint32_t, 2> nodes{kNoIndex, kNoIndex}; ///< left and right of the segment
     std::uint32_t loop = kNoIndex;
+    /// Dual to a segment of an open curve that ends on the surface boundary: a boundary arc,
+    /// between two boundary nodes along the boundary (one patch side, the hole on the other).
+    bool boundary = false;
     /// Face chain γ(a) from nodes[0]'s representative face to nodes[1]'s, consecutive faces
     /// sharing an edge (or, at a grazing contact, a vertex), crossing the segment once. Empty
     /// when every edge of the segment carries other loops too, or a node has no face.
@@ -111,6 +140,7 @@ struct QuadLayoutGraph {
     std::vector<LayoutArc> arcs;
     std::vector<LayoutPatch> patches;
     int mergedSingularities = 0;     ///< singularities sharing a node with another one
+    int boundarySingularities = 0;   ///< singularities in regions of boundary nodes
     /// Nodes by valence: irregular[v] for v = 0..7 (v = 4 regular; 7 stands for ≥ 7).
     std::array<int, 8> valenceHistogram{};
     LayoutValidity validity;

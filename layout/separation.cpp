@@ -615,6 +615,7 @@ CutEstimate SeparationIndicators::estimateCut(const DualLoopBuilder& builder, co
     std::vector<std::pair<std::uint32_t, std::uint32_t>> crossings; // loop index, path position
     for (std::size_t p = 1; p + 1 < np; ++p) {
         for (std::uint32_t i = lc.first(path[p]); i != kNoIndex; i = lc.next(i)) {
+            if (loop.open && (i == 0 || i + 1 == nb)) continue; // a curve ending on the path does not cross it
             const std::uint32_t prev = cellAt(i + nb - 1), next = cellAt(i + 1);
             if (prev == path[p - 1] || prev == path[p + 1]) continue; // inside a contact started earlier
             const long dir = next == path[p + 1] ? 1 : next == path[p - 1] ? -1 : 0;
@@ -622,7 +623,9 @@ CutEstimate SeparationIndicators::estimateCut(const DualLoopBuilder& builder, co
             long q = long(p);
             while (dir != 0 && len + 1 < nb) {
                 const long nq = q + dir;
-                if (nq < 0 || nq >= long(np) || cellAt(i + len + 1) != path[std::size_t(nq)]) break;
+                if (nq < 0 || nq >= long(np) || (loop.open && i + len + 2 >= nb) ||
+                    cellAt(i + len + 1) != path[std::size_t(nq)])
+                    break;
                 q = nq;
                 ++len;
             }

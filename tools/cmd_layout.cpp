@@ -245,7 +245,7 @@ void writeLayoutObj(const std::string& path, const std::string& input, const lay
         flush(false);
     }
 
-    // === Loops, closed by repeating the first vertex.
+    // === Loops, closed by repeating the first vertex (curves on open surfaces stay open).
     buf += "o loops\n";
     for (std::size_t i = 0; i < L.loops.size(); ++i) {
         const auto& vs = L.loops[i].vertices;
@@ -258,7 +258,8 @@ void writeLayoutObj(const std::string& path, const std::string& input, const lay
             std::snprintf(line, sizeof line, " %zu", next++);
             buf += line;
         }
-        std::snprintf(line, sizeof line, " %zu\n", first);
+        if (L.loops[i].open) std::snprintf(line, sizeof line, "\n"); // a boundary-to-boundary curve
+        else std::snprintf(line, sizeof line, " %zu\n", first);
         buf += line;
         flush(false);
     }
@@ -360,6 +361,7 @@ void runLayoutJob(Context& ctx, const LayoutArgs& a)
     if (geom.sourcePath.empty()) geom.sourcePath = a.input;
     LayoutDomainArgs da = a.domain;
     if (!a.memoryBudget.empty()) da.memoryBudget = parseMemorySize(a.memoryBudget);
+    da.openMeshes = a.stage == "connectivity"; // stage 3 has no boundary treatment yet
     Stage1 stage1 = runLayoutStage1(ctx, geom, a.field, da);
     const layout::TriangleMeshDomain* domain = &stage1.mesh();
     const layout::CrossField& field = stage1.field;

@@ -24,11 +24,13 @@ namespace quadcrust::tools {
 namespace {
 
 /// One line naming what keeps @p geom from the mesh domain.
-void requireCleanClosedMesh(const io::RawGeometry& geom, const io::MeshStats& s)
+void requireCleanClosedMesh(const io::RawGeometry& geom, const io::MeshStats& s, bool allowBoundary)
 {
     const std::string& file = geom.sourcePath;
-    const std::string only = "; --domain mesh takes clean closed manifold triangle meshes only (--domain auto "
-                             "takes the point domain for such input)";
+    const std::string only = allowBoundary ? "; --domain mesh takes clean manifold triangle meshes only (--domain auto "
+                                             "takes the point domain for such input)"
+                                           : "; --domain mesh takes clean closed manifold triangle meshes only (--domain auto "
+                                             "takes the point domain for such input)";
     if (s.kind == io::GeometryKind::Points)
         throw InputError(file, "layout: a point set (" + std::to_string(s.vertices) + " points, no faces)" + only);
     if (s.kind == io::GeometryKind::Soup)
@@ -37,17 +39,18 @@ void requireCleanClosedMesh(const io::RawGeometry& geom, const io::MeshStats& s)
                                    " non-manifold edges, " + std::to_string(s.components) + " components)" + only);
     if (s.nonmanifoldVertices > 0)
         throw InputError(file, "layout: " + std::to_string(s.nonmanifoldVertices) + " non-manifold vertices" + only);
-    if (s.boundaryEdges > 0)
+    if (s.boundaryEdges > 0 && !allowBoundary)
         throw InputError(file, "layout: the mesh is open (" + std::to_string(s.boundaryLoops) + " boundary loops, " +
-                                   std::to_string(s.boundaryEdges) + " boundary edges)" + only);
+                                   std::to_string(s.boundaryEdges) + " boundary edges)" + only +
+                                   "; stage 2 alone (--stage connectivity) takes open meshes");
     // Orientation and degenerate faces: the mesh domain names the first offending face itself.
 }
 
 } // namespace
 
-bool isCleanClosedMesh(const io::MeshStats& s)
+bool isCleanClosedMesh(const io::MeshStats& s, bool allowBoundary)
 {
-    return s.kind == io::GeometryKind::Mesh && s.nonmanifoldVertices == 0 && s.boundaryEdges == 0 &&
+    return s.kind == io::GeometryKind::Mesh && s.nonmanifoldVertices == 0 && (allowBoundary || s.boundaryEdges == 0) &&
            s.inconsistentEdges == 0 && s.degenerateFaces == 0;
 }
 
@@ -194,8 +197,8 @@ Stage1 runLayoutStage1(Context& ctx, const io::RawGeometry& geom, const FieldArg
         bool mesh = choice == "mesh";
         if (choice == "auto" || mesh) {
             const io::MeshStats st = io::computeStats(geom);
-            if (mesh) requireCleanClosedMesh(geom, st);
-            else mesh = isCleanClosedMesh(st);
+            if (mesh) requireCleanClosedMesh(geom, st, d.openMeshes);
+            else mesh = isCleanClosedMesh(st); // auto closes the holes of open input (point domain, crust)
         }
         if (mesh) {
             s.domain = std::make_unique<layout::TriangleMeshDomain>(geom);

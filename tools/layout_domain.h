@@ -27,14 +27,19 @@ struct LayoutDomainArgs {
     std::int64_t resolution = 0; ///< --resolution (0 = from samples)
     std::string closeGaps;       ///< --close-gaps W|W%|auto (empty: the layout default)
     std::uint64_t memoryBudget = 0; ///< --memory-budget in bytes (0 = none), for the crust
+    /// With choice "mesh": clean manifold meshes with boundary are taken as they are (stage 2
+    /// handles boundaries; `--stage connectivity`); else refused. "auto" closes them instead.
+    bool openMeshes = false;
 };
 
 /// @brief Whether @p s describes a clean closed manifold mesh the mesh domain takes: faces,
-/// not a soup, no non-manifold vertex, no boundary edge, consistently oriented, no degenerate face.
-bool isCleanClosedMesh(const io::MeshStats& s);
+/// not a soup, no non-manifold vertex, no boundary edge, consistently oriented, no degenerate
+/// face; with @p allowBoundary boundary edges are accepted.
+bool isCleanClosedMesh(const io::MeshStats& s, bool allowBoundary = false);
 
 /// @brief Stage 1 of `layout` on the domain @p d.choice selects for @p geom:
-/// - "mesh": the triangle-mesh domain (clean closed manifold meshes only);
+/// - "mesh": the triangle-mesh domain (clean closed manifold meshes only; open ones too with
+///   d.openMeshes);
 /// - "points": the point domain over the input's vertices; where that complex stays open, the
 ///   domain over the crust (see "crust");
 /// - "crust": over the crust (gaps closed by bridges, voxel size for about d.samples samples):

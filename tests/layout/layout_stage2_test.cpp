@@ -44,10 +44,18 @@ void expectConsistentLayout(const TriangleMeshDomain& d, const DualLoopLayout& L
     const QuadLayoutGraph& g = L.graph;
     const long chi = d.eulerCharacteristic();
     EXPECT_EQ(long(g.nodes.size()) - long(g.arcs.size()) + long(g.patches.size()), chi);
+    // Σ (4 − valence) over inner nodes + Σ (3 − valence) over boundary nodes = 4χ for an
+    // all-quad layout; every arc borders two patch sides, a boundary arc one.
     long defect = 0;
-    for (const LayoutNode& n : g.nodes) defect += 4 - n.valence;
-    EXPECT_EQ(defect, 4 * chi); // Σ (4 − valence) = 4χ for an all-quad layout
-    EXPECT_EQ(4 * g.patches.size(), 2 * g.arcs.size()); // every arc borders two patch sides
+    std::size_t boundaryNodes = 0, boundaryArcs = 0;
+    for (const LayoutNode& n : g.nodes) {
+        defect += (n.boundary ? 3 : 4) - n.valence;
+        boundaryNodes += n.boundary;
+    }
+    for (const LayoutArc& a : g.arcs) boundaryArcs += a.boundary;
+    EXPECT_EQ(defect, 4 * chi);
+    EXPECT_EQ(boundaryArcs, boundaryNodes); // round each hole they alternate
+    EXPECT_EQ(4 * g.patches.size(), 2 * g.arcs.size() - boundaryArcs);
     std::vector<int> halfUse(2 * g.arcs.size(), 0);
     for (std::uint32_t n = 0; n < g.nodes.size(); ++n) {
         EXPECT_EQ(int(g.nodes[n].rotation.size()), g.nodes[n].valence);
@@ -67,8 +75,8 @@ void expectConsistentLayout(const TriangleMeshDomain& d, const DualLoopLayout& L
     // Face chains.
     std::set<std::pair<std::uint32_t, std::uint32_t>> loopEdges;
     for (const DualLoop& l : L.loops)
-        for (std::size_t i = 0; i < l.vertices.size(); ++i) {
-            const std::uint32_t a = l.vertices[i].cell, b = l.vertices[(i + 1) % l.vertices.size()].cell;
+        for (std::size_t i = 0; i < l.edgeCount(); ++i) {
+            const std::uint32_t a = l.vertices[i].cell, b = l.edgeEnd(i).cell;
             loopEdges.emplace(std::min(a, b), std::max(a, b));
         }
     std::size_t chains = 0;
@@ -180,6 +188,135 @@ TEST(LayoutStage2, TorusWithoutSingularitiesIsCutIntoOneRegularPatch)
     EXPECT_GE(L.stats.cycleIndicators, 2u);
     for (const LayoutNode& n : g.nodes) EXPECT_EQ(n.valence, 4); // no irregular node
     expectConsistentLayout(d, L);
+}
+
+/// A face of @p d at vertex @p cell.
+std::uint32_t faceAt(const TriangleMeshDomain& d, std::uint32_t cell)
+{
+    for (std::uint32_t s = 0; s < d.sampleCount(); ++s) {
+        const auto c = d.sampleCells(s);
+        if (c[0] == cell || c[1] == cell || c[2] == cell) return s;
+    }
+    return kNoIndex;
+}
+
+// Boundaries (thesis 5.3): a square's boundary-aligned field has no singularity, so only the
+// boundary's turning asks for curves; two straight boundary-to-boundary curves cut it into one
+// patch with a corner in each of its four regions.
+TEST(LayoutStage2, SquareIsOnePatchBetweenTwoStraightBoundaryCurves)
+{
+    const std::uint32_t n = 24;
+    const test::Stage1 s(test::makeGrid(n));
+    ASSERT_EQ(s.report.nodes.size(), 0u);
+    const DualLoopLayout L = buildDualLoopLayout(s.domain, s.field, s.report.nodes);
+    const QuadLayoutGraph& g = L.graph;
+    ASSERT_TRUE(g.validity.valid) << g.validity.failure;
+    EXPECT_TRUE(L.separated);
+    EXPECT_EQ(L.stats.refinements, 0);
+    EXPECT_GE(L.stats.boundaryIndicators, 2u);
+    ASSERT_EQ(L.loops.size(), 2u);
+    int alongX = 0, alongY = 0;
+    for (const DualLoop& l : L.loops) {
+        EXPECT_TRUE(l.open);
+        const Vec3 a = l.vertices.front().position, b = l.vertices.back().position;
+        // Straight across, from one side to the opposite one, along one grid line.
+        const bool horizontal = std::abs(a[1] - b[1]) < 1e-9;
+        (horizontal ? alongX : alongY)++;
+        for (const LoopVertex& v : l.vertices) EXPECT_NEAR(v.position[horizontal ? 1 : 0], a[horizontal ? 1 : 0], 1e-9);
+        EXPECT_NEAR(l.length, 1.0, 1e-9);
+    }
+    EXPECT_EQ(alongX, 1);
+    EXPECT_EQ(alongY, 1);
+    EXPECT_EQ(g.patches.size(), 1u);
+    ASSERT_EQ(g.nodes.size(), 4u);
+    for (const LayoutNode& node : g.nodes) {
+        EXPECT_TRUE(node.boundary);
+        EXPECT_EQ(node.valence, 2); // a convex corner: two boundary arcs
+        EXPECT_TRUE(s.domain.cell(node.cell).boundary);
+    }
+    std::set<std::uint32_t> cornerRegions;
+    for (std::uint32_t c : {0u, n, n * (n + 1), n * (n + 1) + n}) cornerRegions.insert(g.regions.sampleRegion[faceAt(s.domain, c)]);
+    EXPECT_EQ(cornerRegions.size(), 4u);
+    for (const LayoutArc& a : g.arcs) EXPECT_TRUE(a.boundary);
+    expectConsistentLayout(s.domain, L);
+}
+
+TEST(LayoutStage2, OpenCylinderIsCutByOneLoopAndOneBoundaryCurve)
+{
+    const test::Stage1 s(test::makeCylinder(1.0, 2.0, 48, 24));
+    ASSERT_EQ(s.report.nodes.size(), 0u);
+    const DualLoopLayout L = buildDualLoopLayout(s.domain, s.field, s.report.nodes);
+    const QuadLayoutGraph& g = L.graph;
+    ASSERT_TRUE(g.validity.valid) << g.validity.failure;
+    EXPECT_EQ(g.validity.euler, 0);
+    EXPECT_EQ(L.stats.boundaryIndicators, 1u); // the two boundary loops' pair
+    EXPECT_GE(L.stats.cycleIndicators, 1u);    // each end of the tube is an annulus until a curve ends there
+    int closed = 0, open = 0;
+    for (const DualLoop& l : L.loops) {
+        if (l.open) {
+            ++open;
+            // Along the axis, from one end to the other, at one angle.
+            const double angle = std::atan2(l.vertices[0].position[1], l.vertices[0].position[0]);
+            for (const LoopVertex& v : l.vertices) EXPECT_NEAR(std::atan2(v.position[1], v.position[0]), angle, 1e-6);
+            EXPECT_NEAR(std::abs(l.vertices.back().position[2] - l.vertices.front().position[2]), 2.0, 1e-9);
+        } else {
+            ++closed;
+            for (const LoopVertex& v : l.vertices) EXPECT_NEAR(v.position[2], l.vertices[0].position[2], 1e-9);
+        }
+    }
+    EXPECT_EQ(closed, 1);
+    EXPECT_EQ(open, 1);
+    EXPECT_EQ(g.patches.size(), 1u);
+    EXPECT_EQ(g.nodes.size(), 2u); // one on each boundary loop
+    expectConsistentLayout(s.domain, L);
+}
+
+// A hemisphere's boundary-aligned field has four singularities of index 1/4; curves between
+// them cut the disc into four boundary regions, and the singularities become the corners of
+// boundary nodes.
+TEST(LayoutStage2, HemisphereIsCutByBoundaryCurvesIntoValidPatches)
+{
+    const test::Stage1 s(test::makeHoledSphere(48, 24, 0.0));
+    ASSERT_EQ(s.domain.boundaryLoops(), 1u);
+    const DualLoopLayout L = buildDualLoopLayout(s.domain, s.field, s.report.nodes);
+    const QuadLayoutGraph& g = L.graph;
+    ASSERT_TRUE(g.validity.valid) << g.validity.failure;
+    EXPECT_EQ(g.validity.euler, 1);
+    for (const DualLoop& l : L.loops) {
+        if (!l.open) continue;
+        EXPECT_TRUE(s.domain.cell(l.vertices.front().cell).boundary);
+        EXPECT_TRUE(s.domain.cell(l.vertices.back().cell).boundary);
+        for (std::size_t i = 1; i + 1 < l.vertices.size(); ++i) EXPECT_FALSE(s.domain.cell(l.vertices[i].cell).boundary);
+    }
+    for (const LayoutNode& node : g.nodes)
+        if (node.boundary) EXPECT_TRUE(s.domain.cell(node.cell).boundary);
+    expectConsistentLayout(s.domain, L);
+}
+
+// The boundary checks have teeth: without post-validation the square gets no curve (no SI
+// asks for one) and is not a layout; a curve cut short inside the surface, or one of the two
+// curves alone, is refused by primalisation.
+TEST(LayoutStage2, SquareWithoutBoundaryCutsOrWithBrokenCurvesIsInvalid)
+{
+    const test::Stage1 s(test::makeGrid(16));
+    DualLoopLayoutOptions none;
+    none.maxPostValidationRounds = 0;
+    none.maxRefinements = 0;
+    const DualLoopLayout bare = buildDualLoopLayout(s.domain, s.field, s.report.nodes, none);
+    EXPECT_FALSE(bare.graph.validity.valid);
+    EXPECT_TRUE(bare.loops.empty());
+
+    const DualLoopLayout L = buildDualLoopLayout(s.domain, s.field, s.report.nodes);
+    ASSERT_TRUE(L.graph.validity.valid) << L.graph.validity.failure;
+    ASSERT_EQ(L.loops.size(), 2u);
+    const QuadLayoutGraph one = primalize(s.domain, {L.loops[0]}, s.report.nodes);
+    EXPECT_FALSE(one.validity.valid);
+    EXPECT_NE(one.validity.failure.find("crosses no loop"), std::string::npos) << one.validity.failure;
+    std::vector<DualLoop> cut = L.loops;
+    cut[1].vertices.pop_back();
+    const QuadLayoutGraph shortCurve = primalize(s.domain, cut, s.report.nodes);
+    EXPECT_FALSE(shortCurve.validity.valid);
+    EXPECT_NE(shortCurve.validity.failure.find("ends inside the surface"), std::string::npos) << shortCurve.validity.failure;
 }
 
 TEST(LayoutStage2, TooFewLoopsFailValidation)

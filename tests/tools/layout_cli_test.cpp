@@ -226,6 +226,7 @@ TEST(LayoutCli, PointsSoupsAndOpenMeshesExitThreeWithOneLineAndNoOutput)
     const std::string dir = test::tempDir();
     struct Case {
         std::string name, content, mentions; // `mentions`: the --domain mesh refusal
+        std::string stage = "connectivity";
     };
     const std::vector<Case> cases = {
         {"cloud.xyz", "0 0 0\n1 0 0\n0 1 0\n0 0 1\n1 1 1\n", "point set"},
@@ -236,8 +237,8 @@ TEST(LayoutCli, PointsSoupsAndOpenMeshesExitThreeWithOneLineAndNoOutput)
         {"soup.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\nf 1 2 3\nf 4 6 5\n", "soup"},
         // Three triangles on one edge.
         {"fin.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 -1 0\nv 0 0 1\nf 1 2 3\nf 2 1 4\nf 1 2 5\n", "soup"},
-        // One triangle: a manifold mesh, but open.
-        {"open.off", "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n", "open"},
+        // One triangle: a manifold mesh, but open; stage 2 takes open meshes, stage 3 not yet.
+        {"open.off", "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n", "--stage connectivity", "embedding"},
     };
     for (const Case& c : cases) {
         SCOPED_TRACE(c.name);
@@ -247,8 +248,7 @@ TEST(LayoutCli, PointsSoupsAndOpenMeshesExitThreeWithOneLineAndNoOutput)
             SCOPED_TRACE(domain);
             const auto before = test::listDir(dir);
             const auto r = test::runCliTimed(
-                {"layout", in, "--stage", "connectivity", "--domain", domain, "-o", out, "--preview", out + ".png"}, 60,
-                dir);
+                {"layout", in, "--stage", c.stage, "--domain", domain, "-o", out, "--preview", out + ".png"}, 60, dir);
             EXPECT_TRUE(r.status.exited && r.status.exitCode == 3) << test::describe(r.status) << ": " << r.err;
             EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
             EXPECT_NE(r.err.find(in), std::string::npos) << r.err;
