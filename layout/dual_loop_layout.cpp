@@ -608,10 +608,11 @@ struct Greedy {
     static constexpr double kMaxSegmentTurning = 1.25 * M_PI / 2;
     std::set<std::uint64_t> triedBoundary;
 
-    /// The vertices of a boundary segment a path may start from (not the curve ends).
+    /// The vertices of a boundary segment a path may start from: not the curve ends, unless the
+    /// segment is one edge between two of them.
     static std::vector<std::uint32_t> innerCells(const BoundarySegment& seg)
     {
-        if (seg.wholeLoop || seg.cells.size() <= 2) return seg.wholeLoop ? seg.cells : std::vector<std::uint32_t>{};
+        if (seg.wholeLoop || seg.cells.size() <= 2) return seg.cells;
         return std::vector<std::uint32_t>(seg.cells.begin() + 1, seg.cells.end() - 1);
     }
 

@@ -455,6 +455,18 @@ void runLayoutJob(Context& ctx, const LayoutArgs& a)
     ctx.result["arcs"] = g.arcs.size();
     ctx.result["patches"] = g.patches.size();
     ctx.result["merged_singularities"] = g.mergedSingularities;
+    {
+        // Surfaces with boundary (stage 2, thesis 5.3); all 0 on a closed surface.
+        std::size_t curves = 0, boundaryNodes = 0, boundaryArcs = 0;
+        for (const auto& l : L.loops) curves += l.open;
+        for (const auto& n : g.nodes) boundaryNodes += n.boundary;
+        for (const auto& arc : g.arcs) boundaryArcs += arc.boundary;
+        ctx.result["boundary_loops"] = ld.boundaryLoops();
+        ctx.result["curves"] = curves;
+        ctx.result["boundary_nodes"] = boundaryNodes;
+        ctx.result["boundary_arcs"] = boundaryArcs;
+        ctx.result["boundary_singularities"] = g.boundarySingularities;
+    }
     ctx.result["valid"] = g.validity.valid;
     if (!g.validity.valid) ctx.result["invalid_reason"] = g.validity.failure;
     ctx.result["separated"] = L.separated;

@@ -89,8 +89,9 @@ nlohmann::json expectValidLayout(const std::string& input, const std::string& ob
     const io::RawGeometry in = io::read(input);
     EXPECT_EQ(nodes - arcs + patches, eulerOf(in));
     EXPECT_GT(patches, 0);
-    // Every patch is a quad with four arc sides, each arc bounds two patch sides: 4P = 2A.
-    EXPECT_EQ(4 * patches, 2 * arcs);
+    // Every patch is a quad with four arc sides, each arc bounds two patch sides, an arc along
+    // the surface boundary one: 4P = 2A − boundary arcs.
+    EXPECT_EQ(4 * patches, 2 * arcs - j["boundary_arcs"].get<long>());
     for (const char* k : {"coverings", "indicators", "loops", "primalise"}) EXPECT_TRUE(j["seconds"].contains(k)) << k;
     EXPECT_TRUE(j["irregular_nodes"].contains("3"));
     EXPECT_TRUE(j["irregular_nodes"].contains("5"));
@@ -109,6 +110,49 @@ nlohmann::json expectValidLayout(const std::string& input, const std::string& ob
 }
 
 } // namespace
+
+// Open surfaces (thesis 5.3) at the connectivity stage: the tube gets a loop round it and a
+// boundary-to-boundary curve along it (an open polyline in the OBJ), one patch with a boundary
+// node on each end; the full pipeline still refuses it on the mesh domain, with one line.
+TEST(LayoutCli, OpenCylinderGetsALoopAndABoundaryCurveAtTheConnectivityStage)
+{
+    const std::string dir = test::tempDir();
+    const std::string tube = dir + "/tube.obj", obj = dir + "/tube_layout.obj";
+    io::writeObj(tube, test::makeCylinder(1.0, 2.0, 48, 24));
+    const auto r = test::runCliTimed(
+        {"layout", tube, "--domain", "mesh", "--stage", "connectivity", "-o", obj, "--json", "--quiet"}, 120, dir);
+    const nlohmann::json j = expectValidLayout(tube, obj, r);
+    EXPECT_EQ(j["boundary_loops"], 2);
+    EXPECT_EQ(j["loops"], 2);
+    EXPECT_EQ(j["curves"], 1);
+    EXPECT_EQ(j["patches"], 1);
+    EXPECT_EQ(j["boundary_nodes"], 2);
+    EXPECT_EQ(j["boundary_arcs"], 2);
+    EXPECT_EQ(j["euler_characteristic"], 0);
+    // One loop polyline closes (its last index repeats its first), the curve's does not.
+    std::istringstream in(test::readFile(obj));
+    std::string line;
+    bool inLoops = false;
+    int closed = 0, open = 0;
+    while (std::getline(in, line)) {
+        if (line.rfind("o ", 0) == 0) inLoops = line == "o loops";
+        if (!inLoops || line.rfind("l ", 0) != 0) continue;
+        std::istringstream ids(line.substr(2));
+        std::vector<long> v;
+        for (long x; ids >> x;) v.push_back(x);
+        ASSERT_GE(v.size(), 3u);
+        (v.front() == v.back() ? closed : open)++;
+    }
+    EXPECT_EQ(closed, 1);
+    EXPECT_EQ(open, 1);
+
+    const auto before = test::listDir(dir);
+    const auto full = test::runCliTimed({"layout", tube, "--domain", "mesh", "-o", obj + ".full.obj"}, 120, dir);
+    EXPECT_TRUE(full.status.exited && full.status.exitCode == 3) << test::describe(full.status) << ": " << full.err;
+    EXPECT_EQ(std::count(full.err.begin(), full.err.end(), '\n'), 1) << full.err;
+    EXPECT_NE(full.err.find("--stage connectivity"), std::string::npos) << full.err;
+    EXPECT_EQ(test::listDir(dir), before);
+}
 
 TEST(LayoutCli, CubeGivesSixPatchesAndEightValence3Nodes)
 {
