@@ -571,6 +571,49 @@ TEST(LayoutStage2, FastSharedModelsGiveValidLayouts)
     }
 }
 
+// A shared model with three holes cut out (faces within 5% of the diagonal round three of its
+// vertices), on the mesh domain as an open surface: loops and boundary curves give a valid
+// layout whose every boundary loop carries curve ends, with χ = −4 − 3.
+TEST(LayoutStage2, SharedModelWithThreeHolesGivesValidLayoutWithBoundaryCurves)
+{
+    const std::string dir = test::sharedDataDir();
+    if (dir.empty()) return;
+    const io::RawGeometry full = io::read(dir + "/clean/block.off");
+    double diag = 0;
+    {
+        Vec3 lo = full.positions[0], hi = lo;
+        for (const auto& p : full.positions)
+            for (int k = 0; k < 3; ++k) lo[k] = std::min(lo[k], p[k]), hi[k] = std::max(hi[k], p[k]);
+        diag = std::sqrt((hi[0] - lo[0]) * (hi[0] - lo[0]) + (hi[1] - lo[1]) * (hi[1] - lo[1]) + (hi[2] - lo[2]) * (hi[2] - lo[2]));
+    }
+    std::vector<Vec3> centres;
+    for (std::size_t k = 1; k <= 3; ++k) centres.push_back(full.positions[k * full.vertexCount() / 4]);
+    const io::RawGeometry holed = test::keepFaces(full, [&](std::size_t f) {
+        const std::uint32_t* v = full.faceBegin(f);
+        Vec3 c{0, 0, 0};
+        for (int i = 0; i < 3; ++i)
+            for (int k = 0; k < 3; ++k) c[k] += full.positions[v[i]][k] / 3;
+        for (const Vec3& x : centres)
+            if (std::hypot(c[0] - x[0], c[1] - x[1], c[2] - x[2]) < 0.05 * diag) return false;
+        return true;
+    });
+    const test::Stage1 s(holed);
+    ASSERT_EQ(s.domain.boundaryLoops(), 3u);
+    ASSERT_EQ(s.domain.eulerCharacteristic(), -7);
+    const DualLoopLayout L = buildDualLoopLayout(s.domain, s.field, s.report.nodes);
+    const QuadLayoutGraph& g = L.graph;
+    ASSERT_TRUE(g.validity.valid) << g.validity.failure;
+    EXPECT_EQ(g.validity.euler, -7);
+    EXPECT_EQ(g.validity.valenceMismatches, 0);
+    EXPECT_GE(L.stats.boundaryIndicators, 3u); // the three pairs of holes (measured: no more)
+    std::size_t curves = 0;
+    for (const DualLoop& l : L.loops) curves += l.open;
+    EXPECT_GE(curves, 3u);
+    // Every hole carries curve ends: no region holds a whole boundary loop.
+    for (const BoundarySegment& seg : g.regions.boundarySegments) EXPECT_FALSE(seg.wholeLoop);
+    expectConsistentLayout(L.domain(s.domain), L);
+}
+
 /// Steps along accepted loops made dearer (DualLoopOptions::alongLoopCostFactor = 2): on
 /// joint.off with plain c_α, loops run along each other and leave 6 nodes without a face (thin
 /// strips between them) among 47; with the factor none is left and the layout is smaller.
