@@ -173,7 +173,11 @@ void crustDomain(Context& ctx, const io::RawGeometry& geom, const LayoutDomainAr
                                           "(voxel size " + formatNumber(vr.voxelSize) + ", gaps closed up to " +
                                               formatNumber(vr.closeGaps) +
                                               ") encloses no volume: an open surface; layout needs a closed surface "
-                                              "(a larger --close-gaps closes wider holes, a larger --samples resolves thin parts)");
+                                              "(a larger --close-gaps closes wider holes, a larger --samples resolves thin parts)" +
+                                              (isCleanClosedMesh(io::computeStats(geom), true)
+                                                   ? std::string("; as a clean open mesh it gets stage 2 with "
+                                                                 "--domain mesh --stage connectivity")
+                                                   : std::string()));
     j["kind"] = "hull";
     j["hull_vertices"] = hull.mesh.vertexCount();
     j["hull_faces"] = hull.mesh.faceCount();
