@@ -545,19 +545,29 @@ DualLoop DualLoopBuilder::build(std::uint32_t start) const
         double cost;
         std::uint32_t edge;
     };
-    auto attempt = [&](const Closing& closing) -> DualLoop {
-        std::vector<std::uint32_t> metas{closing.edge};
-        for (std::uint32_t v = g.origin(closing.edge); v != start;) {
-            const std::uint32_t e = predecessor[v];
+    // Vertices from a source to an end along a propagation tree, with the meta-edges used.
+    auto trace = [&](std::uint32_t from, std::uint32_t end, const std::vector<std::uint32_t>& pred,
+                     std::vector<std::uint32_t>& metas) {
+        metas.clear();
+        for (std::uint32_t v = end; v != from;) {
+            const std::uint32_t e = pred[v];
             metas.push_back(e);
             v = g.origin(e);
         }
         std::reverse(metas.begin(), metas.end());
-        std::vector<std::uint32_t> seq{start};
+        std::vector<std::uint32_t> seq{from};
         for (std::uint32_t e : metas) {
             const std::vector<std::uint32_t> step = m.straightChain(e);
             seq.insert(seq.end(), step.begin(), step.end());
         }
+        return seq;
+    };
+    auto attempt = [&](const Closing& closing) -> DualLoop {
+        std::vector<std::uint32_t> metas;
+        std::vector<std::uint32_t> seq = trace(start, g.origin(closing.edge), predecessor, metas);
+        metas.push_back(closing.edge);
+        const std::vector<std::uint32_t> last = m.straightChain(closing.edge);
+        seq.insert(seq.end(), last.begin(), last.end());
         seq.pop_back(); // the start again
 
         int lassos = m.removeLassos(seq), reconnections = 0;
@@ -679,23 +689,6 @@ DualLoop DualLoopBuilder::build(std::uint32_t start) const
     };
     g.distance({back}, qb, nullptr);
     if (backwardEnd == kNoIndex) return result;
-    // Vertices from a source to an end along the propagation tree, with the meta-edges used.
-    auto trace = [&](std::uint32_t from, std::uint32_t end, const std::vector<std::uint32_t>& pred,
-                     std::vector<std::uint32_t>& metas) {
-        metas.clear();
-        for (std::uint32_t v = end; v != from;) {
-            const std::uint32_t e = pred[v];
-            metas.push_back(e);
-            v = g.origin(e);
-        }
-        std::reverse(metas.begin(), metas.end());
-        std::vector<std::uint32_t> seq{from};
-        for (std::uint32_t e : metas) {
-            const std::vector<std::uint32_t> step = m.straightChain(e);
-            seq.insert(seq.end(), step.begin(), step.end());
-        }
-        return seq;
-    };
     std::vector<std::uint32_t> metasF, metasB;
     const std::vector<std::uint32_t> fwd = trace(start, forwardEnd, predecessor, metasF);
     const std::vector<std::uint32_t> bwd = trace(back, backwardEnd, backPredecessor, metasB);

@@ -14,6 +14,7 @@
 #include "layout/cross_field.h"
 #include "layout/singularities.h"
 #include "layout/triangle_mesh_domain.h"
+#include "tests/geodesy/test_meshes.h"
 #include "tests/layout/shapes.h"
 #include "tests/layout/stage1_fixture.h"
 #include "tests/support/test_data.h"
@@ -206,7 +207,7 @@ std::uint32_t faceAt(const TriangleMeshDomain& d, std::uint32_t cell)
 TEST(LayoutStage2, SquareIsOnePatchBetweenTwoStraightBoundaryCurves)
 {
     const std::uint32_t n = 24;
-    const test::Stage1 s(test::makeGrid(n));
+    const test::Stage1 s(test::makePlaneGrid(n, 1.0, 0.0));
     ASSERT_EQ(s.report.nodes.size(), 0u);
     const DualLoopLayout L = buildDualLoopLayout(s.domain, s.field, s.report.nodes);
     const QuadLayoutGraph& g = L.graph;
@@ -298,7 +299,7 @@ TEST(LayoutStage2, HemisphereIsCutByBoundaryCurvesIntoValidPatches)
 // curves alone, is refused by primalisation.
 TEST(LayoutStage2, SquareWithoutBoundaryCutsOrWithBrokenCurvesIsInvalid)
 {
-    const test::Stage1 s(test::makeGrid(16));
+    const test::Stage1 s(test::makePlaneGrid(16, 1.0, 0.0));
     DualLoopLayoutOptions none;
     none.maxPostValidationRounds = 0;
     none.maxRefinements = 0;

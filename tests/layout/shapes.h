@@ -83,29 +83,6 @@ inline io::RawGeometry makeCylinder(double R, double H, std::uint32_t nu, std::u
     return g;
 }
 
-/// @brief The unit square [0, 1]² in the plane z = 0 as an n × n grid, each cell split along
-/// alternating diagonals, counter-clockwise seen from +z; χ = 1, one boundary loop. Vertex
-/// (i, j) has index j(n + 1) + i.
-inline io::RawGeometry makeGrid(std::uint32_t n)
-{
-    io::RawGeometry g;
-    for (std::uint32_t j = 0; j <= n; ++j)
-        for (std::uint32_t i = 0; i <= n; ++i) g.positions.push_back({double(i) / n, double(j) / n, 0.0});
-    for (std::uint32_t j = 0; j < n; ++j)
-        for (std::uint32_t i = 0; i < n; ++i) {
-            const std::uint32_t a = j * (n + 1) + i, b = a + 1, c = a + n + 1, d = c + 1;
-            if ((i + j) % 2) {
-                g.addTriangle(a, b, d);
-                g.addTriangle(a, d, c);
-            } else {
-                g.addTriangle(a, b, c);
-                g.addTriangle(b, d, c);
-            }
-        }
-    g.fileFaces = g.faceCount();
-    return g;
-}
-
 /// @brief The faces f of @p g with `keep(f)`, and only the vertices they use, numbered in the
 /// order of their first use (loose vertices would still be samples of the surface: the point
 /// domain would close the holes over them). Normals and colours are not carried over.
