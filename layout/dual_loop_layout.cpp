@@ -448,6 +448,23 @@ struct Greedy {
             }
     }
 
+    /// Per singularity the shortest path to the surface boundary: cut, it keeps the singularity
+    /// out of the boundary's regions (DualLoopLayoutOptions::separateFromBoundary).
+    void addSingularityBoundaryPaths(const std::vector<std::vector<std::uint32_t>>& boundaryLoops,
+                                     const std::vector<char>& singular)
+    {
+        std::vector<char> target(base.nv, 0);
+        for (const auto& loop : boundaryLoops)
+            for (std::uint32_t c : loop) target[c] = 1;
+        for (const Singularity& s : sing) {
+            SeparationIndicator si = shortestPath({s.cell}, target, kNoIndex, nullptr, {}, singular);
+            if (si.cells.size() < 3) continue;
+            extra.push_back(std::move(si));
+            addPair(extra.back());
+            ++stats.boundaryIndicators;
+        }
+    }
+
     /// Generators of H1 of region r's edge-connected faces (tree–cotree [EW05] with every loop
     /// vertex contracted to one point): each as the mesh edges its closed face chain crosses.
     std::vector<std::vector<std::array<std::uint32_t, 2>>> regionCycles(std::uint32_t r, const ArrangementRegions& reg,
@@ -659,11 +676,11 @@ struct Greedy {
 
 /// Drops loops the layout does not need, latest first: a loop goes if the layout without it is
 /// still valid, with no more merged singularities and no more valence mismatches (Theorem
-/// 5.1.1) than before. Greedy separation accepts a loop for the SIs it cuts at the time; loops accepted
+/// 5.1.1) than before (with @p keepOffBoundary, no more singularities in boundary regions). Greedy separation accepts a loop for the SIs it cuts at the time; loops accepted
 /// later often cut them too, and a loop then only adds patches (often thin ones, where it runs
 /// along another loop).
 void removeRedundantLoops(const TriangleMeshDomain& domain, const std::vector<Singularity>& singularities,
-                          DualLoopLayout& out)
+                          bool keepOffBoundary, DualLoopLayout& out)
 {
     // Validity is not monotone in the set of loops, so passes repeat until none removes a loop:
     // then no single loop left can go.
@@ -674,6 +691,7 @@ void removeRedundantLoops(const TriangleMeshDomain& domain, const std::vector<Si
             fewer.erase(fewer.begin() + long(k));
             QuadLayoutGraph g = primalize(domain, fewer, singularities);
             if (!g.validity.valid || g.mergedSingularities > out.graph.mergedSingularities ||
+                (keepOffBoundary && g.boundarySingularities > out.graph.boundarySingularities) ||
                 g.validity.valenceMismatches > out.graph.validity.valenceMismatches)
                 continue;
             out.loops = std::move(fewer);
@@ -758,7 +776,9 @@ DualLoopLayout buildOnce(const TriangleMeshDomain& domain, const CrossField& fie
     {
         std::vector<char> singular(domain.cellCount(), 0);
         for (const Singularity& s : singularities) singular[s.cell] = 1;
-        g.addBoundaryPairs(boundaryLoops(domain), singular);
+        const auto holes = boundaryLoops(domain);
+        g.addBoundaryPairs(holes, singular);
+        if (opts.separateFromBoundary) g.addSingularityBoundaryPaths(holes, singular);
     }
     st.secondsIndicators = since(t);
 
@@ -792,7 +812,7 @@ DualLoopLayout buildOnce(const TriangleMeshDomain& domain, const CrossField& fie
 
     t = Clock::now();
     out.graph = primalize(domain, out.loops, singularities);
-    if (opts.removeRedundantLoops && out.graph.validity.valid) removeRedundantLoops(domain, singularities, out);
+    if (opts.removeRedundantLoops && out.graph.validity.valid) removeRedundantLoops(domain, singularities, opts.separateFromBoundary, out);
     st.secondsPrimalise = since(t);
     out.singularities = singularities;
     return out;

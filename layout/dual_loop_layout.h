@@ -83,6 +83,14 @@ struct DualLoopLayoutOptions {
     /// After separation: drop loops (latest first) without which the layout stays valid with no
     /// further merged singularities (fewer patches; see DualLoopLayoutStats::removedLoops).
     bool removeRedundantLoops = true;
+    /// On a surface with boundary: one more SI per singularity, its shortest path to the
+    /// boundary, and no redundant loop removed that would put a singularity into a boundary
+    /// region. Off (the thesis): singularities near the boundary may fall into boundary regions
+    /// and become corners on the boundary (QuadLayoutGraph::boundarySingularities). Measured
+    /// (patches, singularities in boundary regions, off → on): hemisphere 1, 4 → 5, 0 (the disc
+    /// as a centre quad and four round it); block.off with three 5% holes 55, 13 → 109, 3;
+    /// 3holes.off with holes 32, 17 → 64, 5; fertility.off with holes 64, 35 → 133, 7.
+    bool separateFromBoundary = false;
     /// Upper bound on accepted loops (a guard, not a tuning knob).
     std::size_t maxLoops = 400;
     /// When the arrangement on the input mesh does not give a valid layout (on coarse meshes

@@ -374,6 +374,7 @@ void runLayoutJob(Context& ctx, const LayoutArgs& a)
     lo.loops.alpha = a.alpha;
     lo.maxRefinements = a.refinements;
     lo.indicators.homotopyBasis = a.homotopyIndicators;
+    lo.separateFromBoundary = a.separateFromBoundary;
     lo.progress = ctx.progress();
     // The budget counts what the process holds already (its peak so far); without
     // --memory-budget the machine's memory is the budget, so a run that cannot fit is refused.
@@ -656,6 +657,10 @@ void addLayoutCommand(CLI::App& app, Context& ctx)
     cmd->add_flag("!--shortest-indicators-only", a->homotopyIndicators,
                   "Stage 2: separate singularity pairs along their shortest path only, without the 2g\n"
                   "homotopy-basis classes per pair and the self-pairs (the comparison of thesis 5.2.2)");
+    cmd->add_flag("--separate-from-boundary", a->separateFromBoundary,
+                  "Stage 2 on an open surface: keep singularities out of the boundary's regions (one more\n"
+                  "separation indicator per singularity, to the boundary); by default they may become corners\n"
+                  "on the boundary, as in the thesis");
     cmd->add_option("--node-steps", a->nodeSteps,
                     "Stage 3: node optimisation steps at most (0 = nodes stay where stage 2 put them)")
         ->capture_default_str()

@@ -25,6 +25,7 @@ struct LayoutArgs {
     double alpha = layout::DualLoopOptions{}.alpha;
     int refinements = layout::DualLoopLayoutOptions{}.maxRefinements;
     bool homotopyIndicators = layout::SeparationOptions{}.homotopyBasis; ///< off: --shortest-indicators-only
+    bool separateFromBoundary = false; ///< --separate-from-boundary
     int nodeSteps = layout::LayoutEmbeddingOptions{}.maxNodeSteps;
 };
 

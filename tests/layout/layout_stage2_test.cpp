@@ -294,6 +294,36 @@ TEST(LayoutStage2, HemisphereIsCutByBoundaryCurvesIntoValidPatches)
     expectConsistentLayout(s.domain, L);
 }
 
+// With DualLoopLayoutOptions::separateFromBoundary the hemisphere's singularities keep nodes of
+// their own: the disc as a centre quad with four round it (a loop round the centre crossed by two
+// curves), four inner nodes of valence 3, none in a boundary region.
+TEST(LayoutStage2, HemisphereSingularitiesSeparatedFromTheBoundaryGiveFivePatches)
+{
+    const test::Stage1 s(test::makeHoledSphere(48, 24, 0.0));
+    ASSERT_EQ(s.report.nodes.size(), 4u);
+    DualLoopLayoutOptions o;
+    o.separateFromBoundary = true;
+    const DualLoopLayout L = buildDualLoopLayout(s.domain, s.field, s.report.nodes, o);
+    const QuadLayoutGraph& g = L.graph;
+    ASSERT_TRUE(g.validity.valid) << g.validity.failure;
+    EXPECT_EQ(g.boundarySingularities, 0);
+    EXPECT_EQ(g.mergedSingularities, 0);
+    EXPECT_EQ(g.patches.size(), 5u);
+    int closed = 0, open = 0;
+    for (const DualLoop& l : L.loops) (l.open ? open : closed)++;
+    EXPECT_EQ(closed, 1);
+    EXPECT_EQ(open, 2);
+    int inner = 0;
+    for (const LayoutNode& n : g.nodes) {
+        if (n.boundary) continue;
+        ++inner;
+        EXPECT_EQ(n.singularities.size(), 1u);
+        EXPECT_EQ(n.valence, 3);
+    }
+    EXPECT_EQ(inner, 4);
+    expectConsistentLayout(s.domain, L);
+}
+
 // The boundary checks have teeth: without post-validation the square gets no curve (no SI
 // asks for one) and is not a layout; a curve cut short inside the surface, or one of the two
 // curves alone, is refused by primalisation.
