@@ -152,8 +152,15 @@ TEST(DualLoops, CylinderLoopIsTheCircleThroughTheStart)
                 expectClosedOnMesh(loop, edges, d);
                 EXPECT_NEAR(loop.cost, circle, 0.03 * circle); // aligned: c_α ≈ length
             }
-    // Along the axis (sheet 1) no admissible loop exists: the sector constraint has teeth.
-    EXPECT_FALSE(b.build(startVertex(b, d, 8 * nu, 1)).found);
+    // Along the axis (sheet 1) no admissible closed loop exists (the sector constraint has
+    // teeth); the tube is open, so the fronts reach both ends: a boundary-to-boundary curve
+    // along the axis, the full height (thesis 5.3).
+    const DualLoop axis = b.build(startVertex(b, d, 8 * nu, 1));
+    ASSERT_TRUE(axis.found);
+    EXPECT_TRUE(axis.open);
+    EXPECT_NEAR(axis.length, 2.0, 1e-9);
+    EXPECT_TRUE(d.cell(axis.vertices.front().cell).boundary);
+    EXPECT_TRUE(d.cell(axis.vertices.back().cell).boundary);
 }
 
 TEST(DualLoops, JitteredCylinderLoopFollowsTheCircle)
