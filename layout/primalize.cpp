@@ -812,7 +812,7 @@ QuadLayoutGraph primalize(const TriangleMeshDomain& domain, const std::vector<Du
             d4 = false;
             fail("(D4) region " + std::to_string(r) + " has Euler characteristic " + std::to_string(reg.euler[r]));
         }
-        out.valenceHistogram[std::size_t(std::min(node.valence, 7))]++;
+        (node.boundary ? out.boundaryValenceHistogram : out.valenceHistogram)[std::size_t(std::min(node.valence, 7))]++;
         if (node.valence != node.expectedValence) ++val.valenceMismatches;
     }
 

@@ -141,8 +141,11 @@ struct QuadLayoutGraph {
     std::vector<LayoutPatch> patches;
     int mergedSingularities = 0;     ///< singularities sharing a node with another one
     int boundarySingularities = 0;   ///< singularities in regions of boundary nodes
-    /// Nodes by valence: irregular[v] for v = 0..7 (v = 4 regular; 7 stands for ≥ 7).
+    /// Inner nodes by valence: irregular[v] for v = 0..7 (v = 4 regular; 7 stands for ≥ 7).
     std::array<int, 8> valenceHistogram{};
+    /// Boundary nodes by valence (3 is regular there: a straight stretch of boundary; 2 a convex
+    /// corner, 4 a concave one); they are not in valenceHistogram.
+    std::array<int, 8> boundaryValenceHistogram{};
     LayoutValidity validity;
 };
 

@@ -442,6 +442,12 @@ void runLayoutJob(Context& ctx, const LayoutArgs& a)
             irregular[v == 7 ? "7+" : std::to_string(v)] = g.valenceHistogram[std::size_t(v)];
     int irregularCount = 0;
     for (int v = 0; v < 8; ++v) irregularCount += v == 4 ? 0 : g.valenceHistogram[std::size_t(v)];
+    nlohmann::json boundaryValences = nlohmann::json::object(); // open surfaces: 3 is regular
+    for (int v = 0; v < 8; ++v)
+        if (g.boundaryValenceHistogram[std::size_t(v)] > 0) {
+            boundaryValences[v == 7 ? "7+" : std::to_string(v)] = g.boundaryValenceHistogram[std::size_t(v)];
+            irregularCount += v == 3 ? 0 : g.boundaryValenceHistogram[std::size_t(v)];
+        }
     ctx.result["input"] = a.input;
     ctx.result["output"] = a.output;
     ctx.result["stage"] = a.stage;
@@ -467,6 +473,7 @@ void runLayoutJob(Context& ctx, const LayoutArgs& a)
         ctx.result["boundary_nodes"] = boundaryNodes;
         ctx.result["boundary_arcs"] = boundaryArcs;
         ctx.result["boundary_singularities"] = g.boundarySingularities;
+        ctx.result["boundary_node_valences"] = boundaryValences;
     }
     ctx.result["valid"] = g.validity.valid;
     if (!g.validity.valid) ctx.result["invalid_reason"] = g.validity.failure;

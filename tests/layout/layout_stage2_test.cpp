@@ -28,6 +28,7 @@
 #include <cstring>
 #include <ctime>
 #include <map>
+#include <numeric>
 #include <set>
 #include <utility>
 
@@ -235,6 +236,8 @@ TEST(LayoutStage2, SquareIsOnePatchBetweenTwoStraightBoundaryCurves)
         EXPECT_EQ(node.valence, 2); // a convex corner: two boundary arcs
         EXPECT_TRUE(s.domain.cell(node.cell).boundary);
     }
+    EXPECT_EQ(g.boundaryValenceHistogram[2], 4);
+    EXPECT_EQ(std::accumulate(g.valenceHistogram.begin(), g.valenceHistogram.end(), 0), 0); // no inner node
     std::set<std::uint32_t> cornerRegions;
     for (std::uint32_t c : {0u, n, n * (n + 1), n * (n + 1) + n}) cornerRegions.insert(g.regions.sampleRegion[faceAt(s.domain, c)]);
     EXPECT_EQ(cornerRegions.size(), 4u);

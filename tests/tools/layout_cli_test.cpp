@@ -129,6 +129,7 @@ TEST(LayoutCli, OpenCylinderGetsALoopAndABoundaryCurveAtTheConnectivityStage)
     EXPECT_EQ(j["boundary_nodes"], 2);
     EXPECT_EQ(j["boundary_arcs"], 2);
     EXPECT_EQ(j["euler_characteristic"], 0);
+    EXPECT_EQ(j["boundary_node_valences"]["3"], 2); // each end: a self-arc along it and the arc across
     // One loop polyline closes (its last index repeats its first), the curve's does not.
     std::istringstream in(test::readFile(obj));
     std::string line;
