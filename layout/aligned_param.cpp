@@ -341,6 +341,42 @@ AlignedParam computeAlignedParam(const TriangleMeshDomain& d, const CrossField& 
         }
     }
 
+    // Boundary edges as iso-lines (surfaces with boundary): the edge runs along ∇u's or ∇v's
+    // direction of its face's combed chart, so the other parameter is constant along it. Rows
+    // of consecutive edges chain through the corners they share (or the transitions between
+    // their faces), so a stretch of boundary between two turns of the field is one iso-line.
+    if (opts.alignBoundary) {
+        const double tol = opts.boundaryToleranceDeg * M_PI / 180;
+        for (std::uint32_t s = 0; s < S; ++s) {
+            const auto links = d.sampleLinks(s);
+            for (int i = 0; i < 3; ++i) {
+                const std::uint32_t c0 = corners[s][std::size_t(i)], c1 = corners[s][std::size_t((i + 1) % 3)];
+                bool inner = false;
+                for (std::uint32_t l : links) {
+                    const auto& e = edgeCells[l];
+                    inner = inner || (e[0] == c0 && e[1] == c1) || (e[0] == c1 && e[1] == c0);
+                }
+                if (inner) continue;
+                const TangentFrame& fr = d.frame(s);
+                const detail::V3 t = detail::sub(d.cell(c1).position, d.cell(c0).position);
+                const double along = std::atan2(detail::dot(t, fr.e2), detail::dot(t, fr.e1));
+                const double delta = along - out.chartAngle[s];
+                const double k = std::round(delta / kQuarter);
+                if (!(std::abs(delta - k * kQuarter) <= tol)) {
+                    ++out.unalignedBoundaryEdges;
+                    continue;
+                }
+                // Along ±∇u (an even number of quarters): v is constant; along ±∇v: u is.
+                const bool isoV = (long(k) % 2) == 0;
+                const FormPair x0 = uvForms(s, c0), x1 = uvForms(s, c1);
+                Form row = isoV ? x1.v : x1.u;
+                addScaled(row, isoV ? x0.v : x0.u, -1);
+                rows.push_back(std::move(row));
+                ++out.boundaryConstraints;
+            }
+        }
+    }
+
     // Composite transition along a face chain: x ↦ R(k·π/2) x + (tu, tv).
     struct Affine {
         int k = 0;

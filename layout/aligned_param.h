@@ -13,6 +13,12 @@
 /// the period jump and t a free translation per cut link. All constraints (transitions, node
 /// connections, gauge) are linear and homogeneous and are eliminated exactly (sparse Gaussian
 /// elimination on the constraint rows) before one sparse Cholesky solve of the reduced energy.
+///
+/// On a surface with boundary the dual tree's complement, pruned, keeps paths that end on the
+/// boundary (cuts between boundary loops, and from singularities to the boundary); with a
+/// boundary-aligned field every boundary edge is made an iso-line of the parameter whose
+/// gradient is normal to it (one more homogeneous row per edge), so the boundary maps onto
+/// axis-parallel segments that turn only where the field turns against the boundary.
 #pragma once
 
 #include "layout/surface_domain.h"
@@ -50,6 +56,12 @@ struct AlignedParamOptions {
     /// Impose the node connection constraints; false only measures them (constraintDelta) on
     /// the seamless map, e.g. to check labels against the field.
     bool enforceConstraints = true;
+    /// Surfaces with boundary: every boundary edge along one of the field's directions (within
+    /// boundaryToleranceDeg) is made an iso-line of the other parameter, so the boundary maps
+    /// onto straight parametric segments that turn only where the field turns against the
+    /// boundary (the boundary arcs of a layout, thesis 6.3). No effect on closed surfaces.
+    bool alignBoundary = true;
+    double boundaryToleranceDeg = 20;
     /// Fold-free last solve (6.5.3, "Ipopt with orientation constraints"): if the map folds
     /// faces, minimise (6.1) again subject to det [∇u; ∇v] ≥ ε² on the folded faces and the faces
     /// round their vertices, growing the set while new folds appear, at most foldFreeRounds times.
@@ -84,6 +96,9 @@ struct AlignedParam {
     int foldFreeSolves = 0, stiffeningSolves = 0;
     std::size_t unknowns = 0, freeUnknowns = 0;
     std::size_t constraints = 0, redundantConstraints = 0;
+    /// Boundary edges made iso-lines (AlignedParamOptions::alignBoundary), and boundary edges
+    /// left free because no field direction runs along them.
+    std::size_t boundaryConstraints = 0, unalignedBoundaryEdges = 0;
     /// Largest violation of a transition or node constraint after the solve (parametric units).
     double maxConstraintResidual = 0;
     /// Per node connection constraint: the end node minus the carried start node in the last

@@ -15,6 +15,7 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <queue>
 #include <set>
 #include <utility>
 
@@ -120,9 +121,151 @@ std::uint32_t proposeNodeMove(const TriangleMeshDomain& d, const AlignedParam& p
     return best;
 }
 
+std::uint32_t proposeBoundaryNodeMove(const TriangleMeshDomain& d, const AlignedParam& param, std::uint32_t v,
+                                      double damping, double scale, const std::vector<char>& occupied,
+                                      const std::vector<std::uint32_t>& allowed)
+{
+    using layout::detail::V3;
+    const DomainCell& cell = d.cell(v);
+    if (!cell.boundary || cell.cycle.empty()) return kNoIndex;
+    // The fan of faces at the vertex (a half-disc) and its two boundary neighbours: the cells of
+    // its faces that share a boundary edge with it (an edge of one face only).
+    std::vector<std::uint32_t> fan;
+    for (const CellStep& st : cell.cycle)
+        for (std::uint32_t s : {d.link(st.link).a, d.link(st.link).b})
+            if (std::find(fan.begin(), fan.end(), s) == fan.end()) fan.push_back(s);
+    std::vector<std::uint32_t> ends;
+    for (std::uint32_t s : fan)
+        for (std::uint32_t c : d.sampleCells(s)) {
+            if (c == v || !d.cell(c).boundary) continue;
+            int faces = 0;
+            for (std::uint32_t t : fan) faces += d.sampleHasCell(t, c);
+            if (faces == 1 && std::find(ends.begin(), ends.end(), c) == ends.end()) ends.push_back(c);
+        }
+    if (ends.size() != 2) return kNoIndex;
+    V3 n{0, 0, 0};
+    for (std::uint32_t s : fan) n = layout::detail::add(n, layout::detail::scale(d.frame(s).normal, d.sampleArea(s)));
+    if (layout::detail::norm(n) <= 0) return kNoIndex;
+    n = layout::detail::normalized(n);
+    const V3 p0 = cell.position;
+    // The chart: the boundary direction (from one neighbour to the other) and the inward normal.
+    V3 t1 = layout::detail::sub(d.cell(ends[1]).position, d.cell(ends[0]).position);
+    t1 = layout::detail::sub(t1, layout::detail::scale(n, layout::detail::dot(n, t1)));
+    if (layout::detail::norm(t1) <= 1e-12) return kNoIndex;
+    t1 = layout::detail::normalized(t1);
+    const V3 t2 = layout::detail::cross(n, t1);
+    const auto flat = [&](const V3& q) {
+        const V3 r = layout::detail::sub(q, p0);
+        return Vec2{layout::detail::dot(r, t1), layout::detail::dot(r, t2)};
+    };
+    struct Tri {
+        Vec2 p[3];
+        int at = 0;
+        Vec2 uv[3];
+        Vec2 U;
+    };
+    std::vector<Tri> tris;
+    for (std::uint32_t s : fan) {
+        Tri t;
+        const auto cells = d.sampleCells(s);
+        for (int i = 0; i < 3; ++i) {
+            t.p[i] = flat(d.cell(cells[i]).position);
+            t.uv[i] = param.cornerUV[s][std::size_t(i)];
+            if (cells[i] == v) t.at = i;
+        }
+        const Vec2 U = flat(layout::detail::add(p0, directionInFrame(d.frame(s), param.chartAngle[s])));
+        const double len = std::hypot(U[0], U[1]);
+        if (len <= 1e-12) return kNoIndex;
+        t.U = {scale * U[0] / len, scale * U[1] / len};
+        tris.push_back(t);
+    }
+    // The residual of (6.1) on the fan with u, v and the field held (6.6.1), the vertex at x.
+    const auto energy = [&](double x) {
+        double e = 0;
+        for (const Tri& t : tris) {
+            Vec2 p[3] = {t.p[0], t.p[1], t.p[2]};
+            p[t.at] = {x, 0};
+            const double a2 = (p[1][0] - p[0][0]) * (p[2][1] - p[0][1]) - (p[1][1] - p[0][1]) * (p[2][0] - p[0][0]);
+            if (a2 <= 0) return std::numeric_limits<double>::infinity();
+            Vec2 gu{0, 0}, gv{0, 0};
+            for (int i = 0; i < 3; ++i) {
+                const Vec2& q1 = p[(i + 1) % 3];
+                const Vec2& q2 = p[(i + 2) % 3];
+                const Vec2 g{-(q2[1] - q1[1]) / a2, (q2[0] - q1[0]) / a2};
+                for (int k = 0; k < 2; ++k) {
+                    gu[k] += t.uv[i][0] * g[k];
+                    gv[k] += t.uv[i][1] * g[k];
+                }
+            }
+            const Vec2 V{-t.U[1], t.U[0]};
+            e += 0.5 * a2 *
+                 ((gu[0] - t.U[0]) * (gu[0] - t.U[0]) + (gu[1] - t.U[1]) * (gu[1] - t.U[1]) +
+                  (gv[0] - V[0]) * (gv[0] - V[0]) + (gv[1] - V[1]) * (gv[1] - V[1]));
+        }
+        return e;
+    };
+    const Vec2 a = flat(d.cell(ends[0]).position), b = flat(d.cell(ends[1]).position);
+    const double eps = 1e-3 * std::min(std::abs(a[0]), std::abs(b[0]));
+    if (!(eps > 0)) return kNoIndex;
+    const double g = (energy(eps) - energy(-eps)) / (2 * eps);
+    if (!std::isfinite(g) || g == 0) return kNoIndex;
+    // Step α·(2/3)·|d̃| along −d̃ (6.6.2), restricted to the boundary: to the neighbour on that
+    // side if the target is nearer to it than to the vertex.
+    const double l = damping * (2.0 / 3.0) * std::abs(g);
+    const std::uint32_t w = g > 0 ? ends[0] : ends[1];
+    const double xw = g > 0 ? a[0] : b[0], q = g > 0 ? -l : l;
+    if (occupied[w] || std::find(allowed.begin(), allowed.end(), w) == allowed.end()) return kNoIndex;
+    return std::abs(q - xw) < std::abs(q) ? w : kNoIndex;
+}
+
 } // namespace detail
 
 namespace {
+
+/// Shortest chain of cells from @p from to @p to through edges both of whose faces lie in
+/// region @p region (so the period-jump edits along it stay inside the region and cross no
+/// loop); empty if there is none. Dijkstra on vertex distances, ties by cell order.
+std::vector<CellStep> regionCellPath(const TriangleMeshDomain& d, const std::vector<std::uint32_t>& sampleRegion,
+                                     std::uint32_t region, std::uint32_t from, std::uint32_t to)
+{
+    const std::size_t nc = d.cellCount();
+    if (from == to || from >= nc || to >= nc) return {};
+    std::vector<std::vector<CellStep>> adj(nc);
+    for (std::uint32_t l = 0; l < d.linkCount(); ++l) {
+        const DomainLink& k = d.link(l);
+        if (sampleRegion[k.a] != region || sampleRegion[k.b] != region) continue;
+        if (k.cells[0] == kNoIndex || k.cells[1] == kNoIndex) continue;
+        adj[k.cells[0]].push_back({l, true});
+        adj[k.cells[1]].push_back({l, false});
+    }
+    std::vector<double> dist(nc, std::numeric_limits<double>::infinity());
+    std::vector<CellStep> via(nc);
+    using Item = std::pair<double, std::uint32_t>;
+    std::priority_queue<Item, std::vector<Item>, std::greater<Item>> heap;
+    dist[from] = 0;
+    heap.push({0.0, from});
+    while (!heap.empty()) {
+        const auto [du, u] = heap.top();
+        heap.pop();
+        if (du > dist[u]) continue;
+        if (u == to) break;
+        for (const CellStep& st : adj[u]) {
+            const auto& c = d.link(st.link).cells;
+            const std::uint32_t v = st.forward ? c[1] : c[0];
+            const double dv = du + layout::detail::norm(layout::detail::sub(d.cell(v).position, d.cell(u).position));
+            if (dv < dist[v]) dist[v] = dv, via[v] = st, heap.push({dv, v});
+        }
+    }
+    if (!std::isfinite(dist[to])) return {};
+    std::vector<CellStep> path;
+    for (std::uint32_t c = to; c != from;) {
+        path.push_back(via[c]);
+        const auto& cells = d.link(via[c].link).cells;
+        c = via[c].forward ? cells[0] : cells[1];
+    }
+    std::reverse(path.begin(), path.end());
+    return path;
+}
 
 using Clock = std::chrono::steady_clock;
 double since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
@@ -165,13 +308,118 @@ LayoutEmbedding embedLayout(const TriangleMeshDomain& input, const CrossField& f
     const BranchedCovering m4(d, guide, 4);
     const CrossField loopField = guide;
 
+    // === Boundary nodes onto the boundary's turns (surfaces with boundary, 6.3)
+    // The field turns against the boundary (boundary cell indices, e.g. +1 at a convex right
+    // angle of a boundary-aligned field) where the layout has its boundary corners: at the
+    // boundary nodes, by 3 − valence quarters. A boundary node goes to the vertex of its stretch
+    // of boundary where the stage-1 field turns most (a corner of the boundary; stage 2 only
+    // knew the region), and stays where it is if the field does not turn there. Every other
+    // turn inside the stretch, and the singularities of the region, are then moved onto the
+    // node's vertex, so the turning number along every boundary loop is that of the closest
+    // cycle of arcs (Σ 3 − valence round it). Interior arcs at a moved node get their face
+    // chain extended through the region to the new vertex.
+    std::vector<std::uint32_t> nodeAt(graph.nodes.size());
+    for (std::size_t i = 0; i < graph.nodes.size(); ++i) nodeAt[i] = graph.nodes[i].cell;
+    std::vector<std::vector<std::uint32_t>> chains(graph.arcs.size());
+    for (std::size_t ai = 0; ai < graph.arcs.size(); ++ai) chains[ai] = graph.arcs[ai].faceChain;
+    bool hasBoundary = false;
+    for (std::uint32_t c = 0; c < d.cellCount() && !hasBoundary; ++c) hasBoundary = d.cell(c).boundary;
+    // The inner cells of a boundary node's stretches (their ends are curve ends, shared with the
+    // next region).
+    const auto stretchCells = [&](const LayoutNode& n) {
+        std::vector<std::uint32_t> cells;
+        for (const BoundarySegment& seg : graph.regions.boundarySegments) {
+            if (seg.region != n.region) continue;
+            const std::size_t first = seg.wholeLoop ? 0 : 1, last = seg.wholeLoop ? seg.cells.size() : seg.cells.size() - 1;
+            for (std::size_t i = first; i < last; ++i) cells.push_back(seg.cells[i]);
+        }
+        return cells;
+    };
+    if (hasBoundary) {
+        const std::vector<int> bidx = boundaryCellIndices(d, guide);
+        for (std::size_t i = 0; i < graph.nodes.size(); ++i) {
+            const LayoutNode& n = graph.nodes[i];
+            if (!n.boundary || n.cell == kNoIndex || !d.cell(n.cell).boundary) continue;
+            // Turns move along inner edges only: a vertex without one (a corner with a single
+            // triangle) keeps its turn and receives none. The node goes where the fewest turns
+            // are stuck away from it, then where the field turns most, else stays.
+            const std::vector<std::uint32_t> cells = stretchCells(n);
+            const auto stuck = [&](std::uint32_t at) {
+                int count = 0;
+                for (std::uint32_t x : cells)
+                    count += x != at && bidx[x] != 0 && (d.cell(x).cycle.empty() || d.cell(at).cycle.empty());
+                return count;
+            };
+            std::uint32_t best = n.cell;
+            int bestStuck = stuck(best);
+            for (std::uint32_t c : cells) {
+                const int k = stuck(c);
+                if (k < bestStuck || (k == bestStuck && std::abs(bidx[c]) > std::abs(bidx[best]))) best = c, bestStuck = k;
+            }
+            if (best == n.cell) continue;
+            // The chains of the interior arcs at the node: from a face at the new vertex through
+            // the region's faces to the chain's end at the node (a disc: any such path will do).
+            const std::vector<std::uint32_t>& region = graph.regions.sampleRegion;
+            std::vector<std::uint32_t> parent(d.sampleCount(), kNoIndex);
+            std::vector<char> seen(d.sampleCount(), 0);
+            std::vector<std::uint32_t> queue;
+            for (std::uint32_t s = 0; s < d.sampleCount(); ++s)
+                if (region[s] == n.region && d.sampleHasCell(s, best)) seen[s] = 1, queue.push_back(s);
+            for (std::size_t h = 0; h < queue.size(); ++h)
+                for (std::uint32_t l : d.sampleLinks(queue[h])) {
+                    const std::uint32_t o = d.link(l).a == queue[h] ? d.link(l).b : d.link(l).a;
+                    if (seen[o] || region[o] != n.region) continue;
+                    seen[o] = 1;
+                    parent[o] = queue[h];
+                    queue.push_back(o);
+                }
+            const auto toNewVertex = [&](std::uint32_t face) { // face … first face at the new vertex
+                std::vector<std::uint32_t> path;
+                for (std::uint32_t f = face; f != kNoIndex; f = parent[f]) path.push_back(f);
+                return path;
+            };
+            bool reachable = true;
+            for (std::size_t ai = 0; ai < graph.arcs.size(); ++ai) {
+                const LayoutArc& arc = graph.arcs[ai];
+                if (arc.boundary || chains[ai].empty()) continue;
+                for (int end = 0; end < 2; ++end)
+                    if (arc.nodes[std::size_t(end)] == i) {
+                        const std::uint32_t f = end == 0 ? chains[ai].front() : chains[ai].back();
+                        reachable = reachable && seen[f];
+                    }
+            }
+            if (!reachable) continue; // a chain end outside the region: leave the node
+            for (std::size_t ai = 0; ai < graph.arcs.size(); ++ai) {
+                const LayoutArc& arc = graph.arcs[ai];
+                if (arc.boundary || chains[ai].empty()) continue;
+                std::vector<std::uint32_t>& ch = chains[ai];
+                if (arc.nodes[0] == i) {
+                    std::vector<std::uint32_t> path = toNewVertex(ch.front());
+                    std::reverse(path.begin(), path.end()); // new vertex … chain's first face
+                    ch.insert(ch.begin(), path.begin(), path.end() - 1);
+                }
+                if (arc.nodes[1] == i) {
+                    const std::vector<std::uint32_t> path = toNewVertex(ch.back());
+                    ch.insert(ch.end(), path.begin() + 1, path.end());
+                }
+            }
+            nodeAt[i] = best;
+            ++out.relocatedBoundaryNodes;
+        }
+    }
+
     // === Guiding field: every singularity onto its node's vertex
-    for (const LayoutNode& n : graph.nodes) {
-        if (n.cell == kNoIndex) continue;
+    for (std::size_t i = 0; i < graph.nodes.size(); ++i) {
+        const LayoutNode& n = graph.nodes[i];
+        const std::uint32_t at0 = nodeAt[i];
+        if (at0 == kNoIndex) continue;
         for (std::uint32_t si : n.singularities) {
             const std::uint32_t from = layout.singularities[si].cell;
-            if (from == n.cell) continue;
-            const std::vector<CellStep> path = d.cellPath(from, n.cell);
+            if (from == at0) continue;
+            // Into a boundary node through its region only (the node was moved, or is not where
+            // the singularity is): the edits then cross none of the loops round the region.
+            const std::vector<CellStep> path =
+                n.boundary ? regionCellPath(d, graph.regions.sampleRegion, n.region, from, at0) : d.cellPath(from, at0);
             const int quarters = layout.singularities[si].indexQuarters;
             for (int q = 0; q < std::abs(quarters); ++q) {
                 std::uint32_t at = from;
@@ -187,13 +435,97 @@ LayoutEmbedding embedLayout(const TriangleMeshDomain& input, const CrossField& f
             ++out.movedSingularities;
         }
     }
-    if (out.movedSingularities) resolveAngles(d, guide, opts.field);
+    if (hasBoundary) {
+        // The other turns of a boundary node's stretches onto its vertex, like singularities (a
+        // vertex without an inner edge, e.g. a corner with one triangle, cannot give its turn
+        // away: it shows as a mismatch below).
+        const std::vector<int> bidx = boundaryCellIndices(d, guide);
+        for (std::size_t i = 0; i < graph.nodes.size(); ++i) {
+            const LayoutNode& n = graph.nodes[i];
+            const std::uint32_t to = nodeAt[i];
+            if (!n.boundary || to == kNoIndex || !d.cell(to).boundary) continue;
+            for (std::uint32_t from : stretchCells(n)) {
+                const int quarters = bidx[from];
+                if (from == to || quarters == 0) continue;
+                const std::vector<CellStep> path = regionCellPath(d, graph.regions.sampleRegion, n.region, from, to);
+                if (path.empty()) continue;
+                for (int q = 0; q < std::abs(quarters); ++q) {
+                    std::uint32_t at = from;
+                    for (const CellStep& st : path) {
+                        const bool fromFirst = d.link(st.link).cells[0] == at;
+                        guide.periodJump[st.link] += (fromFirst ? -1 : 1) * (quarters > 0 ? 1 : -1);
+                        const auto& cells = d.link(st.link).cells;
+                        at = st.forward ? cells[1] : cells[0];
+                    }
+                }
+                ++out.movedBoundaryTurns;
+            }
+        }
+        // A curve end is shared by the two regions it separates: its turn goes, a quarter at a
+        // time, to the neighbouring boundary node still short of its 3 − valence quarters.
+        std::vector<int> current = boundaryCellIndices(d, guide);
+        std::vector<int> deficit(graph.nodes.size(), 0);
+        for (std::size_t i = 0; i < graph.nodes.size(); ++i)
+            if (graph.nodes[i].boundary && nodeAt[i] != kNoIndex && d.cell(nodeAt[i]).boundary)
+                deficit[i] = 3 - graph.nodes[i].valence - current[nodeAt[i]];
+        std::vector<std::uint32_t> regionNode(graph.regions.count, kNoIndex);
+        for (std::size_t i = 0; i < graph.nodes.size(); ++i)
+            if (graph.nodes[i].region < regionNode.size()) regionNode[graph.nodes[i].region] = std::uint32_t(i);
+        std::vector<std::pair<std::uint32_t, std::uint32_t>> ends; // (curve end, boundary node beside it)
+        for (const BoundarySegment& seg : graph.regions.boundarySegments) {
+            if (seg.wholeLoop || seg.cells.size() < 2 || seg.region >= regionNode.size()) continue;
+            const std::uint32_t node = regionNode[seg.region];
+            if (node == kNoIndex || !graph.nodes[node].boundary) continue;
+            ends.push_back({seg.cells.front(), node});
+            ends.push_back({seg.cells.back(), node});
+        }
+        std::sort(ends.begin(), ends.end());
+        for (std::size_t a = 0; a < ends.size();) {
+            std::size_t b = a;
+            while (b < ends.size() && ends[b].first == ends[a].first) ++b;
+            const std::uint32_t e = ends[a].first;
+            while (current[e] != 0) {
+                const int sign = current[e] > 0 ? 1 : -1;
+                // The node beside it short of quarters of this sign the most, reachable inside
+                // its region.
+                std::uint32_t pick = kNoIndex;
+                std::vector<CellStep> path;
+                for (std::size_t k = a; k < b; ++k) {
+                    const std::uint32_t i = ends[k].second;
+                    if (deficit[i] * sign <= 0 || (pick != kNoIndex && deficit[i] * sign <= deficit[pick] * sign)) continue;
+                    std::vector<CellStep> p = regionCellPath(d, graph.regions.sampleRegion, graph.nodes[i].region, e, nodeAt[i]);
+                    if (p.empty()) continue;
+                    pick = i;
+                    path = std::move(p);
+                }
+                if (pick == kNoIndex) break;
+                std::uint32_t at = e;
+                for (const CellStep& st : path) {
+                    const bool fromFirst = d.link(st.link).cells[0] == at;
+                    guide.periodJump[st.link] += (fromFirst ? -1 : 1) * sign;
+                    const auto& cells = d.link(st.link).cells;
+                    at = st.forward ? cells[1] : cells[0];
+                }
+                current[e] -= sign;
+                deficit[pick] -= sign;
+                ++out.movedBoundaryTurns;
+            }
+            a = b;
+        }
+    }
+    if (out.movedSingularities || out.movedBoundaryTurns) resolveAngles(d, guide, opts.field);
     {
         const std::vector<int> idx = cellIndices(d, guide);
         std::vector<int> expected(d.cellCount(), 0);
-        for (const LayoutNode& n : graph.nodes)
-            if (n.cell != kNoIndex) expected[n.cell] = 4 - n.valence;
-        for (std::uint32_t c = 0; c < d.cellCount(); ++c) out.topologyMismatches += idx[c] != expected[c];
+        for (std::size_t i = 0; i < graph.nodes.size(); ++i)
+            if (nodeAt[i] != kNoIndex) expected[nodeAt[i]] = graph.nodes[i].boundary ? 3 - graph.nodes[i].valence : 4 - graph.nodes[i].valence;
+        for (std::uint32_t c = 0; c < d.cellCount(); ++c)
+            if (!d.cell(c).boundary) out.topologyMismatches += idx[c] != expected[c];
+        if (hasBoundary) {
+            const std::vector<int> bidx = boundaryCellIndices(d, guide);
+            for (std::uint32_t c = 0; c < d.cellCount(); ++c)
+                if (d.cell(c).boundary) out.topologyMismatches += bidx[c] != expected[c];
+        }
     }
     out.secondsField = since(t0);
 
@@ -201,9 +533,9 @@ LayoutEmbedding embedLayout(const TriangleMeshDomain& input, const CrossField& f
     const auto t1 = Clock::now();
     std::vector<std::set<std::pair<std::uint32_t, std::uint32_t>>> loopEdges(layout.loops.size());
     for (std::size_t i = 0; i < layout.loops.size(); ++i) {
-        const auto& v = layout.loops[i].vertices;
-        for (std::size_t j = 0; j < v.size(); ++j) {
-            const std::uint32_t a = v[j].cell, b = v[(j + 1) % v.size()].cell;
+        const DualLoop& loop = layout.loops[i];
+        for (std::size_t j = 0; j < loop.edgeCount(); ++j) {
+            const std::uint32_t a = loop.vertices[j].cell, b = loop.edgeEnd(j).cell;
             loopEdges[i].insert({std::min(a, b), std::max(a, b)});
         }
     }
@@ -212,16 +544,24 @@ LayoutEmbedding embedLayout(const TriangleMeshDomain& input, const CrossField& f
     out.arcLabel.assign(graph.arcs.size(), -1);
     for (std::size_t ai = 0; ai < graph.arcs.size(); ++ai) {
         const LayoutArc& arc = graph.arcs[ai];
-        const std::vector<std::uint32_t>& chain = arc.faceChain;
+        const std::vector<std::uint32_t>& chain = chains[ai];
         const LayoutNode& n0 = graph.nodes[arc.nodes[0]];
         const LayoutNode& n1 = graph.nodes[arc.nodes[1]];
+        const std::uint32_t at0 = nodeAt[arc.nodes[0]], at1 = nodeAt[arc.nodes[1]];
+        if (arc.boundary) {
+            // Along the surface boundary between two boundary nodes: an iso-line through the
+            // boundary rows of the parameterisation (the field turns against the boundary only
+            // at boundary nodes, see above), which imply its node connection.
+            ++out.boundaryArcs;
+            continue;
+        }
         if (chain.empty()) {
             ++out.unconstrainedArcs;
             continue;
         }
         // A node without a vertex (a region too narrow for one) sits at its face's centroid.
-        const std::uint32_t c0 = n0.cell != kNoIndex && d.sampleHasCell(chain.front(), n0.cell) ? n0.cell : kNoIndex;
-        const std::uint32_t c1 = n1.cell != kNoIndex && d.sampleHasCell(chain.back(), n1.cell) ? n1.cell : kNoIndex;
+        const std::uint32_t c0 = at0 != kNoIndex && d.sampleHasCell(chain.front(), at0) ? at0 : kNoIndex;
+        const std::uint32_t c1 = at1 != kNoIndex && d.sampleHasCell(chain.back(), at1) ? at1 : kNoIndex;
         if (arc.loop >= layout.loops.size() || (c0 == kNoIndex && !n0.singularities.empty()) ||
             (c1 == kNoIndex && !n1.singularities.empty())) {
             ++out.unconstrainedArcs;
@@ -286,12 +626,21 @@ LayoutEmbedding embedLayout(const TriangleMeshDomain& input, const CrossField& f
     // === Node optimisation (6.5): estimated descent steps, accepted while the residual falls
     const auto t2 = Clock::now();
     out.nodeCell.resize(graph.nodes.size());
-    for (std::size_t i = 0; i < graph.nodes.size(); ++i) out.nodeCell[i] = graph.nodes[i].cell;
+    for (std::size_t i = 0; i < graph.nodes.size(); ++i) out.nodeCell[i] = nodeAt[i];
     if (opts.maxNodeSteps > 0 && !cons.empty()) {
         // Nodes move when every constrained arc at them starts or ends at their vertex.
         std::vector<char> movable(graph.nodes.size(), 0);
         for (std::size_t i = 0; i < graph.nodes.size(); ++i)
             movable[i] = graph.nodes[i].cell != kNoIndex && !d.cell(graph.nodes[i].cell).boundary;
+        // Boundary nodes without a turn of their own (valence 3: an arc meets a straight stretch)
+        // slide along their stretch of boundary; corners stay where the boundary turns.
+        std::vector<std::vector<std::uint32_t>> stretch(graph.nodes.size());
+        for (std::size_t i = 0; i < graph.nodes.size(); ++i) {
+            const LayoutNode& n = graph.nodes[i];
+            if (!n.boundary || n.valence != 3 || nodeAt[i] == kNoIndex || !d.cell(nodeAt[i]).boundary) continue;
+            stretch[i] = stretchCells(n);
+            movable[i] = 1;
+        }
         for (std::size_t k = 0; k < cons.size(); ++k) {
             const LayoutArc& arc = graph.arcs[consArc[k]];
             if (cons[k].startCell == kNoIndex) movable[arc.nodes[0]] = 0;
@@ -308,8 +657,12 @@ LayoutEmbedding embedLayout(const TriangleMeshDomain& input, const CrossField& f
             std::size_t moves = 0;
             for (std::size_t i = 0; i < graph.nodes.size(); ++i) {
                 if (!movable[i]) continue;
-                const std::uint32_t t = detail::proposeNodeMove(d, out.param, out.nodeCell[i], opts.stepDamping * stepScale,
-                                                                opts.param.scale, occupied);
+                const std::uint32_t t =
+                    graph.nodes[i].boundary
+                        ? detail::proposeBoundaryNodeMove(d, out.param, out.nodeCell[i], opts.stepDamping * stepScale,
+                                                          opts.param.scale, occupied, stretch[i])
+                        : detail::proposeNodeMove(d, out.param, out.nodeCell[i], opts.stepDamping * stepScale,
+                                                  opts.param.scale, occupied);
                 if (t == kNoIndex) continue;
                 occupied[t] = 1; // one node per vertex, first come first served
                 target[i] = t;
@@ -326,20 +679,30 @@ LayoutEmbedding embedLayout(const TriangleMeshDomain& input, const CrossField& f
             for (std::size_t i = 0; i < graph.nodes.size(); ++i) {
                 if (target[i] == kNoIndex) continue;
                 const std::uint32_t from = out.nodeCell[i], to = target[i];
-                // The link across edge (from, to): its two cells are the edge's ends.
-                std::uint32_t edgeLink = kNoIndex;
-                for (const CellStep& st : d.cell(from).cycle) {
-                    const auto& cc = d.link(st.link).cells;
-                    if ((cc[0] == from && cc[1] == to) || (cc[0] == to && cc[1] == from)) edgeLink = st.link;
-                }
-                if (edgeLink == kNoIndex) continue;
-                const int quarters = 4 - graph.nodes[i].valence;
-                for (int q = 0; q < std::abs(quarters); ++q) {
-                    trialField.periodJump[edgeLink] += (d.link(edgeLink).cells[0] == from ? -1 : 1) * (quarters > 0 ? 1 : -1);
-                    fieldEdited = true;
+                std::uint32_t face = kNoIndex;
+                if (graph.nodes[i].boundary) {
+                    // Along a boundary edge: no turn moves with the node (valence 3), the arcs
+                    // start in the edge's face.
+                    for (const CellStep& st : d.cell(from).cycle)
+                        for (std::uint32_t s : {d.link(st.link).a, d.link(st.link).b})
+                            if (d.sampleHasCell(s, to)) face = s;
+                    if (face == kNoIndex) continue;
+                } else {
+                    // The link across edge (from, to): its two cells are the edge's ends.
+                    std::uint32_t edgeLink = kNoIndex;
+                    for (const CellStep& st : d.cell(from).cycle) {
+                        const auto& cc = d.link(st.link).cells;
+                        if ((cc[0] == from && cc[1] == to) || (cc[0] == to && cc[1] == from)) edgeLink = st.link;
+                    }
+                    if (edgeLink == kNoIndex) continue;
+                    const int quarters = 4 - graph.nodes[i].valence;
+                    for (int q = 0; q < std::abs(quarters); ++q) {
+                        trialField.periodJump[edgeLink] += (d.link(edgeLink).cells[0] == from ? -1 : 1) * (quarters > 0 ? 1 : -1);
+                        fieldEdited = true;
+                    }
+                    face = d.link(edgeLink).a;
                 }
                 // Arcs at the node now start in a face at the new vertex, next to the old one.
-                const std::uint32_t face = d.link(edgeLink).a;
                 for (std::size_t k = 0; k < cons.size(); ++k) {
                     const LayoutArc& arc = graph.arcs[consArc[k]];
                     IsoLineConstraint& c = trialCons[k];

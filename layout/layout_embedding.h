@@ -18,6 +18,23 @@
 /// face chain crosses its loop and carried along the chain through the transitions. This
 /// replaces the combinatorial propagation (6.4), (6.5) with the loops' own directions.
 ///
+/// Surfaces with boundary (6.3, "for each boundary loop … turning number"): the stage-1 field
+/// is boundary-aligned (hard), so it turns against the boundary only at boundary vertices
+/// (boundary cell indices, +1 at a convex right angle). The layout wants those turns at its
+/// boundary nodes, 3 − valence quarters each (a node on a boundary vertex has no turning
+/// number of its own). A boundary node first moves along its stretch of boundary onto the
+/// vertex where the field turns most (a corner of the boundary; stage 2 only knew the
+/// region), else stays; the region's singularities and the other turns of its stretch are
+/// then moved onto that vertex by period-jump edits along vertex paths inside the region (they
+/// cross no loop), so round every boundary loop the field turns as the closest cycle of arcs
+/// says. Boundary arcs get no node connection constraint: the parameterisation makes every
+/// boundary edge an iso-line (AlignedParamOptions::alignBoundary), so the boundary between two
+/// consecutive boundary nodes, where the field does not turn, is one iso-line through both.
+/// Turns the edits cannot move (a corner vertex with a single triangle has no inner edge) stay
+/// and are counted in topologyMismatches. In node optimisation (6.5) a boundary node of
+/// valence 3 (no turn of its own) slides along its stretch of boundary, one boundary vertex per
+/// step, by the same estimator restricted to the boundary; corners (valence ≠ 3) stay.
+///
 /// Nodes are embedded in their representative vertex; a regular node whose region is too narrow
 /// to hold a vertex sits at the centroid of its face. Arcs whose face chain is empty (thin
 /// regions between loops that run along each other have no faces) get no constraint:
@@ -74,7 +91,16 @@ struct LayoutEmbedding {
     /// the seamless map without node constraints (a sign of a wrong label; 0 expected).
     std::size_t labelDisagreements = 0;
     int movedSingularities = 0;       ///< merged singularities moved onto their node's vertex
-    /// Cells whose index in the guiding field is not 4 − valence of a node there (0 expected).
+    /// Surfaces with boundary: boundary nodes moved along the boundary onto the vertex of their
+    /// stretch where the stage-1 field turns most (a corner), and boundary cells whose turning
+    /// (boundary index) was then moved onto the vertex of their region's boundary node.
+    int relocatedBoundaryNodes = 0;
+    int movedBoundaryTurns = 0;
+    /// Arcs along the surface boundary: iso-lines through the parameterisation's boundary rows
+    /// (AlignedParamOptions::alignBoundary), without a node connection constraint of their own.
+    std::size_t boundaryArcs = 0;
+    /// Cells whose index in the guiding field is not 4 − valence of a node there, boundary
+    /// cells whose boundary index is not 3 − valence of a boundary node there (0 expected).
     int topologyMismatches = 0;
     double surfaceArea = 0;           ///< model units²
     /// Node optimisation: (6.1) before the first step, after every accepted step (never rising),
@@ -85,7 +111,8 @@ struct LayoutEmbedding {
     /// Folds of the final map without the orientation constraints of the last solve.
     std::size_t foldsWithoutConstraints = 0;
     std::vector<std::uint32_t> nodeCell;            ///< per node: its vertex at the end (kNoIndex: none)
-    std::vector<std::vector<std::uint32_t>> arcChain; ///< per arc: its face chain at the end (empty: unconstrained)
+    /// per arc: its face chain at the end (empty: unconstrained, or a boundary arc)
+    std::vector<std::vector<std::uint32_t>> arcChain;
     double secondsField = 0, secondsParam = 0, secondsNodes = 0, secondsFoldFree = 0;
 
     const TriangleMeshDomain& domain(const TriangleMeshDomain& input) const { return refined ? *refined : input; }
@@ -96,6 +123,12 @@ namespace detail {
 /// stay (exposed for tests).
 std::uint32_t proposeNodeMove(const TriangleMeshDomain& d, const AlignedParam& param, std::uint32_t v, double damping,
                               double scale, const std::vector<char>& occupied);
+/// @brief The boundary neighbour a boundary node at vertex @p v slides to (one of @p allowed),
+/// or kNoIndex to stay: the estimator of 6.6.1 on the vertex's fan, restricted to the
+/// boundary direction (exposed for tests).
+std::uint32_t proposeBoundaryNodeMove(const TriangleMeshDomain& d, const AlignedParam& param, std::uint32_t v,
+                                      double damping, double scale, const std::vector<char>& occupied,
+                                      const std::vector<std::uint32_t>& allowed);
 } // namespace detail
 
 /// @brief Parameterises a valid dual loop layout (from buildDualLoopLayout on @p input and

@@ -15,6 +15,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <unordered_map>
 
 namespace quadcrust::layout {
@@ -134,6 +135,14 @@ std::vector<Placed> straighten(const Surface& surf, const std::vector<Placed>& c
 
 using Vec2 = std::array<double, 2>;
 
+/// The corner of triangle @p t at vertex @p c, or −1.
+int cornerIndexOf(const std::array<std::uint32_t, 3>& t, std::uint32_t c)
+{
+    for (int i = 0; i < 3; ++i)
+        if (t[std::size_t(i)] == c) return i;
+    return -1;
+}
+
 Vec2 rot(const Vec2& x, int q)
 {
     switch (((q % 4) + 4) % 4) {
@@ -186,6 +195,7 @@ struct PatchChart {
     std::vector<std::uint32_t> faces;
     std::vector<std::array<Vec2, 3>> uv;
     std::array<Vec2, 4> corner{};
+    bool besideBoundary = false; ///< a side on the mesh boundary (its grid is checked for flips)
 };
 
 /// (s, t) ∈ [0, 1]² of @p x in the bilinear quadrilateral @p c (Newton steps from the centre,
@@ -494,12 +504,111 @@ std::vector<std::uint32_t> fallbackChain(const Surface& surf, const QuadLayoutGr
     return chain;
 }
 
+/// The surface boundary as walks: per boundary vertex the next and previous boundary vertex
+/// with the surface on the left, and the face of the edge to the next one (kNoIndex inside).
+struct BoundaryWalk {
+    explicit BoundaryWalk(const Surface& surf)
+        : next(surf.vertexFaces.size(), kNoIndex), prev(surf.vertexFaces.size(), kNoIndex),
+          edgeFace(surf.vertexFaces.size(), kNoIndex)
+    {
+        for (std::uint32_t f = 0; f < surf.tri.size(); ++f)
+            for (int i = 0; i < 3; ++i) {
+                if (surf.across(f, i) != kNoIndex) continue;
+                const std::uint32_t a = surf.tri[f][std::size_t(i)], b = surf.tri[f][std::size_t((i + 1) % 3)];
+                next[a] = b;
+                prev[b] = a;
+                edgeFace[a] = f;
+            }
+    }
+    bool any() const
+    {
+        return std::any_of(next.begin(), next.end(), [](std::uint32_t v) { return v != kNoIndex; });
+    }
+    std::vector<std::uint32_t> next, prev, edgeFace;
+};
+
+/// The polyline of a boundary arc: the mesh boundary from its first node's vertex to its
+/// second's, through the end of its curve (nodes[0] lies left of the curve's segment: after the
+/// curve's start, before its end when walking with the surface on the left). Empty where the
+/// nodes are not boundary vertices round that curve end.
+std::vector<Placed> boundaryLine(const Surface& surf, const BoundaryWalk& walk, const QuadLayoutGraph& g,
+                                 const std::vector<DualLoop>& loops, const std::vector<std::uint32_t>& nodeCell,
+                                 const std::vector<char>& isNodeCell, const std::vector<std::uint32_t>& chain,
+                                 std::uint32_t a)
+{
+    const LayoutArc& arc = g.arcs[a];
+    if (arc.loop >= loops.size() || !loops[arc.loop].open || loops[arc.loop].vertices.empty()) return {};
+    const std::uint32_t c0 = cellOf(g, nodeCell, arc.nodes[0]), c1 = cellOf(g, nodeCell, arc.nodes[1]);
+    if (c0 == kNoIndex || c1 == kNoIndex || walk.next[c0] == kNoIndex || walk.next[c1] == kNoIndex) return {};
+    const std::size_t limit = surf.vertexFaces.size();
+    // The first node cell met walking from @p e (forward or back), kNoIndex if none.
+    const auto nearestNode = [&](std::uint32_t e, bool forward) {
+        std::uint32_t v = e;
+        for (std::size_t k = 0; k < limit; ++k) {
+            v = forward ? walk.next[v] : walk.prev[v];
+            if (v == kNoIndex) return kNoIndex;
+            if (isNodeCell[v]) return v;
+        }
+        return kNoIndex;
+    };
+    struct Candidate {
+        std::uint32_t end;
+        bool forward; // the walk from nodes[0] to nodes[1]
+    };
+    std::vector<Candidate> fits;
+    const DualLoop& curve = loops[arc.loop];
+    for (int side = 0; side < 2; ++side) {
+        const std::uint32_t e = side == 0 ? curve.vertices.front().cell : curve.vertices.back().cell;
+        if (walk.next[e] == kNoIndex) continue;
+        const bool forward = side == 0;
+        if (nearestNode(e, !forward) == c0 && nearestNode(e, forward) == c1) fits.push_back({e, forward});
+    }
+    if (fits.empty()) return {};
+    std::size_t pick = 0;
+    if (fits.size() > 1 && !chain.empty()) {
+        // Both curve ends fit (the same two nodes round both ends): the one the face chain passes.
+        double best = std::numeric_limits<double>::infinity();
+        for (std::size_t i = 0; i < fits.size(); ++i)
+            for (std::uint32_t f : chain) {
+                const Vec3 r = surf.d.frame(f).origin - surf.at(fits[i].end);
+                if (dot(r, r) < best) best = dot(r, r), pick = i;
+            }
+    }
+    const bool forward = fits[pick].forward;
+    std::vector<Placed> out;
+    std::uint32_t v = c0;
+    for (std::size_t k = 0; k <= limit; ++k) {
+        const std::uint32_t w = forward ? walk.next[v] : walk.prev[v];
+        if (w == kNoIndex) return {};
+        out.push_back({surf.at(v), forward ? walk.edgeFace[v] : walk.edgeFace[w]});
+        v = w;
+        if (v == c1) break;
+    }
+    if (v != c1) return {};
+    out.push_back({surf.at(c1), out.back().face});
+    return out;
+}
+
 } // namespace
 
 std::vector<Vec3> arcPolyline(const TriangleMeshDomain& d, const QuadLayoutGraph& g, std::size_t arc,
                               const std::vector<std::uint32_t>& nodeCell,
-                              const std::vector<std::vector<std::uint32_t>>& arcChain)
+                              const std::vector<std::vector<std::uint32_t>>& arcChain, const std::vector<DualLoop>* loops)
 {
+    if (loops && g.arcs[arc].boundary) {
+        const Surface surf(d);
+        const BoundaryWalk walk(surf);
+        std::vector<char> isNodeCell(d.cellCount(), 0);
+        for (std::uint32_t n = 0; n < g.nodes.size(); ++n)
+            if (const std::uint32_t c = cellOf(g, nodeCell, n); c != kNoIndex) isNodeCell[c] = 1;
+        const std::vector<Placed> line =
+            boundaryLine(surf, walk, g, *loops, nodeCell, isNodeCell, chainOf(g, arcChain, arc), std::uint32_t(arc));
+        if (!line.empty()) {
+            std::vector<Vec3> pts;
+            for (const Placed& p : line) pts.push_back(p.x);
+            return pts;
+        }
+    }
     std::vector<Vec3> pts{nodePoint(d, g, nodeCell, g.arcs[arc].nodes[0])};
     for (std::uint32_t s : chainOf(g, arcChain, arc)) pts.push_back(d.frame(s).origin);
     pts.push_back(nodePoint(d, g, nodeCell, g.arcs[arc].nodes[1]));
@@ -536,11 +645,27 @@ LayoutQuadMesh extractQuadMesh(const TriangleMeshDomain& d, const QuadLayoutGrap
         nodeId[n] = add({nodePoint(d, g, nodeCell, n), nodeFace(surf, g, n, c)});
     }
 
-    // === Arc polylines (with the face each segment starts in) and chord counts
+    // === Arc polylines (with the face each segment starts in) and chord counts. Boundary arcs
+    // follow the mesh boundary between their nodes (thesis 6.3: the boundary is an iso-line of
+    // the boundary-aligned map), the others their face chains, straightened.
+    const BoundaryWalk walk(surf);
+    const bool open = walk.any();
+    std::vector<char> isNodeCell(open ? d.cellCount() : 0, 0);
+    if (open)
+        for (std::uint32_t n = 0; n < N; ++n)
+            if (const std::uint32_t c = cellOf(g, nodeCell, n); c != kNoIndex) isNodeCell[c] = 1;
     std::vector<std::vector<Placed>> line(A);
     std::vector<double> length(A, 0);
     for (std::uint32_t a = 0; a < A; ++a) {
         const std::uint32_t f0 = pointFace[nodeId[g.arcs[a].nodes[0]]], f1 = pointFace[nodeId[g.arcs[a].nodes[1]]];
+        if (g.arcs[a].boundary) {
+            line[a] = boundaryLine(surf, walk, g, loops, nodeCell, isNodeCell, chainOf(g, arcChain, a), a);
+            if (!line[a].empty()) {
+                ++out.arcsAlongBoundary;
+                for (std::size_t i = 0; i + 1 < line[a].size(); ++i) length[a] += norm(line[a][i + 1].x - line[a][i].x);
+                continue;
+            }
+        }
         std::vector<std::uint32_t> ch = chainOf(g, arcChain, a);
         if (ch.empty()) {
             ch = fallbackChain(surf, g, loops, a, f0, f1);
@@ -654,7 +779,14 @@ LayoutQuadMesh extractQuadMesh(const TriangleMeshDomain& d, const QuadLayoutGrap
             double patchArea = 0;
             for (std::size_t h = 0; h < interior; ++h) patchArea += d.sampleArea(flood[h]);
             const double expected = double(count[P.arcs[0]]) * count[P.arcs[1]] * out.quadSize * out.quadSize;
-            if (patchArea > 3 * expected + 1e-300) continue; // leaked through a gap in the barrier
+            // A patch with a side on the mesh boundary may hold far more area than its arcs'
+            // lengths suggest (a bowl whose rim is the boundary); with a parameterisation its
+            // flood fill is checked in the chart instead (below).
+            bool besideBoundary = false;
+            for (std::uint32_t a : P.arcs) besideBoundary = besideBoundary || g.arcs[a].boundary;
+            const bool checkInChart = besideBoundary && haveParam;
+            C.besideBoundary = besideBoundary;
+            if (!checkInChart && patchArea > 3 * expected + 1e-300) continue; // leaked through a gap in the barrier
             C.interiorFaces.assign(flood.begin(), flood.begin() + std::ptrdiff_t(interior));
             C.sideFaces.assign(flood.begin() + std::ptrdiff_t(interior), flood.begin() + std::ptrdiff_t(firstRing));
             if (!haveParam) continue;
@@ -663,17 +795,26 @@ LayoutQuadMesh extractQuadMesh(const TriangleMeshDomain& d, const QuadLayoutGrap
             std::vector<Rigid> map(S);
             std::vector<std::uint32_t> queue{flood.front()};
             slot[flood.front()] = 0;
+            std::vector<char> isInterior;
+            if (checkInChart) {
+                isInterior.assign(S, 0);
+                for (std::size_t h = 0; h < interior; ++h) isInterior[flood[h]] = 1;
+            }
+            // Beside the boundary the interior is conquered first, through its own links only (a
+            // patch that meets itself along an arc, round a tube, is cut open along it), then the
+            // faces round it ring by ring from every side they are reached from: a face on an arc
+            // the patch meets itself along gets a copy from each side.
             for (std::size_t h = 0; h < queue.size(); ++h) {
                 const std::uint32_t f = queue[h];
                 for (std::uint32_t l : d.sampleLinks(f)) {
                     const std::uint32_t n = d.link(l).a == f ? d.link(l).b : d.link(l).a;
-                    if (!in[n] || slot[n] >= 0) continue;
+                    if (!in[n] || slot[n] >= 0 || (checkInChart && !isInterior[n])) continue;
                     slot[n] = std::int64_t(queue.size());
                     map[n] = compose(map[f], acrossLink(d, *param, l, n));
                     queue.push_back(n);
                 }
             }
-            bool injective = queue.size() == flood.size();
+            bool injective = queue.size() == (checkInChart ? interior : flood.size());
             for (std::size_t h = 0; h < queue.size() && injective; ++h) {
                 const std::uint32_t f = queue[h];
                 std::array<Vec2, 3> t;
@@ -683,6 +824,73 @@ LayoutQuadMesh extractQuadMesh(const TriangleMeshDomain& d, const QuadLayoutGrap
                 C.uv.push_back(t);
             }
             if (!injective) continue;
+            if (checkInChart) {
+                std::vector<std::pair<std::uint32_t, Rigid>> layer;
+                for (std::uint32_t f : queue) layer.push_back({f, map[f]});
+                std::vector<std::vector<Vec2>> placed(S); // per face: its copies' first corner
+                for (int ring = 0; ring < 3; ++ring) {
+                    std::vector<std::pair<std::uint32_t, Rigid>> next;
+                    for (const auto& [f, m] : layer)
+                        for (std::uint32_t l : d.sampleLinks(f)) {
+                            const std::uint32_t n = d.link(l).a == f ? d.link(l).b : d.link(l).a;
+                            if (!in[n] || isInterior[n]) continue;
+                            const Rigid mn = compose(m, acrossLink(d, *param, l, n));
+                            std::array<Vec2, 3> t;
+                            for (int i = 0; i < 3; ++i) t[std::size_t(i)] = mn(param->cornerUV[n][std::size_t(i)]);
+                            bool known = false;
+                            for (const Vec2& y : placed[n])
+                                known = known || std::hypot(t[0][0] - y[0], t[0][1] - y[1]) <= 1e-9 * (1 + std::hypot(y[0], y[1]));
+                            if (known) continue;
+                            placed[n].push_back(t[0]);
+                            next.push_back({n, mn});
+                            C.faces.push_back(n);
+                            C.uv.push_back(t);
+                        }
+                    layer = std::move(next);
+                }
+            }
+            if (checkInChart) {
+                // Corners: the copies of each corner's vertex among the patch's faces and those
+                // beside it (two where the patch meets itself, e.g. round a tube), the choice
+                // that makes the largest counter-clockwise convex quadrilateral; then the leak
+                // check: the interior's parametric area against that quadrilateral's.
+                std::array<std::vector<Vec2>, 4> copies;
+                double size = 0;
+                for (std::size_t h = 0; h < C.faces.size(); ++h)
+                    for (int i = 0; i < 3; ++i)
+                        size = std::max(size, std::max(std::abs(C.uv[h][std::size_t(i)][0]), std::abs(C.uv[h][std::size_t(i)][1])));
+                for (int k = 0; k < 4; ++k) {
+                    const std::uint32_t c = cellOf(g, nodeCell, P.corners[std::size_t(k)]);
+                    if (c == kNoIndex) continue;
+                    for (std::size_t h = 0; h < C.faces.size(); ++h) {
+                        const int j = cornerIndexOf(surf.tri[C.faces[h]], c);
+                        if (j < 0) continue;
+                        const Vec2& x = C.uv[h][std::size_t(j)];
+                        bool known = false;
+                        for (const Vec2& y : copies[std::size_t(k)])
+                            known = known || std::hypot(x[0] - y[0], x[1] - y[1]) <= 1e-6 * size;
+                        if (!known) copies[std::size_t(k)].push_back(x);
+                    }
+                }
+                double inside = 0;
+                for (std::size_t h = 0; h < interior; ++h) inside += 0.5 * cross2(C.uv[h][0], C.uv[h][1], C.uv[h][2]);
+                std::size_t combinations = 1;
+                for (const auto& cs : copies) combinations *= cs.size();
+                double bestMiss = std::numeric_limits<double>::infinity(), bestArea = 0;
+                for (std::size_t m = 0; m < combinations && combinations <= 4096; ++m) {
+                    std::array<Vec2, 4> q;
+                    for (std::size_t k = 0, r = m; k < 4; r /= copies[k].size(), ++k) q[k] = copies[k][r % copies[k].size()];
+                    bool convex = true;
+                    for (int k = 0; k < 4; ++k)
+                        convex = convex && cross2(q[std::size_t(k)], q[std::size_t((k + 1) % 4)], q[std::size_t((k + 2) % 4)]) > 0;
+                    const double area = 0.5 * (cross2(q[0], q[1], q[2]) + cross2(q[0], q[2], q[3]));
+                    // The interior fills the quadrilateral up to the arcs' barrier strips.
+                    if (convex && std::abs(area - inside) < bestMiss) bestMiss = std::abs(area - inside), bestArea = area, C.corner = q;
+                }
+                // Leaked through a gap in the barrier, or no quadrilateral the interior fills.
+                C.ok = bestArea > 0 && inside <= 1.5 * bestArea && inside >= 0.5 * bestArea;
+                continue;
+            }
             // Corners: each node's vertex reached from the patch's faces by the shortest chain
             // of faces (so from the patch's side of the node), its chart carried along.
             bool corners = true;
@@ -800,6 +1008,7 @@ LayoutQuadMesh extractQuadMesh(const TriangleMeshDomain& d, const QuadLayoutGrap
             return pts[std::size_t(forward[std::size_t(k)] ? index : len - index)];
         };
         std::vector<std::uint32_t> grid(std::size_t((m + 1) * (n + 1)));
+        std::vector<Placed> chartGrid; // a chart grid beside the boundary that faces against the surface somewhere
         const auto at = [&](int i, int j) -> std::uint32_t& { return grid[std::size_t(j * (m + 1) + i)]; };
         for (int i = 0; i <= m; ++i) {
             at(i, 0) = side(0, i);
@@ -820,7 +1029,28 @@ LayoutQuadMesh extractQuadMesh(const TriangleMeshDomain& d, const QuadLayoutGrap
                     if (!chartPoint(charts[pi], double(i) / m, double(j) / n, q)) break;
                     inside.push_back(q);
                 }
-            if (inside.size() == std::size_t((m - 1) * (n - 1))) {
+            // Beside the boundary a chart grid with quads facing against the surface (where the
+            // barrier of an arc and the map's iso-line part) competes with the transfinite one.
+            std::size_t chartFlips = 0;
+            if (inside.size() == std::size_t((m - 1) * (n - 1)) && charts[pi].besideBoundary) {
+                const auto point = [&](int i, int j) -> std::pair<Vec3, std::uint32_t> {
+                    if (i > 0 && i < m && j > 0 && j < n) {
+                        const Placed& q = inside[std::size_t((j - 1) * (m - 1) + (i - 1))];
+                        return {q.x, q.face};
+                    }
+                    return {qm.positions[at(i, j)], pointFace[at(i, j)]};
+                };
+                for (int j = 0; j < n; ++j)
+                    for (int i = 0; i < m; ++i) {
+                        const auto p0 = point(i, j), p1 = point(i + 1, j), p2 = point(i + 1, j + 1), p3 = point(i, j + 1);
+                        const Vec3 nq = cross(p2.first - p0.first, p3.first - p1.first);
+                        const Vec3 ns = surf.faceNormal[p0.second] + surf.faceNormal[p1.second] + surf.faceNormal[p2.second] +
+                                        surf.faceNormal[p3.second];
+                        chartFlips += norm(nq) > 1e-12 * out.quadSize * out.quadSize && dot(nq, ns) < 0;
+                    }
+                if (chartFlips > 0) chartGrid = inside;
+            }
+            if (inside.size() == std::size_t((m - 1) * (n - 1)) && chartFlips == 0) {
                 std::size_t k = 0;
                 for (int j = 1; j < n; ++j)
                     for (int i = 1; i < m; ++i) at(i, j) = add(inside[k++]);
@@ -889,6 +1119,24 @@ LayoutQuadMesh extractQuadMesh(const TriangleMeshDomain& d, const QuadLayoutGrap
                 else place(coons);
             }
         }
+        if (!chartGrid.empty()) {
+            // The chart's grid where it faces against the surface less than the other one.
+            std::vector<Placed> other;
+            for (int j = 1; j < n; ++j)
+                for (int i = 1; i < m; ++i) other.push_back({qm.positions[at(i, j)], pointFace[at(i, j)]});
+            const std::size_t otherFlips = flipped();
+            std::size_t k = 0;
+            for (int j = 1; j < n; ++j)
+                for (int i = 1; i < m; ++i, ++k) qm.positions[at(i, j)] = chartGrid[k].x, pointFace[at(i, j)] = chartGrid[k].face;
+            if (flipped() < otherFlips) {
+                ++out.patchesFromParameterisation;
+                usedChart[pi] = 1;
+            } else {
+                k = 0;
+                for (int j = 1; j < n; ++j)
+                    for (int i = 1; i < m; ++i, ++k) qm.positions[at(i, j)] = other[k].x, pointFace[at(i, j)] = other[k].face;
+            }
+        }
         for (int j = 0; j < n; ++j)
             for (int i = 0; i < m; ++i) {
                 qm.quads.push_back({at(i, j), at(i + 1, j), at(i + 1, j + 1), at(i, j + 1)});
@@ -914,6 +1162,36 @@ LayoutQuadMesh extractQuadMesh(const TriangleMeshDomain& d, const QuadLayoutGrap
                 if (it == chartSlot.end()) continue;
                 out.vertexUV[c] = inverseBilinear(C.corner, C.uv[it->second][std::size_t(j)]);
             }
+    }
+    if (open) {
+        // Vertices on the mesh boundary lie only on the barrier faces of the boundary arcs: the
+        // patch whose chart holds them inside its rectangle (any copy of the faces round it),
+        // else the first patch beside them.
+        std::vector<char> before(d.cellCount(), 0);
+        for (std::uint32_t c = 0; c < d.cellCount(); ++c) before[c] = out.vertexPatch[c] != kNoIndex;
+        for (std::uint32_t pi = 0; pi < g.patches.size(); ++pi) {
+            if (!usedChart[pi]) continue;
+            const PatchChart& C = charts[pi];
+            const auto& k = C.corner;
+            const double size = std::hypot(k[2][0] - k[0][0], k[2][1] - k[0][1]);
+            for (std::size_t h = 0; h < C.faces.size(); ++h)
+                for (int j = 0; j < 3; ++j) {
+                    const std::uint32_t c = surf.tri[C.faces[h]][std::size_t(j)];
+                    if (!d.cell(c).boundary || before[c] || out.vertexPatch[c] != kNoIndex) continue;
+                    const Vec2& x = C.uv[h][std::size_t(j)];
+                    const std::array<double, 2> st = inverseBilinear(k, x);
+                    const double s0 = st[0], t0 = st[1];
+                    const Vec2 back{(1 - s0) * (1 - t0) * k[0][0] + s0 * (1 - t0) * k[1][0] + s0 * t0 * k[2][0] + (1 - s0) * t0 * k[3][0],
+                                    (1 - s0) * (1 - t0) * k[0][1] + s0 * (1 - t0) * k[1][1] + s0 * t0 * k[2][1] + (1 - s0) * t0 * k[3][1]};
+                    if (std::hypot(back[0] - x[0], back[1] - x[1]) > 1e-6 * size) continue;
+                    out.vertexPatch[c] = pi;
+                    out.vertexUV[c] = st;
+                }
+        }
+        for (std::uint32_t pi = 0; pi < g.patches.size(); ++pi)
+            for (std::uint32_t f : charts[pi].sideFaces)
+                for (std::uint32_t c : surf.tri[f])
+                    if (d.cell(c).boundary && out.vertexPatch[c] == kNoIndex) out.vertexPatch[c] = pi;
     }
     {
         std::vector<std::uint32_t> queue;

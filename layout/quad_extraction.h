@@ -19,6 +19,15 @@
 /// patch's sheet. Arcs whose loop segment runs along other loops over its whole length have no
 /// face chain; they get one through a crossing edge of their loop.
 ///
+/// Surfaces with boundary: a boundary arc's polyline is the mesh boundary between its two
+/// nodes' vertices, through the end of its curve (not straightened: it must stay on the
+/// boundary), so the grid points of a patch side on the boundary lie on the mesh boundary and
+/// the quad mesh has one boundary loop per boundary loop of the surface. A patch beside the
+/// boundary may hold far more area than its arcs suggest (a bowl whose rim is the boundary):
+/// its flood fill is checked for leaks in its chart (interior parametric area against the
+/// corners' rectangle) instead of by area. Boundary vertices of the input get their patch and
+/// (u, v) from the patch beside them whose chart holds them.
+///
 /// Limits: this does not read the patches from the global parameterisation (6.4.2) — on our
 /// meshes that map still folds on most models — so quads are aligned only through the layout's
 /// arcs; large patches that wrap round a bend get quads facing the wrong way where the
@@ -74,6 +83,9 @@ struct LayoutQuadMesh {
     /// their faces onto the square left fewer.
     std::size_t patchesFromTutte = 0;
     std::size_t arcsFromParameterisation = 0;    ///< arcs whose points came from a patch chart
+    /// Boundary arcs whose polyline is the mesh boundary between their nodes (the others of
+    /// them, whose nodes are not boundary vertices round their curve's end, use their chain).
+    std::size_t arcsAlongBoundary = 0;
     /// Per mesh vertex: its patch (the patch whose faces between the arcs hold it, else the
     /// nearest such vertex's; kNoIndex only on a mesh without patches).
     std::vector<std::uint32_t> vertexPatch;
@@ -95,9 +107,11 @@ LayoutQuadMesh extractQuadMesh(const TriangleMeshDomain& domain, const QuadLayou
                                const AlignedParam* param = nullptr, const QuadMeshOptions& opts = {});
 
 /// @brief The polyline of an arc: its first node, the centres of its chain's faces, its second
-/// node (node positions as extractQuadMesh() places them).
+/// node (node positions as extractQuadMesh() places them); with @p loops, a boundary arc's is
+/// the mesh boundary between its nodes, as extractQuadMesh() uses it (O(mesh) per call).
 std::vector<Vec3> arcPolyline(const TriangleMeshDomain& domain, const QuadLayoutGraph& graph, std::size_t arc,
                               const std::vector<std::uint32_t>& nodeCell = {},
-                              const std::vector<std::vector<std::uint32_t>>& arcChain = {});
+                              const std::vector<std::vector<std::uint32_t>>& arcChain = {},
+                              const std::vector<DualLoop>* loops = nullptr);
 
 } // namespace quadcrust::layout

@@ -49,13 +49,15 @@ layout::Vec3 nodePosition(const layout::TriangleMeshDomain& d, const layout::Qua
     return g.nodes[n].position;
 }
 
-/// The polyline of an arc along its face chain (after stage 3 the embedding's).
+/// The polyline of an arc along its face chain (after stage 3 the embedding's); a boundary arc
+/// along the mesh boundary.
 std::vector<layout::Vec3> arcPolyline(const layout::TriangleMeshDomain& d, const layout::QuadLayoutGraph& g,
-                                      std::size_t arc, const layout::LayoutEmbedding* moved)
+                                      std::size_t arc, const layout::LayoutEmbedding* moved,
+                                      const std::vector<layout::DualLoop>& loops)
 {
     static const std::vector<std::uint32_t> noCells;
     static const std::vector<std::vector<std::uint32_t>> noChains;
-    return layout::arcPolyline(d, g, arc, moved ? moved->nodeCell : noCells, moved ? moved->arcChain : noChains);
+    return layout::arcPolyline(d, g, arc, moved ? moved->nodeCell : noCells, moved ? moved->arcChain : noChains, &loops);
 }
 
 /// The mesh the layout was built on with, per vertex, its patch (`patch`) and (u, v) ∈ [0, 1]²
@@ -231,7 +233,7 @@ void writeLayoutObj(const std::string& path, const std::string& input, const lay
     buf += "o arcs\n";
     for (std::size_t i = 0; i < g.arcs.size(); ++i) {
         const layout::LayoutArc& a = g.arcs[i];
-        const std::vector<layout::Vec3> pts = arcPolyline(d, g, i, moved);
+        const std::vector<layout::Vec3> pts = arcPolyline(d, g, i, moved, L.loops);
         std::snprintf(line, sizeof line, "g arc_%zu\n# arc %zu nodes %u %u loop %u\n", i, i, a.nodes[0], a.nodes[1],
                       a.loop);
         buf += line;
@@ -361,7 +363,6 @@ void runLayoutJob(Context& ctx, const LayoutArgs& a)
     if (geom.sourcePath.empty()) geom.sourcePath = a.input;
     LayoutDomainArgs da = a.domain;
     if (!a.memoryBudget.empty()) da.memoryBudget = parseMemorySize(a.memoryBudget);
-    da.openMeshes = a.stage == "connectivity"; // stage 3 has no boundary treatment yet
     Stage1 stage1 = runLayoutStage1(ctx, geom, a.field, da);
     const layout::TriangleMeshDomain* domain = &stage1.mesh();
     const layout::CrossField& field = stage1.field;
@@ -490,6 +491,7 @@ void runLayoutJob(Context& ctx, const LayoutArgs& a)
         ctx.result["degenerate_quads"] = quads.degenerateQuads;
         ctx.result["patches_from_parameterisation"] = quads.patchesFromParameterisation;
         ctx.result["patches_from_tutte"] = quads.patchesFromTutte;
+        if (ld.boundaryLoops() > 0) ctx.result["arcs_along_boundary"] = quads.arcsAlongBoundary;
         if (!quads.failure.empty()) ctx.result["quads_failure"] = quads.failure;
         else if (!quads.mesh.quads.empty()) ctx.result["quad_mesh"] = a.quads;
     }
@@ -511,6 +513,12 @@ void runLayoutJob(Context& ctx, const LayoutArgs& a)
         ctx.result["unconstrained_arcs"] = emb.unconstrainedArcs;
         ctx.result["label_disagreements"] = emb.labelDisagreements;
         ctx.result["guiding_field_mismatches"] = emb.topologyMismatches;
+        if (ld.boundaryLoops() > 0) { // surfaces with boundary only: closed-surface output unchanged
+            ctx.result["boundary_constraints"] = emb.param.boundaryConstraints;
+            ctx.result["unaligned_boundary_edges"] = emb.param.unalignedBoundaryEdges;
+            ctx.result["moved_boundary_turns"] = emb.movedBoundaryTurns;
+            ctx.result["relocated_boundary_nodes"] = emb.relocatedBoundaryNodes;
+        }
         ctx.result["surface_area"] = A;
         if (!a.param.empty()) ctx.result["param"] = a.param;
     }
@@ -531,7 +539,7 @@ void runLayoutJob(Context& ctx, const LayoutArgs& a)
                 ro.segments.push_back(sg);
             }
         for (std::size_t arc = 0; arc < g.arcs.size(); ++arc) {
-            const std::vector<layout::Vec3> pts = arcPolyline(ld, g, arc, embed ? &emb : nullptr);
+            const std::vector<layout::Vec3> pts = arcPolyline(ld, g, arc, embed ? &emb : nullptr, L.loops);
             for (std::size_t k = 0; k + 1 < pts.size(); ++k) {
                 RenderOptions::Segment sg;
                 for (int q = 0; q < 3; ++q) sg.a[q] = pts[k][q], sg.b[q] = pts[k + 1][q];
@@ -600,8 +608,8 @@ void runLayoutJob(Context& ctx, const LayoutArgs& a)
 void addLayoutCommand(CLI::App& app, Context& ctx)
 {
     auto* cmd = app.add_subcommand(
-        "layout", "Quad layout of a closed surface (a clean mesh, or the point domain of a soup or\n"
-                  "point cloud: --domain). Stage 1: principal-direction cross\n"
+        "layout", "Quad layout of a surface (a clean mesh, closed or open with --domain mesh, or the\n"
+                  "point domain of a soup or point cloud: --domain). Stage 1: principal-direction cross\n"
                   "field and singularities (as `quadcrust field`); stage 2 (--stage connectivity): dual\n"
                   "loops that separate the singularities, primalised into layout nodes, arcs and patches;\n"
                   "stage 3 (--stage embedding, the default): guiding field and the aligned parameterisation\n"
@@ -616,10 +624,11 @@ void addLayoutCommand(CLI::App& app, Context& ctx)
     cmd->add_option("--stage", a->stage, "Last stage to run: connectivity (stage 2) or embedding (stage 3)")
         ->capture_default_str();
     cmd->add_option("--domain", a->domain.choice,
-                    "Surface domain: mesh (clean closed manifold triangle meshes), points (the input's\n"
-                    "vertices where they close, else the crust), crust (the input's crust, whose bridges\n"
-                    "close holes and gaps: a point cloud's points plus bridge samples, else the crust's\n"
-                    "closed hull on the input), auto (mesh where it applies, else points)")
+                    "Surface domain: mesh (clean manifold triangle meshes, open ones too: their boundary\n"
+                    "is kept), points (the input's vertices where they close, else the crust), crust (the\n"
+                    "input's crust, whose bridges close holes and gaps: a point cloud's points plus bridge\n"
+                    "samples, else the crust's closed hull on the input), auto (mesh for clean closed\n"
+                    "meshes, else points: holes are closed)")
         ->capture_default_str()
         ->check(CLI::IsMember({"auto", "mesh", "points", "crust"}));
     cmd->add_option("--samples", a->domain.samples,

@@ -23,14 +23,12 @@ namespace quadcrust::tools {
 
 namespace {
 
-/// One line naming what keeps @p geom from the mesh domain.
-void requireCleanClosedMesh(const io::RawGeometry& geom, const io::MeshStats& s, bool allowBoundary)
+/// One line naming what keeps @p geom from the mesh domain (open meshes are welcome there).
+void requireCleanMesh(const io::RawGeometry& geom, const io::MeshStats& s)
 {
     const std::string& file = geom.sourcePath;
-    const std::string only = allowBoundary ? "; --domain mesh takes clean manifold triangle meshes only (--domain auto "
-                                             "takes the point domain for such input)"
-                                           : "; --domain mesh takes clean closed manifold triangle meshes only (--domain auto "
-                                             "takes the point domain for such input)";
+    const std::string only = "; --domain mesh takes clean manifold triangle meshes only (--domain auto "
+                             "takes the point domain for such input)";
     if (s.kind == io::GeometryKind::Points)
         throw InputError(file, "layout: a point set (" + std::to_string(s.vertices) + " points, no faces)" + only);
     if (s.kind == io::GeometryKind::Soup)
@@ -39,10 +37,6 @@ void requireCleanClosedMesh(const io::RawGeometry& geom, const io::MeshStats& s,
                                    " non-manifold edges, " + std::to_string(s.components) + " components)" + only);
     if (s.nonmanifoldVertices > 0)
         throw InputError(file, "layout: " + std::to_string(s.nonmanifoldVertices) + " non-manifold vertices" + only);
-    if (s.boundaryEdges > 0 && !allowBoundary)
-        throw InputError(file, "layout: the mesh is open (" + std::to_string(s.boundaryLoops) + " boundary loops, " +
-                                   std::to_string(s.boundaryEdges) + " boundary edges)" + only +
-                                   "; stage 2 alone (--stage connectivity) takes open meshes");
     // Orientation and degenerate faces: the mesh domain names the first offending face itself.
 }
 
@@ -175,8 +169,8 @@ void crustDomain(Context& ctx, const io::RawGeometry& geom, const LayoutDomainAr
                                               ") encloses no volume: an open surface; layout needs a closed surface "
                                               "(a larger --close-gaps closes wider holes, a larger --samples resolves thin parts)" +
                                               (isCleanClosedMesh(io::computeStats(geom), true)
-                                                   ? std::string("; as a clean open mesh it gets stage 2 with "
-                                                                 "--domain mesh --stage connectivity")
+                                                   ? std::string("; as a clean open mesh it runs on the mesh "
+                                                                 "domain with --domain mesh")
                                                    : std::string()));
     j["kind"] = "hull";
     j["hull_vertices"] = hull.mesh.vertexCount();
@@ -201,7 +195,7 @@ Stage1 runLayoutStage1(Context& ctx, const io::RawGeometry& geom, const FieldArg
         bool mesh = choice == "mesh";
         if (choice == "auto" || mesh) {
             const io::MeshStats st = io::computeStats(geom);
-            if (mesh) requireCleanClosedMesh(geom, st, d.openMeshes);
+            if (mesh) requireCleanMesh(geom, st);
             else mesh = isCleanClosedMesh(st); // auto closes the holes of open input (point domain, crust)
         }
         if (mesh) {

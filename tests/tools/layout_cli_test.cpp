@@ -111,10 +111,12 @@ nlohmann::json expectValidLayout(const std::string& input, const std::string& ob
 
 } // namespace
 
-// Open surfaces (thesis 5.3) at the connectivity stage: the tube gets a loop round it and a
+// Open surfaces (thesis 5.3, 6.3) on the mesh domain: the tube gets a loop round it and a
 // boundary-to-boundary curve along it (an open polyline in the OBJ), one patch with a boundary
-// node on each end; the full pipeline still refuses it on the mesh domain, with one line.
-TEST(LayoutCli, OpenCylinderGetsALoopAndABoundaryCurveAtTheConnectivityStage)
+// node on each end; the full pipeline embeds it without folds, and its quad mesh keeps the two
+// boundary loops. `--domain auto` closes holes instead, and an open tube encloses nothing: one
+// line that names the mesh domain.
+TEST(LayoutCli, OpenCylinderGetsALoopAndABoundaryCurveAndAQuadMesh)
 {
     const std::string dir = test::tempDir();
     const std::string tube = dir + "/tube.obj", obj = dir + "/tube_layout.obj";
@@ -147,11 +149,35 @@ TEST(LayoutCli, OpenCylinderGetsALoopAndABoundaryCurveAtTheConnectivityStage)
     EXPECT_EQ(closed, 1);
     EXPECT_EQ(open, 1);
 
+    const std::string quads = dir + "/tube_quads.obj";
+    const auto full = test::runCliTimed(
+        {"layout", tube, "--domain", "mesh", "-o", obj + ".full.obj", "--quads", quads, "--json", "--quiet"}, 120, dir);
+    ASSERT_TRUE(full.status.exited && full.status.exitCode == 0) << test::describe(full.status) << ": " << full.err;
+    const nlohmann::json jf = nlohmann::json::parse(full.out);
+    EXPECT_EQ(jf["valid"], true);
+    EXPECT_EQ(jf["folds"], 0);
+    EXPECT_EQ(jf["arcs_along_boundary"], 2);
+    const io::RawGeometry qm = io::read(quads);
+    EXPECT_GT(qm.faceCount(), 0u);
+    std::map<std::pair<std::uint32_t, std::uint32_t>, int> edgeUse;
+    for (std::size_t f = 0; f < qm.faceCount(); ++f) {
+        ASSERT_EQ(qm.faceDegree(f), 4u);
+        const std::uint32_t* v = qm.faceBegin(f);
+        for (int k = 0; k < 4; ++k) ++edgeUse[{std::min(v[k], v[(k + 1) % 4]), std::max(v[k], v[(k + 1) % 4])}];
+    }
+    std::size_t boundaryEdges = 0;
+    for (const auto& [e, n] : edgeUse) {
+        EXPECT_LE(n, 2);
+        boundaryEdges += n == 1;
+    }
+    EXPECT_EQ(long(qm.vertexCount()) - long(edgeUse.size()) + long(qm.faceCount()), 0); // χ of the tube
+    EXPECT_GT(boundaryEdges, 0u);
+
     const auto before = test::listDir(dir);
-    const auto full = test::runCliTimed({"layout", tube, "--domain", "mesh", "-o", obj + ".full.obj"}, 120, dir);
-    EXPECT_TRUE(full.status.exited && full.status.exitCode == 3) << test::describe(full.status) << ": " << full.err;
-    EXPECT_EQ(std::count(full.err.begin(), full.err.end(), '\n'), 1) << full.err;
-    EXPECT_NE(full.err.find("--stage connectivity"), std::string::npos) << full.err;
+    const auto closing = test::runCliTimed({"layout", tube, "-o", obj + ".auto.obj"}, 120, dir);
+    EXPECT_TRUE(closing.status.exited && closing.status.exitCode == 3) << test::describe(closing.status) << ": " << closing.err;
+    EXPECT_EQ(std::count(closing.err.begin(), closing.err.end(), '\n'), 1) << closing.err;
+    EXPECT_NE(closing.err.find("--domain mesh"), std::string::npos) << closing.err;
     EXPECT_EQ(test::listDir(dir), before);
 }
 
@@ -266,7 +292,7 @@ TEST(LayoutCli, UnknownStageAndParamWithoutEmbeddingExitTwo)
 /// Tiny point sets, soups and open meshes: with --domain mesh each is refused for what it is;
 /// on the point domain (auto) each is too small or open to be a closed surface. Both ways:
 /// exit 3, one line naming the file, no output.
-TEST(LayoutCli, PointsSoupsAndOpenMeshesExitThreeWithOneLineAndNoOutput)
+TEST(LayoutCli, PointsAndSoupsExitThreeWithOneLineAndNoOutput)
 {
     const std::string dir = test::tempDir();
     struct Case {
@@ -282,8 +308,6 @@ TEST(LayoutCli, PointsSoupsAndOpenMeshesExitThreeWithOneLineAndNoOutput)
         {"soup.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\nf 1 2 3\nf 4 6 5\n", "soup"},
         // Three triangles on one edge.
         {"fin.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 -1 0\nv 0 0 1\nf 1 2 3\nf 2 1 4\nf 1 2 5\n", "soup"},
-        // One triangle: a manifold mesh, but open; stage 2 takes open meshes, stage 3 not yet.
-        {"open.off", "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n", "--stage connectivity", "embedding"},
     };
     for (const Case& c : cases) {
         SCOPED_TRACE(c.name);
