@@ -77,6 +77,19 @@ struct Base {
     std::unordered_map<std::uint64_t, std::uint32_t> left;
 };
 
+/// A boundary segment that turns by more than a quarter turn and a half: its region needs a
+/// cut (one boundary node stands for a corner of ±90° at most).
+bool turnsTooFar(const BoundarySegment& seg) { return std::abs(seg.turning) > 1.25 * M_PI / 2; }
+
+/// Turning beyond a quarter turn, summed over the boundary segments (radians): what the
+/// boundary nodes cannot stand for.
+double excessTurning(const ArrangementRegions& reg)
+{
+    double x = 0;
+    for (const BoundarySegment& seg : reg.boundarySegments) x += std::max(0.0, std::abs(seg.turning) - M_PI / 2);
+    return x;
+}
+
 struct Greedy {
     Greedy(const TriangleMeshDomain& d, const std::vector<Singularity>& s, const DualLoopLayoutOptions& o,
            DualLoopBuilder& b, const SeparationIndicators& p, DualLoopLayoutStats& st)
@@ -594,7 +607,7 @@ struct Greedy {
                 for (std::uint32_t c : innerCells(reg.boundarySegments[segs[1]])) target[c] = 1;
             } else {
                 const BoundarySegment& seg = reg.boundarySegments[segs[0]];
-                if (!(std::abs(seg.turning) > kMaxSegmentTurning)) continue;
+                if (!turnsTooFar(seg)) continue;
                 // The quarter of the turning on either side of its middle: a cut anywhere there
                 // leaves both parts at most three quarters of the whole. The path may leave from
                 // a few boundary vertices round each point (a corner may have no inner neighbour).
@@ -608,10 +621,10 @@ struct Greedy {
             }
             ok = false;
             if (from.empty()) continue;
-            const std::uint64_t id = (std::uint64_t(from.front()) << 32) | r;
-            if (!triedBoundary.insert(id).second) continue;
             SeparationIndicator si = shortestPath(from, target, r, &reg, loopEdges, singular);
             if (si.cells.size() < 3) continue;
+            // The same path again (its region unchanged since): no new information.
+            if (!triedBoundary.insert((std::uint64_t(si.a) << 32) | si.b).second) continue;
             extra.push_back(std::move(si));
             addPair(extra.back());
             ++stats.boundaryIndicators;
@@ -621,8 +634,6 @@ struct Greedy {
         return added;
     }
 
-    /// Quarter turn and a half: more than this on one boundary segment needs a cut (5.3).
-    static constexpr double kMaxSegmentTurning = 1.25 * M_PI / 2;
     std::set<std::uint64_t> triedBoundary;
 
     /// The vertices of a boundary segment a path may start from: not the curve ends, unless the
@@ -676,7 +687,8 @@ struct Greedy {
 
 /// Drops loops the layout does not need, latest first: a loop goes if the layout without it is
 /// still valid, with no more merged singularities and no more valence mismatches (Theorem
-/// 5.1.1) than before (with @p keepOffBoundary, no more singularities in boundary regions). Greedy separation accepts a loop for the SIs it cuts at the time; loops accepted
+/// 5.1.1) than before, and boundary segments that turn no further beyond a quarter turn in sum
+/// (with @p keepOffBoundary, no more singularities in boundary regions either). Greedy separation accepts a loop for the SIs it cuts at the time; loops accepted
 /// later often cut them too, and a loop then only adds patches (often thin ones, where it runs
 /// along another loop).
 void removeRedundantLoops(const TriangleMeshDomain& domain, const std::vector<Singularity>& singularities,
@@ -692,6 +704,7 @@ void removeRedundantLoops(const TriangleMeshDomain& domain, const std::vector<Si
             QuadLayoutGraph g = primalize(domain, fewer, singularities);
             if (!g.validity.valid || g.mergedSingularities > out.graph.mergedSingularities ||
                 (keepOffBoundary && g.boundarySingularities > out.graph.boundarySingularities) ||
+                excessTurning(g.regions) > excessTurning(out.graph.regions) + 1e-9 ||
                 g.validity.valenceMismatches > out.graph.validity.valenceMismatches)
                 continue;
             out.loops = std::move(fewer);

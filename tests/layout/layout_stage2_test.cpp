@@ -297,6 +297,43 @@ TEST(LayoutStage2, HemisphereIsCutByBoundaryCurvesIntoValidPatches)
     expectConsistentLayout(s.domain, L);
 }
 
+// A square frame (the unit square without its middle ninth): the hole's boundary turns by −2π,
+// in four concave corners. Post-validation cuts it until no stretch of boundary turns by more
+// than a quarter turn, and the redundant-loop pass may not merge the stretches again: a ring
+// of 8 patches, four curves from the outer sides to the hole's corners' sides. Before the pass
+// kept the excess turning, it merged the hole back into one stretch (one valence-7 node).
+TEST(LayoutStage2, SquareFrameIsARingOfEightPatches)
+{
+    const std::uint32_t n = 24;
+    const io::RawGeometry grid = test::makePlaneGrid(n, 1.0, 0.0);
+    const io::RawGeometry frame = test::keepFaces(grid, [&](std::size_t f) {
+        const std::uint32_t* v = grid.faceBegin(f);
+        double x = 0, y = 0;
+        for (int k = 0; k < 3; ++k) x += grid.positions[v[k]][0] / 3, y += grid.positions[v[k]][1] / 3;
+        return !(x > 1.0 / 3 && x < 2.0 / 3 && y > 1.0 / 3 && y < 2.0 / 3);
+    });
+    const test::Stage1 s(frame);
+    ASSERT_EQ(s.domain.boundaryLoops(), 2u);
+    ASSERT_EQ(s.report.nodes.size(), 0u);
+    const DualLoopLayout L = buildDualLoopLayout(s.domain, s.field, s.report.nodes);
+    const QuadLayoutGraph& g = L.graph;
+    ASSERT_TRUE(g.validity.valid) << g.validity.failure;
+    EXPECT_EQ(g.validity.euler, 0);
+    EXPECT_EQ(g.patches.size(), 8u);
+    int concave = 0, convex = 0;
+    for (const BoundarySegment& seg : g.regions.boundarySegments) {
+        EXPECT_LE(std::abs(seg.turning), M_PI / 2 + 1e-9);
+        concave += seg.turning < -1e-9;
+        convex += seg.turning > 1e-9;
+    }
+    EXPECT_EQ(concave, 4); // one hole corner per stretch
+    EXPECT_EQ(convex, 4);
+    EXPECT_EQ(g.boundaryValenceHistogram[2], 4); // outer corners
+    EXPECT_EQ(g.boundaryValenceHistogram[4], 4); // the hole's corners
+    for (const DualLoop& l : L.loops) EXPECT_TRUE(l.open);
+    expectConsistentLayout(s.domain, L);
+}
+
 // With DualLoopLayoutOptions::separateFromBoundary the hemisphere's singularities keep nodes of
 // their own: the disc as a centre quad with four round it (a loop round the centre crossed by two
 // curves), four inner nodes of valence 3, none in a boundary region.
