@@ -88,8 +88,8 @@ struct DualLoopLayoutOptions {
     /// region. Off (the thesis): singularities near the boundary may fall into boundary regions
     /// and become corners on the boundary (QuadLayoutGraph::boundarySingularities). Measured
     /// (patches, singularities in boundary regions, off → on): hemisphere 1, 4 → 5, 0 (the disc
-    /// as a centre quad and four round it); block.off with three 5% holes 55, 13 → 109, 3;
-    /// 3holes.off with holes 32, 17 → 64, 5; fertility.off with holes 64, 35 → 133, 7.
+    /// as a centre quad and four round it); block.off with three 5% holes 71, 12 → 115, 3;
+    /// 3holes.off with holes 43, 16 → 72, 5; fertility.off with holes 88, 27 → 148, 7.
     bool separateFromBoundary = false;
     /// Upper bound on accepted loops (a guard, not a tuning knob).
     std::size_t maxLoops = 400;
