@@ -580,13 +580,16 @@ void runLayoutJob(Context& ctx, const LayoutArgs& a)
     if (st.refinementOverBudget)
         ctx.say("  not refined further: the finer mesh would not fit in the memory budget");
     if (embed) {
+        // A surface without curvature anisotropy (a plane) has no principal directions to align to.
+        char angle[48];
+        if (std::isfinite(emb.quality.angleDeg)) std::snprintf(angle, sizeof angle, "angle %.2f deg", emb.quality.angleDeg);
+        else std::snprintf(angle, sizeof angle, "angle n/a (no principal directions)");
         std::snprintf(line, sizeof line,
                       "  parameterised: E %.4g -> %.4g per unit area in %d node steps (seamless %.4g), conformal %.3f, "
-                      "angle %.2f deg, %zu folds, %zu of %zu arcs constrained",
+                      "%s, %zu folds, %zu of %zu arcs constrained",
                       emb.initialEnergy / emb.surfaceArea, emb.param.energy / emb.surfaceArea, emb.nodeSteps,
-                      emb.unconstrainedEnergy / emb.surfaceArea,
-                      emb.quality.conformal, emb.quality.angleDeg, emb.quality.folds, emb.constrainedArcs,
-                      g.arcs.size());
+                      emb.unconstrainedEnergy / emb.surfaceArea, emb.quality.conformal, angle, emb.quality.folds,
+                      emb.constrainedArcs, g.arcs.size());
         ctx.say(line);
     }
     if (!a.quads.empty()) {
