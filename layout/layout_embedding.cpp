@@ -21,6 +21,46 @@
 
 namespace quadcrust::layout {
 
+namespace {
+
+/// A triangle of a vertex's fan, flattened, with its corners' (u, v) and the guiding direction.
+struct FanTriangle {
+    Vec2 p[3];
+    int at = 0; ///< corner of the moving vertex
+    Vec2 uv[3];
+    Vec2 U;
+};
+
+/// The residual of (6.1) on a fan with u, v and the field held (6.6.1), the moving vertex at @p x
+/// (∞ once a triangle flips): what both node-move estimators differentiate.
+double fanResidual(const std::vector<FanTriangle>& tris, const Vec2& x)
+{
+    double e = 0;
+    for (const FanTriangle& t : tris) {
+        Vec2 p[3] = {t.p[0], t.p[1], t.p[2]};
+        p[t.at] = x;
+        const double a2 = (p[1][0] - p[0][0]) * (p[2][1] - p[0][1]) - (p[1][1] - p[0][1]) * (p[2][0] - p[0][0]);
+        if (a2 <= 0) return std::numeric_limits<double>::infinity();
+        Vec2 gu{0, 0}, gv{0, 0};
+        for (int i = 0; i < 3; ++i) {
+            const Vec2& q1 = p[(i + 1) % 3];
+            const Vec2& q2 = p[(i + 2) % 3];
+            const Vec2 g{-(q2[1] - q1[1]) / a2, (q2[0] - q1[0]) / a2};
+            for (int k = 0; k < 2; ++k) {
+                gu[k] += t.uv[i][0] * g[k];
+                gv[k] += t.uv[i][1] * g[k];
+            }
+        }
+        const Vec2 V{-t.U[1], t.U[0]};
+        e += 0.5 * a2 *
+             ((gu[0] - t.U[0]) * (gu[0] - t.U[0]) + (gu[1] - t.U[1]) * (gu[1] - t.U[1]) +
+              (gv[0] - V[0]) * (gv[0] - V[0]) + (gv[1] - V[1]) * (gv[1] - V[1]));
+    }
+    return e;
+}
+
+} // namespace
+
 namespace detail {
 
 std::uint32_t proposeNodeMove(const TriangleMeshDomain& d, const AlignedParam& param, std::uint32_t v, double damping,
@@ -49,16 +89,10 @@ std::uint32_t proposeNodeMove(const TriangleMeshDomain& d, const AlignedParam& p
         const V3 r = layout::detail::sub(q, p0);
         return Vec2{layout::detail::dot(r, t1), layout::detail::dot(r, t2)};
     };
-    struct Tri {
-        Vec2 p[3];
-        int at = 0; // corner of the node's vertex
-        Vec2 uv[3];
-        Vec2 U;
-    };
-    std::vector<Tri> tris;
+    std::vector<FanTriangle> tris;
     double meanEdge = 0;
     for (std::uint32_t s : ring) {
-        Tri t;
+        FanTriangle t;
         const auto cells = d.sampleCells(s);
         for (int i = 0; i < 3; ++i) {
             t.p[i] = flat(d.cell(cells[i]).position);
@@ -75,30 +109,7 @@ std::uint32_t proposeNodeMove(const TriangleMeshDomain& d, const AlignedParam& p
     }
     meanEdge /= double(2 * tris.size());
     // Local residual with u, v and the field held (6.6.1), the node's vertex at @p x.
-    const auto energy = [&](const Vec2& x) {
-        double e = 0;
-        for (const Tri& t : tris) {
-            Vec2 p[3] = {t.p[0], t.p[1], t.p[2]};
-            p[t.at] = x;
-            const double a2 = (p[1][0] - p[0][0]) * (p[2][1] - p[0][1]) - (p[1][1] - p[0][1]) * (p[2][0] - p[0][0]);
-            if (a2 <= 0) return std::numeric_limits<double>::infinity();
-            Vec2 gu{0, 0}, gv{0, 0};
-            for (int i = 0; i < 3; ++i) {
-                const Vec2& q1 = p[(i + 1) % 3];
-                const Vec2& q2 = p[(i + 2) % 3];
-                const Vec2 g{-(q2[1] - q1[1]) / a2, (q2[0] - q1[0]) / a2};
-                for (int k = 0; k < 2; ++k) {
-                    gu[k] += t.uv[i][0] * g[k];
-                    gv[k] += t.uv[i][1] * g[k];
-                }
-            }
-            const Vec2 V{-t.U[1], t.U[0]};
-            e += 0.5 * a2 *
-                 ((gu[0] - t.U[0]) * (gu[0] - t.U[0]) + (gu[1] - t.U[1]) * (gu[1] - t.U[1]) +
-                  (gv[0] - V[0]) * (gv[0] - V[0]) + (gv[1] - V[1]) * (gv[1] - V[1]));
-        }
-        return e;
-    };
+    const auto energy = [&](const Vec2& x) { return fanResidual(tris, x); };
     const double eps = 1e-3 * meanEdge;
     const Vec2 grad{(energy({eps, 0}) - energy({-eps, 0})) / (2 * eps), (energy({0, eps}) - energy({0, -eps})) / (2 * eps)};
     const double g = std::hypot(grad[0], grad[1]);
@@ -158,15 +169,9 @@ std::uint32_t proposeBoundaryNodeMove(const TriangleMeshDomain& d, const Aligned
         const V3 r = layout::detail::sub(q, p0);
         return Vec2{layout::detail::dot(r, t1), layout::detail::dot(r, t2)};
     };
-    struct Tri {
-        Vec2 p[3];
-        int at = 0;
-        Vec2 uv[3];
-        Vec2 U;
-    };
-    std::vector<Tri> tris;
+    std::vector<FanTriangle> tris;
     for (std::uint32_t s : fan) {
-        Tri t;
+        FanTriangle t;
         const auto cells = d.sampleCells(s);
         for (int i = 0; i < 3; ++i) {
             t.p[i] = flat(d.cell(cells[i]).position);
@@ -180,30 +185,7 @@ std::uint32_t proposeBoundaryNodeMove(const TriangleMeshDomain& d, const Aligned
         tris.push_back(t);
     }
     // The residual of (6.1) on the fan with u, v and the field held (6.6.1), the vertex at x.
-    const auto energy = [&](double x) {
-        double e = 0;
-        for (const Tri& t : tris) {
-            Vec2 p[3] = {t.p[0], t.p[1], t.p[2]};
-            p[t.at] = {x, 0};
-            const double a2 = (p[1][0] - p[0][0]) * (p[2][1] - p[0][1]) - (p[1][1] - p[0][1]) * (p[2][0] - p[0][0]);
-            if (a2 <= 0) return std::numeric_limits<double>::infinity();
-            Vec2 gu{0, 0}, gv{0, 0};
-            for (int i = 0; i < 3; ++i) {
-                const Vec2& q1 = p[(i + 1) % 3];
-                const Vec2& q2 = p[(i + 2) % 3];
-                const Vec2 g{-(q2[1] - q1[1]) / a2, (q2[0] - q1[0]) / a2};
-                for (int k = 0; k < 2; ++k) {
-                    gu[k] += t.uv[i][0] * g[k];
-                    gv[k] += t.uv[i][1] * g[k];
-                }
-            }
-            const Vec2 V{-t.U[1], t.U[0]};
-            e += 0.5 * a2 *
-                 ((gu[0] - t.U[0]) * (gu[0] - t.U[0]) + (gu[1] - t.U[1]) * (gu[1] - t.U[1]) +
-                  (gv[0] - V[0]) * (gv[0] - V[0]) + (gv[1] - V[1]) * (gv[1] - V[1]));
-        }
-        return e;
-    };
+    const auto energy = [&](double x) { return fanResidual(tris, {x, 0}); };
     const Vec2 a = flat(d.cell(ends[0]).position), b = flat(d.cell(ends[1]).position);
     const double eps = 1e-3 * std::min(std::abs(a[0]), std::abs(b[0]));
     if (!(eps > 0)) return kNoIndex;
