@@ -204,6 +204,23 @@ std::uint32_t proposeBoundaryNodeMove(const TriangleMeshDomain& d, const Aligned
 
 namespace {
 
+/// Moves @p quarters quarter turns of index from cell @p from along @p path by period-jump edits
+/// on its links (one quarter per pass, see moveQuarter in singularities.cpp); negative indices
+/// move the other way round.
+void moveIndexAlong(const TriangleMeshDomain& d, const std::vector<CellStep>& path, std::uint32_t from, int quarters,
+                    std::vector<int>& periodJump)
+{
+    for (int q = 0; q < std::abs(quarters); ++q) {
+        std::uint32_t at = from;
+        for (const CellStep& st : path) {
+            const bool fromFirst = d.link(st.link).cells[0] == at;
+            periodJump[st.link] += (fromFirst ? -1 : 1) * (quarters > 0 ? 1 : -1);
+            const auto& cells = d.link(st.link).cells;
+            at = st.forward ? cells[1] : cells[0];
+        }
+    }
+}
+
 /// Shortest chain of cells from @p from to @p to through edges both of whose faces lie in
 /// region @p region (so the period-jump edits along it stay inside the region and cross no
 /// loop); empty if there is none. Dijkstra on vertex distances, ties by cell order.
@@ -402,18 +419,7 @@ LayoutEmbedding embedLayout(const TriangleMeshDomain& input, const CrossField& f
             // the singularity is): the edits then cross none of the loops round the region.
             const std::vector<CellStep> path =
                 n.boundary ? regionCellPath(d, graph.regions.sampleRegion, n.region, from, at0) : d.cellPath(from, at0);
-            const int quarters = layout.singularities[si].indexQuarters;
-            for (int q = 0; q < std::abs(quarters); ++q) {
-                std::uint32_t at = from;
-                for (const CellStep& st : path) {
-                    // One quarter of index moves along the link's edge (see moveQuarter in
-                    // singularities.cpp); negative indices move the other way round.
-                    const bool fromFirst = d.link(st.link).cells[0] == at;
-                    guide.periodJump[st.link] += (fromFirst ? -1 : 1) * (quarters > 0 ? 1 : -1);
-                    const auto& cells = d.link(st.link).cells;
-                    at = st.forward ? cells[1] : cells[0];
-                }
-            }
+            moveIndexAlong(d, path, from, layout.singularities[si].indexQuarters, guide.periodJump);
             ++out.movedSingularities;
         }
     }
@@ -431,15 +437,7 @@ LayoutEmbedding embedLayout(const TriangleMeshDomain& input, const CrossField& f
                 if (from == to || quarters == 0) continue;
                 const std::vector<CellStep> path = regionCellPath(d, graph.regions.sampleRegion, n.region, from, to);
                 if (path.empty()) continue;
-                for (int q = 0; q < std::abs(quarters); ++q) {
-                    std::uint32_t at = from;
-                    for (const CellStep& st : path) {
-                        const bool fromFirst = d.link(st.link).cells[0] == at;
-                        guide.periodJump[st.link] += (fromFirst ? -1 : 1) * (quarters > 0 ? 1 : -1);
-                        const auto& cells = d.link(st.link).cells;
-                        at = st.forward ? cells[1] : cells[0];
-                    }
-                }
+                moveIndexAlong(d, path, from, quarters, guide.periodJump);
                 ++out.movedBoundaryTurns;
             }
         }
@@ -481,13 +479,7 @@ LayoutEmbedding embedLayout(const TriangleMeshDomain& input, const CrossField& f
                     path = std::move(p);
                 }
                 if (pick == kNoIndex) break;
-                std::uint32_t at = e;
-                for (const CellStep& st : path) {
-                    const bool fromFirst = d.link(st.link).cells[0] == at;
-                    guide.periodJump[st.link] += (fromFirst ? -1 : 1) * sign;
-                    const auto& cells = d.link(st.link).cells;
-                    at = st.forward ? cells[1] : cells[0];
-                }
+                moveIndexAlong(d, path, e, sign, guide.periodJump);
                 current[e] -= sign;
                 deficit[pick] -= sign;
                 ++out.movedBoundaryTurns;
