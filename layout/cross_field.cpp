@@ -202,6 +202,16 @@ double linkResidual(const SurfaceDomain& d, const CrossField& f, std::uint32_t l
     return f.theta[k.a] + k.transport + kQuarter * f.periodJump[l] - f.theta[k.b];
 }
 
+std::vector<std::uint32_t> sharpFeatureLinks(const SurfaceDomain& d, double angleDeg)
+{
+    std::vector<std::uint32_t> links;
+    if (!(angleDeg > 0)) return links;
+    const double thr = angleDeg * M_PI / 180;
+    for (std::uint32_t l = 0; l < d.linkCount(); ++l)
+        if (d.dihedralAngle(l) >= thr) links.push_back(l);
+    return links;
+}
+
 CrossField computeCrossField(const SurfaceDomain& d, const CrossFieldOptions& opts)
 {
     if (!(opts.alignmentWeight >= 0) || !std::isfinite(opts.alignmentWeight))
@@ -222,12 +232,10 @@ CrossField computeCrossField(const SurfaceDomain& d, const CrossFieldOptions& op
     if (opts.alignmentWeight > 0) f.curvature = estimateCurvature(d, opts.curvature);
 
     // === Constraints: boundary (hard) > sharp feature (hard) > reliable principal (soft).
-    if (opts.featureAngleDeg > 0) {
-        const double thr = opts.featureAngleDeg * M_PI / 180;
+    {
         std::vector<double> strength(ns, 0);
-        for (std::uint32_t l = 0; l < nl; ++l) {
+        for (std::uint32_t l : sharpFeatureLinks(d, opts.featureAngleDeg)) {
             const double a = d.dihedralAngle(l);
-            if (a < thr) continue;
             const Vec3 crease = d.creaseDirection(l);
             for (std::uint32_t s : {d.link(l).a, d.link(l).b})
                 if (a > strength[s]) {

@@ -69,4 +69,9 @@ void resolveAngles(const SurfaceDomain& domain, CrossField& field, const CrossFi
 /// @brief Smoothness residual of link @p l (radians).
 double linkResidual(const SurfaceDomain& domain, const CrossField& field, std::uint32_t l);
 
+/// @brief The links whose dihedral angle reaches @p angleDeg degrees: the sharp features the
+/// cross field aligns to (CrossFieldOptions::featureAngleDeg), which stage 2 keeps loops from
+/// crossing and stage 3 makes iso-lines. Empty for 0.
+std::vector<std::uint32_t> sharpFeatureLinks(const SurfaceDomain& domain, double angleDeg);
+
 } // namespace quadcrust::layout

@@ -827,6 +827,8 @@ DualLoopLayout buildOnce(const TriangleMeshDomain& domain, const CrossField& fie
     out.graph = primalize(domain, out.loops, singularities);
     if (opts.removeRedundantLoops && out.graph.validity.valid) removeRedundantLoops(domain, singularities, opts.separateFromBoundary, out);
     st.secondsPrimalise = since(t);
+    st.features = builder.featureCurves();
+    for (const DualLoop& l : out.loops) st.featureCrossings += builder.featureCrossingsOnM2(l);
     out.singularities = singularities;
     return out;
 }

@@ -134,6 +134,10 @@ struct DualLoopLayoutStats {
     bool plainRetry = false;
     /// A refinement was due but its estimate exceeded DualLoopLayoutOptions::memoryBudget.
     bool refinementOverBudget = false;
+    /// Sharp feature curves the loops keep from crossing (DualLoopOptions::featureAngleDeg), and
+    /// the crossings of the final loops with them on M2 (0: each feature keeps to a corridor).
+    FeatureCurveStats features;
+    int featureCrossings = 0;
     /// Over every attempt (refinements included); coverings include the refinement itself,
     /// primalise the redundant-loop pass.
     double secondsCoverings = 0, secondsIndicators = 0, secondsLoops = 0, secondsPrimalise = 0;

@@ -17,6 +17,7 @@
 #include <array>
 #include <cmath>
 #include <queue>
+#include <set>
 #include <string>
 #include <unordered_map>
 #include <unordered_set>
@@ -90,6 +91,10 @@ struct DualLoopBuilder::Impl {
     std::vector<char> curveOpen; ///< per curve: the pre-image of an open curve (no wrap at the ends)
     /// Per M4 vertex: (curve, position on it), sorted by curve.
     std::vector<std::vector<std::pair<std::uint32_t, std::uint32_t>>> onCurve;
+    /// The lifted feature curves on M2 (each once, not both pre-images), and whether each is open.
+    std::vector<std::vector<std::uint32_t>> featureM2;
+    std::vector<char> featureM2Open;
+    FeatureCurveStats featureStats;
     /// Base mesh edges (cell pairs) accepted loops run along.
     std::unordered_set<std::uint64_t> loopEdges;
     /// Per meta-edge: whether a vertex of its chain lies on a curve (else walk() has nothing to do).
@@ -379,26 +384,33 @@ struct DualLoopBuilder::Impl {
     /// one pass is read against that pass. With one pass per vertex only, a stretch of b along
     /// the second pass of a grazing vertex was read against the first, and a crossing there went
     /// unseen (rocker-arm.obj with 256 rounding solves: loops 6 and 8 crossed on M2, D1).
-    int crossings(const std::vector<std::uint32_t>& a, const std::vector<std::uint32_t>& b) const
+    int crossings(const std::vector<std::uint32_t>& a, bool aOpen, const std::vector<std::uint32_t>& b, bool bOpen) const
     {
         const std::size_t na = a.size(), nb = b.size();
-        if (na < 3 || nb < 3) return 0;
+        if (na < (aOpen ? 2 : 3) || nb < 3) return 0;
         std::unordered_map<std::uint32_t, std::vector<std::uint32_t>> passes;
         for (std::uint32_t i = 0; i < na; ++i) passes[a[i]].push_back(i);
-        auto atA = [&](long i) { return a[std::size_t((i % long(na) + long(na)) % long(na))]; };
-        auto atB = [&](long i) { return b[std::size_t((i % long(nb) + long(nb)) % long(nb))]; };
+        // Past the end of an open curve there is no vertex (kNoIndex: sideOfCurve gives 0).
+        auto at = [](const std::vector<std::uint32_t>& c, bool open, long i) {
+            const long n = long(c.size());
+            if (open && (i < 0 || i >= n)) return kNoIndex;
+            return c[std::size_t((i % n + n) % n)];
+        };
+        auto atA = [&](long i) { return at(a, aOpen, i); };
+        auto atB = [&](long i) { return at(b, bOpen, i); };
         int count = 0;
         for (long i = 0; i < long(nb); ++i) {
             const auto it = passes.find(b[std::size_t(i)]);
             if (it == passes.end()) continue;
             for (const std::uint32_t p : it->second) {
                 const std::uint32_t prevA = atA(long(p) - 1), nextA = atA(long(p) + 1), prevB = atB(i - 1);
-                if (prevB == prevA || prevB == nextA) continue; // inside a run along this pass, not its start
+                if (prevB != kNoIndex && (prevB == prevA || prevB == nextA)) continue; // inside a run along this pass, not its start
                 // The run b[i] .. b[i + len] along this pass, in the direction b leaves.
-                const long dir = atB(i + 1) == nextA ? 1 : atB(i + 1) == prevA ? -1 : 0;
+                const std::uint32_t b1 = atB(i + 1);
+                const long dir = b1 == kNoIndex ? 0 : b1 == nextA ? 1 : b1 == prevA ? -1 : 0;
                 long q = long(p), len = 0;
                 if (dir != 0)
-                    while (len + 1 < long(nb) && atA(q + dir) == atB(i + len + 1)) {
+                    while (len + 1 < long(nb) && atA(q + dir) != kNoIndex && atA(q + dir) == atB(i + len + 1)) {
                         q += dir;
                         ++len;
                     }
@@ -409,6 +421,52 @@ struct DualLoopBuilder::Impl {
         }
         return count;
     }
+    /// Whether an M2 sequence crosses no lifted feature curve.
+    bool clearOfFeatures(const std::vector<std::uint32_t>& m2, bool open) const
+    {
+        for (std::size_t f = 0; f < featureM2.size(); ++f)
+            if (crossings(featureM2[f], featureM2Open[f] != 0, m2, open) > 0) return false;
+        return true;
+    }
+
+    /// Registers an M4 curve the front may run along but not cross (an accepted loop's
+    /// pre-image or a lifted feature), marking its vertices in @p touched.
+    void addCurve(const std::vector<std::uint32_t>& cv, bool open, std::vector<char>& touched)
+    {
+        const std::uint32_t id = std::uint32_t(curves.size());
+        for (std::uint32_t p = 0; p < cv.size(); ++p)
+            if (onCurve[cv[p]].size() >= kMaxCurvesPerVertex)
+                throw RuntimeError("", "dual loops: more than 32 loops through one vertex");
+        curves.push_back(cv);
+        curveOpen.push_back(open ? 1 : 0);
+        std::vector<std::uint32_t>& offsets = sideOffset.emplace_back(cv.size());
+        for (std::uint32_t p = 0; p < cv.size(); ++p) {
+            const std::uint32_t x = cv[p];
+            onCurve[x].emplace_back(id, p);
+            touched[x] = 1;
+            offsets[p] = std::uint32_t(sideTable.size());
+            for (std::uint32_t sl = sm4->slotBegin(x); sl < sm4->slotEnd(x); ++sl)
+                sideTable.push_back(std::int8_t(curveSide(id, p, sm4->slotTarget(sl))));
+        }
+    }
+    /// Static whiskers: meta-edges that cross a curve inside their chain are never allowed.
+    void forbidCrossingMetaEdges(const std::vector<char>& touched)
+    {
+        geodesy::StvdMetaGraph& g = *graph;
+        for (std::uint32_t e = 0; e < g.metaEdgeCount(); ++e) {
+            bool near = touched[g.origin(e)] != 0;
+            for (const std::uint32_t* sl = g.chainBegin(e); sl != g.chainEnd(e) && !near; ++sl)
+                near = touched[sm4->slotTarget(*sl)] != 0;
+            if (!near) continue;
+            nearCurve[e] = 1;
+            if (g.forbidden(e)) continue;
+            VertexFlags to = 0;
+            if (!walk(e, 0, to)) g.setForbidden(e, true);
+        }
+        g.listAllowed();
+    }
+
+    void liftFeatures(double angleDeg);
 
     std::vector<std::uint32_t> m4Sequence(const DualLoop& l) const
     {
@@ -495,6 +553,99 @@ DualLoopBuilder::DualLoopBuilder(const TriangleMeshDomain& d, const CrossField& 
     }
     g.listAllowed();
     m.nearCurve.assign(g.metaEdgeCount(), 0);
+    if (o.featureAngleDeg > 0) m.liftFeatures(o.featureAngleDeg);
+}
+
+void DualLoopBuilder::Impl::liftFeatures(double angleDeg)
+{
+    // === Each sharp edge on the sheet of a side's field that runs along it, in both
+    // directions (the two pre-images of its M2 image); 20° as the boundary rows of stage 3.
+    const double cosTol = std::cos(20 * M_PI / 180);
+    std::vector<std::pair<std::uint32_t, std::uint32_t>> lifted;
+    for (const std::uint32_t l : sharpFeatureLinks(domain, angleDeg)) {
+        ++featureStats.edges;
+        const DomainLink& k = domain.link(l);
+        const auto ca = domain.sampleCells(k.a), cb = domain.sampleCells(k.b);
+        std::array<std::uint32_t, 2> ends{kNoIndex, kNoIndex};
+        int found = 0;
+        for (int i = 0; i < 3; ++i)
+            if (found < 2 && std::find(cb.begin(), cb.end(), ca[std::size_t(i)]) != cb.end()) ends[std::size_t(found++)] = ca[std::size_t(i)];
+        if (found < 2) continue;
+        const detail::V3 along = detail::sub(domain.cell(ends[1]).position, domain.cell(ends[0]).position);
+        const double len = detail::norm(along);
+        bool done = false;
+        for (const std::uint32_t sample : {k.a, k.b}) {
+            if (done || !(len > 0)) break;
+            int best = 0;
+            double bestDot = -2;
+            for (int sheet = 0; sheet < 4; ++sheet) {
+                const double c = detail::dot(cov4.direction(cov4.liftedSample(sample, sheet)), along) / len;
+                if (c > bestDot) bestDot = c, best = sheet;
+            }
+            if (bestDot < cosTol) continue;
+            const auto corners = domain.sampleCells(sample);
+            const auto& t = sm4->triangle(cov4.liftedSample(sample, best));
+            std::uint32_t u = kNoIndex, v = kNoIndex;
+            for (int c = 0; c < 3; ++c) {
+                if (corners[std::size_t(c)] == ends[0]) u = t[std::size_t(c)];
+                if (corners[std::size_t(c)] == ends[1]) v = t[std::size_t(c)];
+            }
+            lifted.emplace_back(u, v);
+            lifted.emplace_back(deck2[v], deck2[u]);
+            done = true;
+        }
+        if (!done) ++featureStats.unalignedEdges;
+    }
+    if (lifted.empty()) return;
+    std::sort(lifted.begin(), lifted.end());
+    lifted.erase(std::unique(lifted.begin(), lifted.end()), lifted.end());
+
+    // === Chains: a curve runs on through a vertex with one lifted edge in and one out, and
+    // ends elsewhere (a corner, where the lift changes sheet; a branch; a branch point).
+    const std::size_t nv = sm4->vertexCount();
+    std::vector<std::uint32_t> outEdge(nv, kNoIndex), outs(nv, 0), ins(nv, 0);
+    for (std::uint32_t i = 0; i < lifted.size(); ++i) {
+        ++outs[lifted[i].first];
+        ++ins[lifted[i].second];
+        outEdge[lifted[i].first] = i;
+    }
+    auto through = [&](std::uint32_t x) { return outs[x] == 1 && ins[x] == 1 && !branch[x]; };
+    std::vector<char> used(lifted.size(), 0), touched(nv, 0);
+    std::set<std::pair<std::uint32_t, std::uint32_t>> storedM2;
+    auto add = [&](const std::vector<std::uint32_t>& chain, bool open) {
+        addCurve(chain, open, touched);
+        const std::vector<std::uint32_t> m2 = m2Sequence(chain);
+        if (storedM2.count({m2[1], m2[0]})) return; // the other pre-image of a stored curve
+        for (std::size_t i = 0; i + 1 < m2.size(); ++i) storedM2.insert({m2[i], m2[i + 1]});
+        if (!open) storedM2.insert({m2.back(), m2.front()});
+        featureM2.push_back(m2);
+        featureM2Open.push_back(open ? 1 : 0);
+        ++featureStats.curves;
+    };
+    auto follow = [&](std::uint32_t e, std::vector<std::uint32_t>& chain) {
+        chain.assign(1, lifted[e].first);
+        for (;;) {
+            used[e] = 1;
+            const std::uint32_t y = lifted[e].second;
+            if (y == chain.front()) return false; // closed
+            chain.push_back(y);
+            if (!through(y) || used[outEdge[y]]) return true;
+            e = outEdge[y];
+        }
+    };
+    std::vector<std::uint32_t> chain;
+    for (std::uint32_t e = 0; e < lifted.size(); ++e)
+        if (!used[e] && !through(lifted[e].first)) {
+            follow(e, chain);
+            add(chain, true);
+        }
+    // What is left are closed chains through vertices that all continue them.
+    for (std::uint32_t e = 0; e < lifted.size(); ++e)
+        if (!used[e]) {
+            const bool open = follow(e, chain);
+            add(chain, open || chain.size() < 3);
+        }
+    forbidCrossingMetaEdges(touched);
 }
 
 DualLoopBuilder::~DualLoopBuilder() = default;
@@ -535,6 +686,13 @@ DualLoop DualLoopBuilder::build(std::uint32_t start) const
 
     std::vector<std::vector<std::uint32_t>> acceptedM2;
     for (const DualLoop& a : m.accepted) acceptedM2.push_back(m.m2Sequence(a));
+    // No crossing of an accepted loop or curve, nor of a lifted feature, on M2.
+    auto clearOnM2 = [&](const std::vector<std::uint32_t>& m2, bool open) {
+        if (!m.opts.forbidCrossings) return true;
+        for (std::size_t i = 0; i < acceptedM2.size(); ++i)
+            if (m.crossings(acceptedM2[i], m.accepted[i].open, m2, open) != 0) return false;
+        return m.clearOfFeatures(m2, open);
+    };
     // The closed-loop search below never passes a boundary vertex (the meta-graph forbids it).
     std::vector<std::uint32_t> predecessor(m.sm4->vertexCount(), kNoIndex);
 
@@ -582,9 +740,7 @@ DualLoop DualLoopBuilder::build(std::uint32_t start) const
         bool ok = true;
         const std::vector<std::uint32_t> m2 = m.m2Sequence(seq);
         m.forEachSelfMeeting(m2, [&](std::size_t, std::size_t, bool crossing) { return !(ok = !crossing); });
-        if (m.opts.forbidCrossings)
-            for (const auto& a : acceptedM2) ok = ok && m.crossings(a, m2) == 0;
-        if (!ok) return {};
+        if (!ok || !clearOnM2(m2, false)) return {};
         DualLoop loop = m.makeLoop(seq);
         loop.cost = closing.cost;
         loop.alphaCost = 0;
@@ -704,9 +860,7 @@ DualLoop DualLoopBuilder::build(std::uint32_t start) const
     }
     const std::vector<std::uint32_t> m2 = m.m2Sequence(seq);
     if (ok) m.forEachSelfMeeting(m2, [&](std::size_t, std::size_t, bool crossing) { return !(ok = !crossing); });
-    if (ok && m.opts.forbidCrossings)
-        for (const auto& a : acceptedM2) ok = ok && m.crossings(a, m2) == 0;
-    if (!ok) return result; // the two halves cross each other or an accepted loop on M2
+    if (!ok || !clearOnM2(m2, true)) return result; // the two halves cross each other or an accepted loop on M2
     DualLoop curve = m.makeLoop(seq, true);
     curve.cost = forwardDistance + backwardDistance;
     curve.alphaCost = 0;
@@ -774,36 +928,9 @@ void DualLoopBuilder::accept(const DualLoop& loop)
     std::vector<char> touched(m.sm4->vertexCount(), 0);
     std::vector<std::uint32_t> reversed(seq.size());
     for (std::size_t i = 0; i < seq.size(); ++i) reversed[i] = m.deck2[seq[i]];
-    for (const std::vector<std::uint32_t>* cv : {&seq, static_cast<const std::vector<std::uint32_t>*>(&reversed)}) {
-        const std::uint32_t id = std::uint32_t(m.curves.size());
-        for (std::uint32_t p = 0; p < cv->size(); ++p)
-            if (m.onCurve[(*cv)[p]].size() >= kMaxCurvesPerVertex)
-                throw RuntimeError("", "dual loops: more than 32 loops through one vertex");
-        m.curves.push_back(*cv);
-        m.curveOpen.push_back(loop.open ? 1 : 0);
-        std::vector<std::uint32_t>& offsets = m.sideOffset.emplace_back(cv->size());
-        for (std::uint32_t p = 0; p < cv->size(); ++p) {
-            const std::uint32_t x = (*cv)[p];
-            m.onCurve[x].emplace_back(id, p);
-            touched[x] = 1;
-            offsets[p] = std::uint32_t(m.sideTable.size());
-            for (std::uint32_t s = m.sm4->slotBegin(x); s < m.sm4->slotEnd(x); ++s)
-                m.sideTable.push_back(std::int8_t(m.curveSide(id, p, m.sm4->slotTarget(s))));
-        }
-    }
-    // === Static whiskers: meta-edges that cross a curve inside their chain are never allowed.
-    geodesy::StvdMetaGraph& g = *m.graph;
-    for (std::uint32_t e = 0; e < g.metaEdgeCount(); ++e) {
-        bool near = touched[g.origin(e)] != 0;
-        for (const std::uint32_t* s = g.chainBegin(e); s != g.chainEnd(e) && !near; ++s)
-            near = touched[m.sm4->slotTarget(*s)] != 0;
-        if (!near) continue;
-        m.nearCurve[e] = 1;
-        if (g.forbidden(e)) continue;
-        VertexFlags to = 0;
-        if (!m.walk(e, 0, to)) g.setForbidden(e, true);
-    }
-    g.listAllowed();
+    m.addCurve(seq, loop.open, touched);
+    m.addCurve(reversed, loop.open, touched);
+    m.forbidCrossingMetaEdges(touched);
 }
 
 DualLoop DualLoopBuilder::repairOnM2(const DualLoop& loop) const
@@ -830,8 +957,19 @@ DualLoop DualLoopBuilder::repairOnM2(const DualLoop& loop) const
 
 int DualLoopBuilder::crossingsOnM2(const DualLoop& a, const DualLoop& b) const
 {
-    return mImpl->crossings(mImpl->m2Sequence(a), mImpl->m2Sequence(b));
+    return mImpl->crossings(mImpl->m2Sequence(a), a.open, mImpl->m2Sequence(b), b.open);
 }
+
+int DualLoopBuilder::featureCrossingsOnM2(const DualLoop& loop) const
+{
+    const Impl& m = *mImpl;
+    const std::vector<std::uint32_t> m2 = m.m2Sequence(loop);
+    int n = 0;
+    for (std::size_t f = 0; f < m.featureM2.size(); ++f) n += m.crossings(m.featureM2[f], m.featureM2Open[f] != 0, m2, loop.open);
+    return n;
+}
+
+const FeatureCurveStats& DualLoopBuilder::featureCurves() const { return mImpl->featureStats; }
 
 int DualLoopBuilder::sharedEdges(const DualLoop& loop) const
 {

@@ -60,6 +60,14 @@ struct DualLoopOptions {
     /// rocker-arm, but 7–9x on casting, so it is not the default yet. 3 gave more patches on
     /// fertility (119).
     double alongLoopCostFactor = 1;
+    /// Sharp feature curves (thesis 5.3): mesh edges whose dihedral angle reaches this many
+    /// degrees (sharpFeatureLinks()) are lifted to the M4 sheets whose direction runs along
+    /// them, and no loop may cross those lifts on M2, as if they were accepted loops. Loops on
+    /// the other sheet cross features (at right angles), loops on this one may run along them
+    /// but not pass over them at a grazing angle, so every feature keeps to a dual corridor
+    /// where a separatrix can follow it. The cross field must align to the same features
+    /// (CrossFieldOptions::featureAngleDeg). 0 = none.
+    double featureAngleDeg = 0;
     /// Closing meta-edges tried, cheapest first, until one gives a valid loop.
     int maxClosingCandidates = 256;
     ProgressSink* progress = nullptr;
@@ -99,6 +107,16 @@ struct DualLoop {
     /// Closing meta-edges tried before this loop was valid (1: the propagation's own answer;
     /// more: cheaper closings were rejected by the final checks on M2).
     int closingsTried = 0;
+};
+
+/// @brief The feature curves a builder keeps loops from crossing (DualLoopOptions::featureAngleDeg).
+struct FeatureCurveStats {
+    std::size_t edges = 0;          ///< sharp mesh edges
+    /// Sharp edges along no direction of the field on either side (within 20°): not lifted.
+    std::size_t unalignedEdges = 0;
+    /// Curves on M2: maximal chains of lifted edges, ending where the lift turns to another
+    /// sheet (a corner of the feature), branches, or meets a branch point.
+    std::size_t curves = 0;
 };
 
 /// @brief Builds loops one after the other on one domain and field ("prepare once, query
@@ -153,6 +171,10 @@ public:
     /// sides of the first. @p a may graze itself on M2 (pass a vertex twice): each pass counts
     /// as a curve of its own.
     int crossingsOnM2(const DualLoop& a, const DualLoop& b) const;
+    /// @brief Transversal crossings of @p loop with the lifted feature curves on M2 (0 for every
+    /// loop build() returns).
+    int featureCrossingsOnM2(const DualLoop& loop) const;
+    const FeatureCurveStats& featureCurves() const;
     /// @brief Edges of @p loop (on M) that accepted loops run along.
     int sharedEdges(const DualLoop& loop) const;
     /// @brief Transversal self-crossings of a loop on M2 (passes through the same M2 vertex).

@@ -373,6 +373,7 @@ void runLayoutJob(Context& ctx, const LayoutArgs& a)
     // === Stage 2.
     layout::DualLoopLayoutOptions lo;
     lo.loops.alpha = a.alpha;
+    lo.loops.featureAngleDeg = a.field.featureDeg; // the features the field aligns to stay in corridors
     lo.maxRefinements = a.refinements;
     lo.indicators.homotopyBasis = a.homotopyIndicators;
     lo.separateFromBoundary = a.separateFromBoundary;
@@ -463,6 +464,11 @@ void runLayoutJob(Context& ctx, const LayoutArgs& a)
     ctx.result["arcs"] = g.arcs.size();
     ctx.result["patches"] = g.patches.size();
     ctx.result["merged_singularities"] = g.mergedSingularities;
+    // Sharp features (--align-features, thesis 5.3): lifted to M2, never crossed by a loop.
+    ctx.result["feature_edges"] = L.stats.features.edges;
+    ctx.result["feature_curves"] = L.stats.features.curves;
+    ctx.result["unaligned_feature_edges"] = L.stats.features.unalignedEdges;
+    ctx.result["feature_crossings"] = L.stats.featureCrossings;
     {
         // Surfaces with boundary (stage 2, thesis 5.3); all 0 on a closed surface.
         std::size_t curves = 0, boundaryNodes = 0, boundaryArcs = 0;

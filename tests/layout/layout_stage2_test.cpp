@@ -584,6 +584,78 @@ TEST(LayoutStage2, SharedModel)
     for (const LayoutNode& n : g.nodes) EXPECT_EQ(n.valence == 4, n.singularities.empty());
 }
 
+/// Sharp features (thesis 5.3): a cube's twelve edges, each a chain of 8 mesh edges between
+/// two corner singularities, lift to twelve curves on M2. The equator of the cube crosses the
+/// four vertical edges: lifted on the sheet that runs along it, it crosses them where they
+/// are not aligned (0 feature crossings); lifted on the sheet a quarter turn away, which runs
+/// along those edges, it crosses each of them once on M2 (4). The layout of 5.3 still gives
+/// the cube's six patches, with every loop crossing the features at right angles only.
+TEST(LayoutStage2, CubeEdgesLiftToTwelveFeatureCurvesCrossedOnlyAcross)
+{
+    const CubeCase c;
+    DualLoopOptions lo;
+    lo.featureAngleDeg = 45;
+    const DualLoopBuilder b(c.domain, c.field, lo);
+    EXPECT_EQ(b.featureCurves().edges, 96u);
+    EXPECT_EQ(b.featureCurves().unalignedEdges, 0u);
+    EXPECT_EQ(b.featureCurves().curves, 12u);
+    std::vector<std::pair<double, std::uint32_t>> equator;
+    for (std::uint32_t v = 0; v < c.domain.cellCount(); ++v) {
+        const Vec3& p = c.domain.cell(v).position;
+        if (std::abs(p[2]) < 1e-12) equator.emplace_back(std::atan2(p[1], p[0]), v);
+    }
+    std::sort(equator.begin(), equator.end());
+    ASSERT_EQ(equator.size(), 32u);
+    std::vector<std::uint32_t> cells;
+    for (const auto& [angle, v] : equator) cells.push_back(v);
+    std::multiset<int> counts;
+    for (int sheet : {0, 1}) {
+        const DualLoop belt = lift(b, c.domain, cells, sheet);
+        ASSERT_TRUE(belt.found);
+        counts.insert(b.featureCrossingsOnM2(belt));
+    }
+    EXPECT_EQ(counts, (std::multiset<int>{0, 4}));
+
+    DualLoopLayoutOptions opts;
+    opts.loops.featureAngleDeg = 45;
+    const DualLoopLayout L = buildDualLoopLayout(c.domain, c.field, c.report.nodes, opts);
+    EXPECT_TRUE(L.graph.validity.valid) << L.graph.validity.failure;
+    EXPECT_EQ(L.graph.patches.size(), 6u);
+    EXPECT_EQ(L.stats.features.curves, 12u);
+    EXPECT_EQ(L.stats.featureCrossings, 0);
+}
+
+/// fandisk.off with its sharp edges (40°): the field aligned to them, loops built without the
+/// feature curves cross some of them on M2 (pass over a feature along its direction, so no
+/// separatrix can follow it); with them none does, and the layout stays valid.
+TEST(LayoutStage2, SharpFeaturesOfASharedModelAreNeverCrossedAlongThem)
+{
+    const std::string dir = test::sharedDataDir();
+    if (dir.empty()) return;
+    const test::Stage1 s(io::read(dir + "/clean/fandisk.off"), 40);
+    DualLoopLayoutOptions opts;
+    const DualLoopLayout plain = buildDualLoopLayout(s.domain, s.field, s.report.nodes, opts);
+    opts.loops.featureAngleDeg = 40;
+    const DualLoopLayout L = buildDualLoopLayout(s.domain, s.field, s.report.nodes, opts);
+    ASSERT_EQ(plain.stats.refinements, 0);
+    ASSERT_EQ(L.stats.refinements, 0);
+    DualLoopOptions lo;
+    lo.featureAngleDeg = 40;
+    const DualLoopBuilder b(s.domain, s.field, lo);
+    int plainCrossings = 0, crossings = 0;
+    for (const DualLoop& l : plain.loops) plainCrossings += b.featureCrossingsOnM2(l);
+    for (const DualLoop& l : L.loops) crossings += b.featureCrossingsOnM2(l);
+    std::printf("fandisk, features 40 deg: %zu edges, %zu curves, %zu unaligned; loops %zu / %zu, patches %zu / %zu, "
+                "feature crossings %d / %d (without / with feature curves)\n",
+                b.featureCurves().edges, b.featureCurves().curves, b.featureCurves().unalignedEdges, plain.loops.size(),
+                L.loops.size(), plain.graph.patches.size(), L.graph.patches.size(), plainCrossings, crossings);
+    EXPECT_GT(plainCrossings, 0);
+    EXPECT_EQ(crossings, 0);
+    EXPECT_EQ(L.stats.featureCrossings, 0);
+    EXPECT_TRUE(L.graph.validity.valid) << L.graph.validity.failure;
+    if (L.graph.validity.valid) expectConsistentLayout(s.domain, L);
+}
+
 /// A loop may graze itself on M2 (pass one M2 vertex twice, on two M4 sheets); a later loop
 /// running along its second pass and crossing it there must count as crossing. rocker-arm.obj
 /// with 256 rounding solves is such a case: loop 6 passes two M2 vertices twice, and loop 8
