@@ -34,7 +34,8 @@
 /// Surfaces with boundary (thesis 5.3): loops and boundary-to-boundary curves (DualLoop::open)
 /// together; boundary SIs join every pair of boundary loops, and post-validation adds SIs so
 /// that every region touches the boundary in one segment at most, turning by about a quarter
-/// turn at most. No feature curves yet.
+/// turn at most. Sharp feature curves (DualLoopOptions::featureAngleDeg) are never crossed on
+/// M2; the additional loops of 5.3 are not built.
 #pragma once
 
 #include "layout/dual_loops.h"
