@@ -16,11 +16,13 @@
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <deque>
 #include <functional>
 #include <limits>
+#include <map>
 #include <numeric>
 #include <queue>
 #include <set>
@@ -685,6 +687,17 @@ struct Greedy {
     }
 };
 
+/// A changed arrangement's layout is kept only if it is valid, merges no more singularities,
+/// has no more valence mismatches, lets boundary segments turn no further beyond a quarter
+/// turn in sum and, with @p keepOffBoundary, puts no more singularities into boundary regions.
+bool validAndNoWorse(const QuadLayoutGraph& g, const QuadLayoutGraph& current, bool keepOffBoundary)
+{
+    return g.validity.valid && g.mergedSingularities <= current.mergedSingularities &&
+           !(keepOffBoundary && g.boundarySingularities > current.boundarySingularities) &&
+           excessTurning(g.regions) <= excessTurning(current.regions) + 1e-9 &&
+           g.validity.valenceMismatches <= current.validity.valenceMismatches;
+}
+
 /// Drops loops the layout does not need, latest first: a loop goes if the layout without it is
 /// still valid, with no more merged singularities and no more valence mismatches (Theorem
 /// 5.1.1) than before, and boundary segments that turn no further beyond a quarter turn in sum
@@ -702,16 +715,104 @@ void removeRedundantLoops(const TriangleMeshDomain& domain, const std::vector<Si
             std::vector<DualLoop> fewer = out.loops;
             fewer.erase(fewer.begin() + long(k));
             QuadLayoutGraph g = primalize(domain, fewer, singularities);
-            if (!g.validity.valid || g.mergedSingularities > out.graph.mergedSingularities ||
-                (keepOffBoundary && g.boundarySingularities > out.graph.boundarySingularities) ||
-                excessTurning(g.regions) > excessTurning(out.graph.regions) + 1e-9 ||
-                g.validity.valenceMismatches > out.graph.validity.valenceMismatches)
-                continue;
+            if (!validAndNoWorse(g, out.graph, keepOffBoundary)) continue;
             out.loops = std::move(fewer);
             out.graph = std::move(g);
             ++out.stats.removedLoops;
             removed = true;
         }
+    }
+}
+
+/// Additional loops (thesis 5.3): each pair SI lifts to two paths on M2, and an SI whose lifts
+/// the arrangement cuts on one sheet only may appear in the primal layout as a separatrix
+/// (curves homotopic to it), while a doubly-cut one may not. A further loop that cuts the
+/// other lift changes the node connectivity. Per round, for the shortest singly-cut SIs, loops
+/// are propagated from vertices along the uncut lift; the cheapest one that cuts it (an odd
+/// number of crossings on M2) is added if the layout stays valid and no worse
+/// (validAndNoWorse), up to DualLoopLayoutOptions::maxExtraLoops loops.
+void addExtraLoops(const TriangleMeshDomain& domain, const std::vector<Singularity>& singularities,
+                   const SeparationIndicators& pairs, DualLoopBuilder& builder, const DualLoopLayoutOptions& opts,
+                   DualLoopLayout& out)
+{
+    struct Lifted {
+        std::array<std::vector<std::uint32_t>, 2> lift;
+        std::array<bool, 2> cut{};
+        double length = 0;
+        std::size_t order = 0;
+    };
+    std::vector<Lifted> lifted;
+    for (const SeparationIndicator& si : pairs.indicators()) {
+        if (si.a == si.b || si.cells.size() < 3) continue;
+        Lifted x;
+        x.lift = builder.liftPathToM2(std::vector<std::uint32_t>(si.cells.begin() + 1, si.cells.end() - 1));
+        if (x.lift[0].empty()) continue;
+        for (std::size_t i = 0; i + 1 < si.cells.size(); ++i)
+            x.length += detail::norm(detail::sub(domain.cell(si.cells[i + 1]).position, domain.cell(si.cells[i]).position));
+        x.order = lifted.size();
+        lifted.push_back(std::move(x));
+    }
+    auto cutBy = [&](Lifted& x, const DualLoop& loop) {
+        for (int s = 0; s < 2; ++s) x.cut[std::size_t(s)] = x.cut[std::size_t(s)] || builder.crossingsOnM2(x.lift[std::size_t(s)], loop) % 2 == 1;
+    };
+    tbb::parallel_for(std::size_t(0), lifted.size(), [&](std::size_t i) {
+        for (const DualLoop& l : out.loops) cutBy(lifted[i], l);
+    });
+    // Shortest first: short connections are the likely separatrices.
+    std::vector<std::size_t> byLength(lifted.size());
+    std::iota(byLength.begin(), byLength.end(), std::size_t(0));
+    std::stable_sort(byLength.begin(), byLength.end(), [&](std::size_t a, std::size_t b) { return lifted[a].length < lifted[b].length; });
+
+    for (int round = 0; round < opts.maxExtraLoops; ++round) {
+        struct Start {
+            std::size_t si;
+            std::uint32_t vertex;
+        };
+        std::vector<Start> starts;
+        std::size_t taken = 0;
+        for (std::size_t i : byLength) {
+            const Lifted& x = lifted[i];
+            if (x.cut[0] == x.cut[1] || taken >= opts.extraLoopIndicators) continue;
+            ++taken;
+            const std::vector<std::uint32_t>& path = x.lift[x.cut[0] ? 1 : 0];
+            const std::size_t n = std::min<std::size_t>(path.size(), 4);
+            for (std::size_t k = 0; k < n; ++k)
+                for (std::uint32_t v : builder.m4VerticesOver(path[(2 * k + 1) * path.size() / (2 * n)])) starts.push_back({i, v});
+        }
+        if (starts.empty()) break;
+        std::vector<DualLoop> loops(starts.size());
+        tbb::parallel_for(std::size_t(0), starts.size(), [&](std::size_t k) { loops[k] = builder.build(starts[k].vertex); });
+        out.stats.propagations += starts.size();
+        // The cheapest loop per SI that cuts its uncut lift, then all of them cheapest first.
+        std::map<std::size_t, std::size_t> best;
+        for (std::size_t k = 0; k < starts.size(); ++k) {
+            const Lifted& x = lifted[starts[k].si];
+            if (!loops[k].found || builder.crossingsOnM2(x.lift[x.cut[0] ? 1 : 0], loops[k]) % 2 == 0) continue;
+            const auto it = best.find(starts[k].si);
+            if (it == best.end() || loops[k].cost < loops[it->second].cost) best[starts[k].si] = k;
+        }
+        std::vector<std::size_t> order;
+        for (const auto& [si, k] : best) order.push_back(k);
+        std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return loops[a].cost < loops[b].cost; });
+        bool added = false;
+        for (std::size_t k : order) {
+            std::vector<DualLoop> more = out.loops;
+            more.push_back(loops[k]);
+            QuadLayoutGraph g = primalize(domain, more, singularities);
+            if (!validAndNoWorse(g, out.graph, opts.separateFromBoundary)) continue;
+            builder.accept(loops[k]);
+            out.loops = std::move(more);
+            out.graph = std::move(g);
+            ++out.stats.extraLoops;
+            tbb::parallel_for(std::size_t(0), lifted.size(), [&](std::size_t i) { cutBy(lifted[i], out.loops.back()); });
+            added = true;
+            break;
+        }
+        if (!added) break;
+    }
+    for (const Lifted& x : lifted) {
+        out.stats.singlyCutIndicators += x.cut[0] != x.cut[1];
+        out.stats.doublyCutIndicators += x.cut[0] && x.cut[1];
     }
 }
 
@@ -826,6 +927,7 @@ DualLoopLayout buildOnce(const TriangleMeshDomain& domain, const CrossField& fie
     t = Clock::now();
     out.graph = primalize(domain, out.loops, singularities);
     if (opts.removeRedundantLoops && out.graph.validity.valid) removeRedundantLoops(domain, singularities, opts.separateFromBoundary, out);
+    if (opts.maxExtraLoops > 0 && out.graph.validity.valid) addExtraLoops(domain, singularities, pairs, builder, opts, out);
     st.secondsPrimalise = since(t);
     st.features = builder.featureCurves();
     for (const DualLoop& l : out.loops) st.featureCrossings += builder.featureCrossingsOnM2(l);

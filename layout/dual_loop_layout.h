@@ -92,6 +92,14 @@ struct DualLoopLayoutOptions {
     /// as a centre quad and four round it); block.off with three 5% holes 71, 12 → 115, 3;
     /// 3holes.off with holes 43, 16 → 72, 5; fertility.off with holes 88, 27 → 148, 7.
     bool separateFromBoundary = false;
+    /// Additional loops (thesis 5.3), after the redundant ones are removed: at most this many
+    /// loops, each cutting on M2 the second lift of a pair SI so far cut on one sheet only, so
+    /// that the SI can no longer appear as a separatrix and the irregular nodes connect
+    /// differently. 0 (the thesis' default): the layout stays topologically minimal.
+    int maxExtraLoops = 0;
+    /// Per round, loops are propagated for this many singly-cut SIs (the shortest), from 4
+    /// vertices along each one's uncut lift, on both sheets.
+    std::size_t extraLoopIndicators = 32;
     /// Upper bound on accepted loops (a guard, not a tuning knob).
     std::size_t maxLoops = 400;
     /// When the arrangement on the input mesh does not give a valid layout (on coarse meshes
@@ -130,6 +138,10 @@ struct DualLoopLayoutStats {
     int postValidationRounds = 0;
     int refinements = 0;                ///< 1-to-4 refinements of the input before success
     std::size_t removedLoops = 0;       ///< accepted loops dropped as redundant at the end
+    /// Additional loops (DualLoopLayoutOptions::maxExtraLoops), and at the end the pair SIs whose
+    /// two M2 lifts the loops cut on one sheet only and on both (counted only when extra loops are
+    /// asked for and the layout is valid).
+    std::size_t extraLoops = 0, singlyCutIndicators = 0, doublyCutIndicators = 0;
     /// The run with DualLoopOptions::alongLoopCostFactor gave no valid layout and the stage
     /// ran once more on the same domain with plain c_α (the result is that run's if it is valid).
     bool plainRetry = false;

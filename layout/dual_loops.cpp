@@ -79,6 +79,7 @@ struct DualLoopBuilder::Impl {
     std::unique_ptr<geodesy::TensorNorm> norm;
     std::unique_ptr<geodesy::StvdMetaGraph> graph;
     std::vector<std::uint32_t> m4ToM2, deck2;
+    std::vector<std::array<std::uint32_t, 2>> m2ToM4; ///< per M2 vertex: the M4 vertices over it
     std::vector<char> branch;
     /// Per M4 vertex: over a boundary vertex of the mesh (where curves end, thesis 5.3).
     std::vector<char> boundary;
@@ -520,6 +521,12 @@ DualLoopBuilder::DualLoopBuilder(const TriangleMeshDomain& d, const CrossField& 
         }
     }
     for (std::uint32_t v = 0; v < nv4; ++v) m.branch[v] = m.mesh4.vertexRamification[v] > 1;
+    m.m2ToM4.assign(m.sm2->vertexCount(), {kNoIndex, kNoIndex});
+    for (std::uint32_t v = 0; v < nv4; ++v) {
+        auto& over = m.m2ToM4[m.m4ToM2[v]];
+        if (over[0] == kNoIndex) over[0] = v;
+        else if (over[0] != v && over[1] == kNoIndex) over[1] = v;
+    }
     m.boundary.assign(nv4, 0);
     for (std::uint32_t v = 0; v < nv4; ++v) {
         m.boundary[v] = d.cell(m.mesh4.vertexCell[v]).boundary ? 1 : 0;
@@ -970,6 +977,43 @@ int DualLoopBuilder::featureCrossingsOnM2(const DualLoop& loop) const
 }
 
 const FeatureCurveStats& DualLoopBuilder::featureCurves() const { return mImpl->featureStats; }
+
+std::array<std::vector<std::uint32_t>, 2> DualLoopBuilder::liftPathToM2(const std::vector<std::uint32_t>& cells) const
+{
+    const Impl& m = *mImpl;
+    std::array<std::vector<std::uint32_t>, 2> lifts;
+    if (cells.empty() || cells[0] >= m.domain.cellCount()) return lifts;
+    const std::uint32_t lc0 = m.cov2.liftedCellBegin(cells[0]);
+    if (m.cov2.liftedCellEnd(cells[0]) - lc0 != 2 || m.domain.cell(cells[0]).boundary) return lifts; // a branch point
+    for (int sheet = 0; sheet < 2; ++sheet) {
+        std::vector<std::uint32_t>& path = lifts[std::size_t(sheet)];
+        path.push_back(lc0 + std::uint32_t(sheet)); // lifted vertex = lifted cell
+        for (std::size_t i = 1; i < cells.size(); ++i) {
+            const std::uint32_t w = path.back();
+            std::uint32_t next = kNoIndex;
+            for (std::uint32_t sl = m.sm2->slotBegin(w); sl < m.sm2->slotEnd(w); ++sl)
+                if (m.mesh2.vertexCell[m.sm2->slotTarget(sl)] == cells[i]) next = m.sm2->slotTarget(sl);
+            if (next == kNoIndex || m.mesh2.vertexRamification[next] > 1 || m.domain.cell(cells[i]).boundary)
+                return {};
+            path.push_back(next);
+        }
+    }
+    return lifts;
+}
+
+int DualLoopBuilder::crossingsOnM2(const std::vector<std::uint32_t>& m2Path, const DualLoop& loop) const
+{
+    return mImpl->crossings(m2Path, true, mImpl->m2Sequence(loop), loop.open);
+}
+
+std::vector<std::uint32_t> DualLoopBuilder::m4VerticesOver(std::uint32_t m2Vertex) const
+{
+    std::vector<std::uint32_t> out;
+    if (m2Vertex >= mImpl->m2ToM4.size()) return out;
+    for (std::uint32_t v : mImpl->m2ToM4[m2Vertex])
+        if (v != kNoIndex) out.push_back(v);
+    return out;
+}
 
 int DualLoopBuilder::sharedEdges(const DualLoop& loop) const
 {

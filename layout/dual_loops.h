@@ -16,6 +16,7 @@
 #include "layout/covering.h"
 #include "layout/surface_domain.h"
 
+#include <array>
 #include <cstdint>
 #include <limits>
 #include <memory>
@@ -175,6 +176,18 @@ public:
     /// loop build() returns).
     int featureCrossingsOnM2(const DualLoop& loop) const;
     const FeatureCurveStats& featureCurves() const;
+
+    /// @name Lifted paths (the additional loops of thesis 5.3)
+    /// @{
+    /// @brief The two lifts to M2 of a path of mesh vertices (consecutive ones adjacent, none a
+    /// branch point or on the boundary): M2 vertex sequences, one from each M2 vertex over
+    /// cells[0]. Both empty if the path is empty or the lift breaks off.
+    std::array<std::vector<std::uint32_t>, 2> liftPathToM2(const std::vector<std::uint32_t>& cells) const;
+    /// @brief Transversal crossings of @p loop across an open path on M2 (from liftPathToM2()).
+    int crossingsOnM2(const std::vector<std::uint32_t>& m2Path, const DualLoop& loop) const;
+    /// @brief The M4 vertices over M2 vertex @p m2Vertex (two; one over a branch point).
+    std::vector<std::uint32_t> m4VerticesOver(std::uint32_t m2Vertex) const;
+    /// @}
     /// @brief Edges of @p loop (on M) that accepted loops run along.
     int sharedEdges(const DualLoop& loop) const;
     /// @brief Transversal self-crossings of a loop on M2 (passes through the same M2 vertex).

@@ -377,6 +377,7 @@ void runLayoutJob(Context& ctx, const LayoutArgs& a)
     lo.maxRefinements = a.refinements;
     lo.indicators.homotopyBasis = a.homotopyIndicators;
     lo.separateFromBoundary = a.separateFromBoundary;
+    lo.maxExtraLoops = a.extraLoops;
     lo.progress = ctx.progress();
     // The budget counts what the process holds already (its peak so far); without
     // --memory-budget the machine's memory is the budget, so a run that cannot fit is refused.
@@ -469,6 +470,11 @@ void runLayoutJob(Context& ctx, const LayoutArgs& a)
     ctx.result["feature_curves"] = L.stats.features.curves;
     ctx.result["unaligned_feature_edges"] = L.stats.features.unalignedEdges;
     ctx.result["feature_crossings"] = L.stats.featureCrossings;
+    if (a.extraLoops > 0) {
+        ctx.result["extra_loops"] = L.stats.extraLoops;
+        ctx.result["singly_cut_indicators"] = L.stats.singlyCutIndicators;
+        ctx.result["doubly_cut_indicators"] = L.stats.doublyCutIndicators;
+    }
     {
         // Surfaces with boundary (stage 2, thesis 5.3); all 0 on a closed surface.
         std::size_t curves = 0, boundaryNodes = 0, boundaryArcs = 0;
@@ -686,6 +692,12 @@ void addLayoutCommand(CLI::App& app, Context& ctx)
                   "Stage 2 on an open surface: keep singularities out of the boundary's regions (one more\n"
                   "separation indicator per singularity, to the boundary); by default they may become corners\n"
                   "on the boundary, as in the thesis");
+    cmd->add_option("--extra-loops", a->extraLoops,
+                    "Stage 2: add up to N loops beyond the minimal arrangement, each cutting a singularity\n"
+                    "pair's connection on its second M2 sheet, which changes how irregular nodes connect\n"
+                    "(thesis 5.3; 0 = topologically minimal)")
+        ->capture_default_str()
+        ->check(CLI::Range(0, 100));
     cmd->add_option("--node-steps", a->nodeSteps,
                     "Stage 3: node optimisation steps at most (0 = nodes stay where stage 2 put them)")
         ->capture_default_str()

@@ -26,6 +26,7 @@ struct LayoutArgs {
     int refinements = layout::DualLoopLayoutOptions{}.maxRefinements;
     bool homotopyIndicators = layout::SeparationOptions{}.homotopyBasis; ///< off: --shortest-indicators-only
     bool separateFromBoundary = false; ///< --separate-from-boundary
+    int extraLoops = 0;                ///< --extra-loops N (thesis 5.3)
     int nodeSteps = layout::LayoutEmbeddingOptions{}.maxNodeSteps;
 };
 

@@ -625,6 +625,87 @@ TEST(LayoutStage2, CubeEdgesLiftToTwelveFeatureCurvesCrossedOnlyAcross)
     EXPECT_EQ(L.stats.featureCrossings, 0);
 }
 
+/// A path lifts to two paths on M2, one per sheet. The equator of the cube crosses the inner
+/// vertices of a vertical edge at its midpoint: on M2 it crosses exactly one of the two lifts,
+/// once (the one on the sheet the equator passes there), whichever sheet it is lifted on.
+TEST(LayoutStage2, PathLiftsToTwoM2PathsOfWhichTheEquatorCrossesOne)
+{
+    const CubeCase c;
+    const DualLoopBuilder b(c.domain, c.field);
+    std::vector<std::pair<double, std::uint32_t>> edge, equator;
+    for (std::uint32_t v = 0; v < c.domain.cellCount(); ++v) {
+        const Vec3& p = c.domain.cell(v).position;
+        if (std::abs(p[0] - 1) < 1e-12 && std::abs(p[1] - 1) < 1e-12 && std::abs(p[2]) < 1 - 1e-9) edge.emplace_back(p[2], v);
+        if (std::abs(p[2]) < 1e-12) equator.emplace_back(std::atan2(p[1], p[0]), v);
+    }
+    std::sort(edge.begin(), edge.end());
+    std::sort(equator.begin(), equator.end());
+    ASSERT_EQ(edge.size(), 7u);
+    std::vector<std::uint32_t> path, belt;
+    for (const auto& [z, v] : edge) path.push_back(v);
+    for (const auto& [a, v] : equator) belt.push_back(v);
+    const auto lifts = b.liftPathToM2(path);
+    ASSERT_EQ(lifts[0].size(), 7u);
+    ASSERT_EQ(lifts[1].size(), 7u);
+    for (std::size_t i = 0; i < 7; ++i) {
+        EXPECT_NE(lifts[0][i], lifts[1][i]);
+        for (const auto& lift : lifts) {
+            const std::vector<std::uint32_t> over = b.m4VerticesOver(lift[i]);
+            ASSERT_EQ(over.size(), 2u);
+            EXPECT_EQ(b.reversedM4Vertex(over[0]), over[1]); // the two directions of one line
+        }
+    }
+    for (int sheet : {0, 1}) {
+        const DualLoop loop = lift(b, c.domain, belt, sheet);
+        ASSERT_TRUE(loop.found);
+        EXPECT_EQ(std::multiset<int>({b.crossingsOnM2(lifts[0], loop), b.crossingsOnM2(lifts[1], loop)}),
+                  (std::multiset<int>{0, 1}));
+    }
+}
+
+/// Additional loops (thesis 5.3) on eight.off (two can be added): every one added cuts the second M2 lift of a
+/// pair SI so far cut on one sheet only, so each raises the number of doubly-cut SIs; the
+/// counts agree with a recount from the indicators and a fresh builder, and the layout stays
+/// valid.
+TEST(LayoutStage2, ExtraLoopsDoublyCutSinglyCutIndicators)
+{
+    const std::string dir = test::sharedDataDir();
+    if (dir.empty()) return;
+    const test::Stage1 s(io::read(dir + "/clean/eight.off"));
+    std::vector<std::size_t> doubly;
+    std::size_t patches = 0;
+    for (int extra : {1, 2}) {
+        SCOPED_TRACE(extra);
+        DualLoopLayoutOptions opts;
+        opts.maxExtraLoops = extra;
+        const DualLoopLayout L = buildDualLoopLayout(s.domain, s.field, s.report.nodes, opts);
+        ASSERT_TRUE(L.graph.validity.valid) << L.graph.validity.failure;
+        ASSERT_EQ(L.stats.refinements, 0);
+        ASSERT_EQ(L.stats.extraLoops, std::size_t(extra));
+        expectConsistentLayout(s.domain, L);
+        EXPECT_GT(L.graph.patches.size(), patches);
+        patches = L.graph.patches.size();
+        doubly.push_back(L.stats.doublyCutIndicators);
+        // Recount from scratch.
+        const DualLoopBuilder b(s.domain, s.field);
+        const SeparationIndicators pairs(s.domain, s.report.nodes);
+        std::size_t singly = 0, both = 0;
+        for (const SeparationIndicator& si : pairs.indicators()) {
+            if (si.a == si.b || si.cells.size() < 3) continue;
+            const auto lifts = b.liftPathToM2(std::vector<std::uint32_t>(si.cells.begin() + 1, si.cells.end() - 1));
+            if (lifts[0].empty()) continue;
+            bool cut[2] = {false, false};
+            for (int k = 0; k < 2; ++k)
+                for (const DualLoop& l : L.loops) cut[k] = cut[k] || b.crossingsOnM2(lifts[std::size_t(k)], l) % 2 == 1;
+            singly += cut[0] != cut[1];
+            both += cut[0] && cut[1];
+        }
+        EXPECT_EQ(singly, L.stats.singlyCutIndicators);
+        EXPECT_EQ(both, L.stats.doublyCutIndicators);
+    }
+    EXPECT_LT(doubly[0], doubly[1]);
+}
+
 /// fandisk.off with its sharp edges (40°): the field aligned to them, loops built without the
 /// feature curves cross some of them on M2 (pass over a feature along its direction, so no
 /// separatrix can follow it); with them none does, and the layout stays valid.
