@@ -709,6 +709,8 @@ AlignedParam computeAlignedParam(const TriangleMeshDomain& d, const CrossField& 
     return out;
 }
 
+constexpr double kCollapsedRatio = 1e-3; // σ2/σ1 below this: a collapsed face (ParamQuality::collapsed)
+
 ParamQuality measureParamQuality(const TriangleMeshDomain& d, const AlignedParam& param,
                                  const std::vector<double>& kMax, const std::vector<double>& kMin,
                                  const std::vector<double>& maxAngle)
@@ -739,7 +741,12 @@ ParamQuality measureParamQuality(const TriangleMeshDomain& d, const AlignedParam
         const double disc = std::sqrt(std::max(0.0, fro * fro - 4 * det * det));
         // σ2 = det/σ1 keeps small singular values accurate where fro − disc cancels.
         const double s1 = std::sqrt(0.5 * (fro + disc)), s2 = s1 > 0 ? det / s1 : 0;
-        conf += t.area * (s1 / s2 + s2 / s1);
+        if (s2 > kCollapsedRatio * s1) {
+            conf += t.area * (s1 / s2 + s2 / s1);
+        } else { // flattened to a sliver: one such face would decide the mean
+            ++q.collapsed;
+            confArea -= t.area;
+        }
         if (!curv) continue;
         const double m = maxAngle[s];
         const auto deviation = [m](const Vec2& gr) {

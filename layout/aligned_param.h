@@ -121,6 +121,8 @@ AlignedParam computeAlignedParam(const TriangleMeshDomain& domain, const CrossFi
 /// that are not folded (a fold's distortion is unbounded; folds are counted instead).
 struct ParamQuality {
     /// (1/A) ∫ (σ1/σ2 + σ2/σ1), σ the singular values of the Jacobian; 2 for a conformal map.
+    /// Over the faces neither folded nor collapsed (σ2 < 10⁻³ σ1): a single nearly degenerate
+    /// map triangle made it about 10¹² on 3holes, fertility and spot.
     double conformal = 0;
     /// Mean angle (degrees) between ∇u, ∇v and the nearest principal direction, weighted by
     /// (κ1 − κ2)² · area; NaN without curvature.
@@ -128,6 +130,8 @@ struct ParamQuality {
     /// (1/√A) ∫ |II(∇u/|∇u|, ∇v/|∇v|)|: how far the infinitesimal quads are from planar.
     double planar = 0;
     std::size_t folds = 0;
+    /// Faces not folded but flattened to slivers (σ2 < 10⁻³ σ1): left out of conformal.
+    std::size_t collapsed = 0;
 };
 
 /// @brief Per-sample principal curvatures for ParamQuality (kMax along maxAngle in the sample

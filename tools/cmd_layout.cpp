@@ -518,6 +518,7 @@ void runLayoutJob(Context& ctx, const LayoutArgs& a)
         if (std::isfinite(emb.quality.angleDeg)) ctx.result["E_angle_deg"] = emb.quality.angleDeg;
         if (std::isfinite(emb.quality.planar)) ctx.result["E_planar"] = emb.quality.planar;
         ctx.result["folds"] = emb.quality.folds;
+        ctx.result["collapsed_faces"] = emb.quality.collapsed; // left out of E_confor like folds
         ctx.result["folds_without_constraints"] = emb.foldsWithoutConstraints;
         ctx.result["node_steps"] = emb.nodeSteps;
         ctx.result["node_moves"] = emb.nodeMoves;

@@ -68,3 +68,31 @@ TEST(AlignedParam, CubeHasAnAlmostExactSeamlessMap)
     const ParamQuality q = measureParamQuality(d, p, {}, {}, {});
     EXPECT_NEAR(q.conformal, 2.0, 1e-4);
 }
+
+/// E_confor leaves out faces the map flattens to slivers (σ2 < 10⁻³ σ1) and counts them: the
+/// cube's exact map with one face's corner pulled onto the line through the other two (σ2 ~
+/// 10⁻⁶ σ1, still positive area) gives 2 over the other faces and 1 collapsed face; one face
+/// stretched only 10 times stays in the mean and raises it by its share.
+TEST(AlignedParam, CollapsedFaceIsCountedNotAveraged)
+{
+    const test::Stage1 s1(test::makeCube(8), 45);
+    const TriangleMeshDomain& d = s1.domain;
+    const AlignedParam exact = computeAlignedParam(d, s1.field);
+    const auto squash = [&](double keep) {
+        AlignedParam p = exact;
+        auto& uv = p.cornerUV[0];
+        // Corner 2 towards the line through corners 0 and 1, keeping its position along it.
+        const Vec2 e{uv[1][0] - uv[0][0], uv[1][1] - uv[0][1]}, w{uv[2][0] - uv[0][0], uv[2][1] - uv[0][1]};
+        const double t = (e[0] * w[0] + e[1] * w[1]) / (e[0] * e[0] + e[1] * e[1]);
+        const Vec2 foot{uv[0][0] + t * e[0], uv[0][1] + t * e[1]};
+        uv[2] = {foot[0] + keep * (uv[2][0] - foot[0]), foot[1] + keep * (uv[2][1] - foot[1])};
+        return measureParamQuality(d, p, {}, {}, {});
+    };
+    const ParamQuality sliver = squash(1e-6), stretched = squash(0.1);
+    EXPECT_EQ(sliver.folds, 0u);
+    EXPECT_EQ(sliver.collapsed, 1u);
+    EXPECT_NEAR(sliver.conformal, 2.0, 1e-4);
+    EXPECT_EQ(stretched.collapsed, 0u);
+    EXPECT_GT(stretched.conformal, 2.0 + 1e-4); // ~10 on one face of 768
+    EXPECT_LT(stretched.conformal, 2.1);
+}
