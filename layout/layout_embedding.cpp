@@ -17,6 +17,7 @@
 #include <limits>
 #include <queue>
 #include <set>
+#include <string>
 #include <utility>
 
 namespace quadcrust::layout {
@@ -278,7 +279,16 @@ LayoutEmbedding embedLayout(const TriangleMeshDomain& input, const CrossField& f
     const QuadLayoutGraph& graph = layout.graph;
     if (!graph.validity.valid)
         throw InputError("", "layout embedding: the layout is not valid (" + graph.validity.failure + ")");
+    // Nodes the user holds (6.5.2), checked before any work.
+    std::vector<char> fixed(graph.nodes.size(), 0);
+    for (std::uint32_t i : opts.fixedNodes) {
+        if (i >= graph.nodes.size())
+            throw InputError("", "layout embedding: fixed node " + std::to_string(i) + " out of range (the layout has " +
+                                     std::to_string(graph.nodes.size()) + " nodes)");
+        fixed[i] = 1;
+    }
     LayoutEmbedding out;
+    out.fixedNodes = std::size_t(std::count(fixed.begin(), fixed.end(), 1));
     const auto t0 = Clock::now();
 
     // === The mesh and field the layout refers to (refinement repeated exactly)
@@ -316,7 +326,8 @@ LayoutEmbedding embedLayout(const TriangleMeshDomain& input, const CrossField& f
     // turn inside the stretch, and the singularities of the region, are then moved onto the
     // node's vertex, so the turning number along every boundary loop is that of the closest
     // cycle of arcs (Σ 3 − valence round it). Interior arcs at a moved node get their face
-    // chain extended through the region to the new vertex.
+    // chain extended through the region to the new vertex. A fixed node stays where the user
+    // wants it: the turns are moved onto its stage-2 vertex instead.
     std::vector<std::uint32_t> nodeAt(graph.nodes.size());
     for (std::size_t i = 0; i < graph.nodes.size(); ++i) nodeAt[i] = graph.nodes[i].cell;
     std::vector<std::vector<std::uint32_t>> chains(graph.arcs.size());
@@ -338,7 +349,7 @@ LayoutEmbedding embedLayout(const TriangleMeshDomain& input, const CrossField& f
         const std::vector<int> bidx = boundaryCellIndices(d, guide);
         for (std::size_t i = 0; i < graph.nodes.size(); ++i) {
             const LayoutNode& n = graph.nodes[i];
-            if (!n.boundary || n.cell == kNoIndex || !d.cell(n.cell).boundary) continue;
+            if (!n.boundary || n.cell == kNoIndex || !d.cell(n.cell).boundary || fixed[i]) continue;
             // Turns move along inner edges only: a vertex without one (a corner with a single
             // triangle) keeps its turn and receives none. The node goes where the fewest turns
             // are stuck away from it, then where the field turns most, else stays.
@@ -620,6 +631,9 @@ LayoutEmbedding embedLayout(const TriangleMeshDomain& input, const CrossField& f
             if (cons[k].startCell == kNoIndex) movable[arc.nodes[0]] = 0;
             if (cons[k].endCell == kNoIndex) movable[arc.nodes[1]] = 0;
         }
+        // Fixed nodes are disregarded in the descent (6.5.2); they still occupy their vertex.
+        for (std::size_t i = 0; i < graph.nodes.size(); ++i)
+            if (fixed[i]) movable[i] = 0;
         double stepScale = 1;
         int halvings = 0;
         for (int step = 0; step < opts.maxNodeSteps; ++step) {

@@ -48,12 +48,20 @@
 /// step length is halved). The thesis' continuous positioning (relocating a vertex under the
 /// node) is not implemented. The last solve adds linear orientation constraints where the map
 /// folds (AlignedParamOptions::foldFree).
+///
+/// Selective optimisation (6.5.2): nodes the user fixes (LayoutEmbeddingOptions::fixedNodes)
+/// are disregarded in the gradient descent and are not moved onto their stretch's corner
+/// either, so each stays on its stage-2 vertex; the field and the arcs are still fitted to it
+/// (its singularities and its stretch's boundary turns are moved onto that vertex as for every
+/// node). A boundary node fixed away from the corner of its stretch can leave the corner's
+/// turn off the nodes (a one-triangle corner cannot give it away: topologyMismatches).
 #pragma once
 
 #include "layout/aligned_param.h"
 #include "layout/cross_field.h"
 
 #include <cstddef>
+#include <cstdint>
 #include <memory>
 #include <vector>
 
@@ -72,6 +80,9 @@ struct LayoutEmbeddingOptions {
     int maxNodeSteps = 25;
     int maxHalvings = 5;
     double stepDamping = 0.75;
+    /// Nodes held where stage 2 put them (6.5.2): ids of DualLoopLayout::graph.nodes, in any
+    /// order, repeats counted once. They take no descent step and no move onto a boundary corner.
+    std::vector<std::uint32_t> fixedNodes;
     /// Solve the final map once more with orientation constraints where it folds (6.5.3).
     bool foldFree = true;
 };
@@ -108,6 +119,8 @@ struct LayoutEmbedding {
     double initialEnergy = 0;
     std::vector<double> energyHistory;
     int nodeSteps = 0, nodeMoves = 0, nodeSolves = 0;
+    /// Distinct nodes of LayoutEmbeddingOptions::fixedNodes: held on their stage-2 vertex.
+    std::size_t fixedNodes = 0;
     /// Folds of the final map without the orientation constraints of the last solve.
     std::size_t foldsWithoutConstraints = 0;
     std::vector<std::uint32_t> nodeCell;            ///< per node: its vertex at the end (kNoIndex: none)
@@ -133,7 +146,8 @@ std::uint32_t proposeBoundaryNodeMove(const TriangleMeshDomain& d, const Aligned
 
 /// @brief Parameterises a valid dual loop layout (from buildDualLoopLayout on @p input and
 /// @p field, with @p field's curvature for the quality measures).
-/// @throw InputError if the layout is not valid; RuntimeError if a solve fails
+/// @throw InputError if the layout is not valid or a fixed node id is not one of its nodes;
+/// RuntimeError if a solve fails
 LayoutEmbedding embedLayout(const TriangleMeshDomain& input, const CrossField& field,
                             const std::vector<struct Singularity>& singularities, const DualLoopLayout& layout,
                             const LayoutEmbeddingOptions& opts = {});

@@ -61,6 +61,7 @@ quadcrust_add_test(layout_aligned_param_test SOURCES layout/aligned_param_test.c
 quadcrust_add_test(layout_embedding_test    SOURCES layout/layout_embedding_test.cpp LIBS quadcrust::layout TBB::tbb)
 quadcrust_add_test(layout_quad_extraction_test SOURCES layout/quad_extraction_test.cpp LIBS quadcrust::layout TBB::tbb)
 quadcrust_add_test(layout_boundary_embedding_test SOURCES layout/layout_boundary_embedding_test.cpp LIBS quadcrust::layout TBB::tbb)
+quadcrust_add_test(layout_fixed_nodes_test SOURCES layout/layout_fixed_nodes_test.cpp LIBS quadcrust::layout TBB::tbb)
 # --- geodesy
 quadcrust_add_test(geodesy_surface_mesh_test SOURCES geodesy/surface_mesh_test.cpp LIBS quadcrust::geodesy)
 quadcrust_add_test(geodesy_surface_norm_test SOURCES geodesy/surface_norm_test.cpp LIBS quadcrust::geodesy)

@@ -7,6 +7,7 @@
 /// field and the layout-constrained aligned parameterisation (`--stage embedding`, the
 /// default, with node optimisation and the fold-free last solve), and the semi-regular quad
 /// mesh (--quads). The traced embedding (arcs as iso-lines of the map) is not built yet.
+/// `--fix-nodes FILE` holds the stage-2 nodes nearest to the file's points (thesis 6.5.2).
 #include "io/detail/atomic_file.h"
 #include "io/errors.h"
 #include "io/read.h"
@@ -29,9 +30,14 @@
 #include <algorithm>
 #include <array>
 #include <cctype>
+#include <cerrno>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <fstream>
 #include <memory>
+#include <sstream>
 #include <string>
 #include <unordered_map>
 #include <vector>
@@ -354,10 +360,86 @@ void writeParamObj(const std::string& path, const std::string& input, const layo
     out.commit();
 }
 
-} // namespace
+/// A point of a --fix-nodes file and the line it came from (for the error messages).
+struct FixPoint {
+    layout::Vec3 position;
+    std::size_t line = 0;
+};
 
-void runLayoutJob(Context& ctx, const LayoutArgs& a)
+/// The points of a --fix-nodes file: one `x y z` per line (model units); blank lines and lines
+/// whose first non-blank character is '#' are skipped. Checked before stage 1 runs, so a bad
+/// file costs nothing.
+/// @throw InputError naming @p path (and the line) if it cannot be read, a line is not three
+/// finite numbers, or it holds no point
+std::vector<FixPoint> readFixNodes(const std::string& path)
 {
+    std::ifstream in(path, std::ios::binary);
+    if (!in) throw InputError(path, std::string("cannot open: ") + std::strerror(errno));
+    std::vector<FixPoint> out;
+    std::string line;
+    std::size_t lineNo = 0;
+    const auto fail = [&](const std::string& what) {
+        throw InputError(path, "line " + std::to_string(lineNo) + ": " + what + " (expected `x y z`)");
+    };
+    while (std::getline(in, line)) {
+        ++lineNo;
+        if (!line.empty() && line.back() == '\r') line.pop_back();
+        std::istringstream s(line);
+        std::string tok;
+        if (!(s >> tok) || tok[0] == '#') continue;
+        FixPoint p;
+        p.line = lineNo;
+        int n = 0;
+        do {
+            if (n == 3) fail("more than three numbers");
+            char* end = nullptr;
+            const double x = std::strtod(tok.c_str(), &end);
+            if (end == tok.c_str() || *end != '\0') fail("'" + tok.substr(0, 40) + "' is not a number");
+            if (!std::isfinite(x)) fail("'" + tok.substr(0, 40) + "' is not a finite number");
+            p.position[std::size_t(n++)] = x;
+        } while (s >> tok);
+        if (n < 3) fail(std::to_string(n) + (n == 1 ? " number" : " numbers"));
+        out.push_back(p);
+    }
+    if (in.bad()) throw InputError(path, std::string("read failed: ") + std::strerror(errno));
+    if (out.empty()) throw InputError(path, "no points to fix nodes at (one `x y z` per line)");
+    return out;
+}
+
+/// Per point, the stage-2 node of @p g nearest to it (lowest id on a tie).
+/// @throw InputError naming @p path if two points pick the same node
+std::vector<std::uint32_t> pickFixedNodes(const layout::QuadLayoutGraph& g, const std::vector<FixPoint>& pts,
+                                          const std::string& path)
+{
+    if (g.nodes.empty()) throw InputError(path, "the layout has no nodes to fix");
+    std::vector<std::uint32_t> ids;
+    std::vector<std::size_t> pickedBy(g.nodes.size(), 0); // line that picked the node (0: none)
+    for (const FixPoint& p : pts) {
+        std::uint32_t best = 0;
+        double bestD2 = INFINITY;
+        for (std::uint32_t i = 0; i < g.nodes.size(); ++i) {
+            double d2 = 0;
+            for (std::size_t k = 0; k < 3; ++k) {
+                const double dk = g.nodes[i].position[k] - p.position[k];
+                d2 += dk * dk;
+            }
+            if (d2 < bestD2) bestD2 = d2, best = i;
+        }
+        if (pickedBy[best] != 0)
+            throw InputError(path, "lines " + std::to_string(pickedBy[best]) + " and " + std::to_string(p.line) +
+                                       " pick the same layout node " + std::to_string(best) +
+                                       " (each point fixes the node nearest to it)");
+        pickedBy[best] = p.line;
+        ids.push_back(best);
+    }
+    return ids;
+}
+
+void runLayout(Context& ctx, const LayoutArgs& a, const std::string& fixNodesFile)
+{
+    // A bad --fix-nodes file is refused before any work.
+    const std::vector<FixPoint> fixPoints = fixNodesFile.empty() ? std::vector<FixPoint>{} : readFixNodes(fixNodesFile);
+
     // === Stage 1, as `quadcrust field` runs it.
     io::RawGeometry geom = ctx.readGeometry(a.input);
     if (geom.sourcePath.empty()) geom.sourcePath = a.input;
@@ -402,6 +484,10 @@ void runLayoutJob(Context& ctx, const LayoutArgs& a)
     ctx.addSeconds("primalise", st.secondsPrimalise);
     const layout::TriangleMeshDomain& ld = L.domain(*domain);
     const layout::QuadLayoutGraph& g = L.graph;
+    // Points pick nodes where stage 2 put them (as `--stage connectivity` writes them), the
+    // positions a user sees before stage 3 moves any.
+    const std::vector<std::uint32_t> fixedNodes =
+        fixPoints.empty() ? std::vector<std::uint32_t>{} : pickFixedNodes(g, fixPoints, fixNodesFile);
 
     // === Stage 3: guiding field and the constrained parameterisation.
     const bool embed = a.stage == "embedding" && g.validity.valid;
@@ -410,6 +496,7 @@ void runLayoutJob(Context& ctx, const LayoutArgs& a)
         ctx.note("parameterising the layout");
         layout::LayoutEmbeddingOptions eo;
         eo.maxNodeSteps = a.nodeSteps;
+        eo.fixedNodes = fixedNodes;
         emb = layout::embedLayout(*domain, field, sing.nodes, L, eo);
         ctx.addSeconds("guiding_field", emb.secondsField);
         ctx.addSeconds("embedding", emb.secondsParam);
@@ -522,6 +609,7 @@ void runLayoutJob(Context& ctx, const LayoutArgs& a)
         ctx.result["folds_without_constraints"] = emb.foldsWithoutConstraints;
         ctx.result["node_steps"] = emb.nodeSteps;
         ctx.result["node_moves"] = emb.nodeMoves;
+        ctx.result["fixed_nodes"] = emb.fixedNodes;
         ctx.result["constrained_arcs"] = emb.constrainedArcs;
         ctx.result["unconstrained_arcs"] = emb.unconstrainedArcs;
         ctx.result["label_disagreements"] = emb.labelDisagreements;
@@ -604,6 +692,8 @@ void runLayoutJob(Context& ctx, const LayoutArgs& a)
                       emb.unconstrainedEnergy / emb.surfaceArea, emb.quality.conformal, angle, emb.quality.folds,
                       emb.constrainedArcs, g.arcs.size());
         ctx.say(line);
+        if (!fixNodesFile.empty())
+            ctx.say("  " + std::to_string(emb.fixedNodes) + " nodes held where stage 2 put them (--fix-nodes)");
     }
     if (!a.quads.empty()) {
         if (quads.mesh.quads.empty())
@@ -621,6 +711,10 @@ void runLayoutJob(Context& ctx, const LayoutArgs& a)
         ctx.say("  no parameterisation written to " + a.param + ": stage 3 needs a valid layout");
 }
 
+} // namespace
+
+void runLayoutJob(Context& ctx, const LayoutArgs& a) { runLayout(ctx, a, {}); }
+
 void addLayoutCommand(CLI::App& app, Context& ctx)
 {
     auto* cmd = app.add_subcommand(
@@ -634,6 +728,7 @@ void addLayoutCommand(CLI::App& app, Context& ctx)
                   "their face chains, groups arc_I) and `loops` (closed polylines, groups loop_I).\n\n"
                   "Example:\n  quadcrust layout fertility.off -o layout.obj --param param.obj --json");
     auto a = std::make_shared<LayoutArgs>();
+    auto fixNodes = std::make_shared<std::string>();
     cmd->add_option("INPUT", a->input, "Closed surface: mesh, polygon soup or point cloud (any format `info` reads)")
         ->required();
     cmd->add_option("-o,--output", a->output, "Layout file (.obj): nodes, arcs and loops")->required();
@@ -703,15 +798,22 @@ void addLayoutCommand(CLI::App& app, Context& ctx)
                     "Stage 3: node optimisation steps at most (0 = nodes stay where stage 2 put them)")
         ->capture_default_str()
         ->check(CLI::Range(0, 1000));
+    cmd->add_option("--fix-nodes", *fixNodes,
+                    "Stage 3: hold layout nodes where stage 2 put them (thesis 6.5.2). FILE: one point\n"
+                    "`x y z` per line (model units; blank lines and # comments skipped), each fixing the\n"
+                    "stage-2 node nearest to it; node optimisation and the move of boundary nodes onto\n"
+                    "corners leave those nodes alone");
     cmd->add_option("--preview", a->preview,
                     "Also write a PNG: the mesh with the layout arcs and nodes, and the quad mesh's edges\n"
                     "(with --quads) or else the parameterisation's iso-lines (stage 3)");
-    cmd->callback([&ctx, a] {
+    cmd->callback([&ctx, a, fixNodes] {
         if (a->stage != "connectivity" && a->stage != "embedding")
             throw CLI::ValidationError("--stage", "unknown stage '" + a->stage +
                                                       "'; use 'connectivity' (stage 2) or 'embedding' (stage 3)");
         if (!a->param.empty() && a->stage != "embedding")
             throw CLI::ValidationError("--param", "needs --stage embedding (the parameterisation is stage 3)");
+        if (!fixNodes->empty() && a->stage != "embedding")
+            throw CLI::ValidationError("--fix-nodes", "needs --stage embedding (nodes are optimised in stage 3)");
         if (!a->param.empty() && lowerExtensionOf(a->param) != "obj" && lowerExtensionOf(a->param) != "ply")
             throw CLI::ValidationError("--param", "must end in .obj or .ply, got '" + a->param + "'");
         if (!a->quads.empty() && lowerExtensionOf(a->quads) != "obj")
@@ -725,7 +827,7 @@ void addLayoutCommand(CLI::App& app, Context& ctx)
         }
         if (lowerExtensionOf(a->output) != "obj")
             throw CLI::ValidationError("--output", "must end in .obj, got '" + a->output + "'");
-        ctx.run = [&ctx, a] { runLayoutJob(ctx, *a); };
+        ctx.run = [&ctx, a, fixNodes] { runLayout(ctx, *a, *fixNodes); };
     });
 }
 

@@ -2,8 +2,8 @@
 /// @file layout_cli_test.cpp
 /// @brief `quadcrust layout --stage connectivity`: JSON summary against Euler's formula of the
 /// input, the OBJ read back by our reader, input the command must refuse (exit 3, one line, no
-/// output), stage 3 by default with its parameterisation, usage errors (exit 2), and
-/// byte-identical output for any thread count.
+/// output), stage 3 by default with its parameterisation, usage errors (exit 2),
+/// byte-identical output for any thread count, and nodes held by --fix-nodes.
 #include "io/read.h"
 #include "io/write.h"
 #include "tests/layout/shapes.h"
@@ -198,6 +198,13 @@ TEST(LayoutCli, CubeGivesSixPatchesAndEightValence3Nodes)
     EXPECT_EQ(j["irregular_nodes"]["5"], 0);
     EXPECT_EQ(j["merged_singularities"], 0);
     EXPECT_EQ(j["refinements"], 0);
+    // --align-features also keeps the loops off the edges' lifts (thesis 5.3): 12 edges of 8
+    // mesh edges each, one curve on M2 per cube edge, none crossed.
+    EXPECT_EQ(j["feature_edges"], 96);
+    EXPECT_EQ(j["feature_curves"], 12);
+    EXPECT_EQ(j["unaligned_feature_edges"], 0);
+    EXPECT_EQ(j["feature_crossings"], 0);
+    EXPECT_FALSE(j.contains("extra_loops")); // only with --extra-loops
     const std::string image = test::readFile(png);
     ASSERT_GT(image.size(), 8u);
     EXPECT_EQ(image.substr(1, 3), "PNG");
@@ -483,4 +490,152 @@ TEST(LayoutCli, MemoryBudgetRefusesStageTwoBeforeBuildingAndBoundsThePeak)
     const nlohmann::json j = expectValidLayout(cube, obj, r);
     EXPECT_EQ(j["patches"], 6);
     EXPECT_LE(j["peak_rss_mb"].get<double>(), needMiB * 1.5);
+}
+
+namespace {
+
+/// The node points of a layout OBJ, by node id, as printed (`# node I …` then its `v` line).
+std::map<std::uint32_t, std::string> nodeLines(const std::string& obj)
+{
+    std::istringstream in(test::readFile(obj));
+    std::map<std::uint32_t, std::string> out;
+    std::string line;
+    long node = -1;
+    while (std::getline(in, line)) {
+        if (line.rfind("# node ", 0) == 0) node = std::stol(line.substr(7));
+        else if (node >= 0 && line.rfind("v ", 0) == 0) out[std::uint32_t(node)] = line, node = -1;
+    }
+    return out;
+}
+
+/// A tube of 32 × 30 segments as an OBJ in @p dir: stage 2 puts its two boundary nodes a third
+/// of a turn apart and node optimisation slides both along the boundary (see
+/// LayoutBoundaryEmbedding.BoundaryNodesSlideAlongTheBoundary), so a held node shows.
+std::string writeSlidingTube(const std::string& dir)
+{
+    const std::string tube = dir + "/sliding_tube.obj";
+    io::writeObj(tube, test::makeCylinder(1, 3, 32, 30));
+    return tube;
+}
+
+} // namespace
+
+/// --fix-nodes (thesis 6.5.2): the point nearest to a stage-2 node holds it there, while the
+/// other node still moves; the JSON counts the held nodes (0 without the option).
+TEST(LayoutCli, FixNodesHoldsTheNodeNearestToEachPoint)
+{
+    const std::string dir = test::tempDir() + "/fix_nodes";
+    std::filesystem::create_directories(dir);
+    const std::string tube = writeSlidingTube(dir);
+    const std::string stage2 = dir + "/stage2.obj", free = dir + "/free.obj", held = dir + "/held.obj";
+    const auto r2 = test::runCliTimed({"layout", tube, "--domain", "mesh", "--stage", "connectivity", "-o", stage2,
+                                       "--json", "--quiet"}, 60, dir);
+    ASSERT_EQ(r2.status.exitCode, 0) << r2.err;
+    const auto rf = test::runCliTimed({"layout", tube, "--domain", "mesh", "-o", free, "--json", "--quiet"}, 60, dir);
+    ASSERT_EQ(rf.status.exitCode, 0) << rf.err;
+    const nlohmann::json jf = nlohmann::json::parse(rf.out);
+    EXPECT_EQ(jf["fixed_nodes"], 0);
+    const auto before = nodeLines(stage2), moved = nodeLines(free);
+    ASSERT_EQ(before.size(), 2u);
+    ASSERT_NE(moved.at(0), before.at(0)) << "node optimisation kept node 0: the case is not exercised";
+    ASSERT_NE(moved.at(1), before.at(1)) << "node optimisation kept node 1: the case is not exercised";
+
+    // Node 0's stage-2 point, a little off (the nearest node is picked), with a comment and a
+    // blank line the reader skips.
+    double x = 0, y = 0, z = 0;
+    ASSERT_EQ(std::sscanf(before.at(0).c_str(), "v %lf %lf %lf", &x, &y, &z), 3);
+    char point[128];
+    std::snprintf(point, sizeof point, "%.9g %.9g %.9g", x + 0.01, y - 0.01, z + 0.01);
+    const std::string fix = dir + "/fix.txt";
+    {
+        std::FILE* f = std::fopen(fix.c_str(), "wb");
+        std::fprintf(f, "# hold the first node\n\n  %s\r\n", point);
+        std::fclose(f);
+    }
+    const auto rh = test::runCliTimed(
+        {"layout", tube, "--domain", "mesh", "-o", held, "--fix-nodes", fix, "--json", "--quiet"}, 60, dir);
+    ASSERT_EQ(rh.status.exitCode, 0) << rh.err;
+    const nlohmann::json jh = nlohmann::json::parse(rh.out);
+    EXPECT_EQ(jh["fixed_nodes"], 1);
+    const auto after = nodeLines(held);
+    EXPECT_EQ(after.at(0), before.at(0));
+    EXPECT_NE(after.at(1), before.at(1)); // the other node is still optimised
+    EXPECT_GT(jh["node_moves"].get<int>(), 0);
+}
+
+namespace {
+
+/// Runs the full pipeline on @p tube with a --fix-nodes file of @p content: exit 3, one line
+/// naming the file and @p mentions, and nothing written to @p dir (no layout, no quad mesh, no
+/// temporary file).
+void expectRefusedFixFile(const std::string& tube, const std::string& dir, const std::string& name,
+                          const std::string& content, const std::string& mentions)
+{
+    SCOPED_TRACE(name);
+    const std::string fix = dir + "/" + name;
+    {
+        std::FILE* f = std::fopen(fix.c_str(), "wb");
+        std::fwrite(content.data(), 1, content.size(), f);
+        std::fclose(f);
+    }
+    const auto listing = test::listDir(dir);
+    const auto r = test::runCliTimed({"layout", tube, "--domain", "mesh", "-o", dir + "/out.obj", "--quads",
+                                      dir + "/q.obj", "--fix-nodes", fix, "--quiet"}, 60, dir);
+    EXPECT_TRUE(r.status.exited && r.status.exitCode == 3) << test::describe(r.status) << ": " << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+    EXPECT_NE(r.err.find(fix + ": " + mentions), std::string::npos) << r.err;
+    EXPECT_EQ(test::listDir(dir), listing);
+}
+
+} // namespace
+
+/// --fix-nodes files that are not one `x y z` per line: exit 3 before any work, one line with
+/// the file and the line at fault, nothing written.
+TEST(LayoutCli, BadFixNodesFilesExitThreeWithOneLineAndNoOutput)
+{
+    const std::string dir = test::tempDir() + "/bad_fix_nodes";
+    std::filesystem::create_directories(dir);
+    const std::string tube = writeSlidingTube(dir);
+    expectRefusedFixFile(tube, dir, "short.txt", "0 0 0\n1 2\n", "line 2: 2 numbers");
+    expectRefusedFixFile(tube, dir, "word.txt", "# a comment\n1 x 2\n", "line 2: 'x' is not a number");
+    expectRefusedFixFile(tube, dir, "trailing.txt", "1 2 3 4\n", "line 1: more than three numbers");
+    expectRefusedFixFile(tube, dir, "nan.txt", "\n0 0 nan\n", "line 2: 'nan' is not a finite number");
+    expectRefusedFixFile(tube, dir, "overflow.txt", "1e999 0 0\n", "line 1: '1e999' is not a finite number");
+    expectRefusedFixFile(tube, dir, "empty.txt", "", "no points");
+    expectRefusedFixFile(tube, dir, "comments.txt", "# nothing here\n\n   \n", "no points");
+    const auto missing = test::runCliTimed(
+        {"layout", tube, "--domain", "mesh", "-o", dir + "/out.obj", "--fix-nodes", dir + "/none.txt", "--quiet"}, 60, dir);
+    EXPECT_EQ(missing.status.exitCode, 3) << missing.err;
+    EXPECT_NE(missing.err.find(dir + "/none.txt: cannot open"), std::string::npos) << missing.err;
+    EXPECT_TRUE(test::readFile(dir + "/out.obj").empty());
+}
+
+/// Two points that pick the same stage-2 node are refused once stage 2 knows the nodes (exit 3,
+/// nothing written); without stage 3 the option is a usage error (exit 2), as --param is.
+TEST(LayoutCli, FixNodesPickingANodeTwiceOrWithoutStage3IsRefused)
+{
+    const std::string dir = test::tempDir() + "/twice_fix_nodes";
+    std::filesystem::create_directories(dir);
+    const std::string tube = writeSlidingTube(dir);
+    const std::string stage2 = dir + "/stage2.obj";
+    const auto r2 = test::runCliTimed({"layout", tube, "--domain", "mesh", "--stage", "connectivity", "-o", stage2,
+                                       "--quiet"}, 60, dir);
+    ASSERT_EQ(r2.status.exitCode, 0) << r2.err;
+    const std::string node0 = nodeLines(stage2).at(0).substr(2); // "x y z" of node 0
+    expectRefusedFixFile(tube, dir, "same_node.txt", node0 + "\n# the same point again\n" + node0 + "\n",
+                         "lines 1 and 3 pick the same layout node 0");
+
+    const std::string fix = dir + "/good.txt";
+    {
+        std::FILE* f = std::fopen(fix.c_str(), "wb");
+        std::fprintf(f, "%s\n", node0.c_str());
+        std::fclose(f);
+    }
+    const auto listing = test::listDir(dir);
+    const auto usage = test::runCliTimed({"layout", tube, "--domain", "mesh", "--stage", "connectivity", "-o",
+                                          dir + "/out.obj", "--fix-nodes", fix}, 60, dir);
+    EXPECT_TRUE(usage.status.exited && usage.status.exitCode == 2) << test::describe(usage.status) << ": " << usage.err;
+    EXPECT_EQ(std::count(usage.err.begin(), usage.err.end(), '\n'), 1) << usage.err;
+    EXPECT_NE(usage.err.find("--fix-nodes"), std::string::npos) << usage.err;
+    EXPECT_EQ(test::listDir(dir), listing);
 }
