@@ -60,6 +60,53 @@ double fanResidual(const std::vector<FanTriangle>& tris, const Vec2& x)
     return e;
 }
 
+/// A flat chart of a vertex's fan: origin p0, first axis t1 (a given direction projected onto
+/// the plane normal to n), second axis n × t1.
+struct FanChart {
+    layout::detail::V3 p0, t1, t2;
+    Vec2 flat(const layout::detail::V3& q) const
+    {
+        const layout::detail::V3 r = layout::detail::sub(q, p0);
+        return Vec2{layout::detail::dot(r, t1), layout::detail::dot(r, t2)};
+    }
+};
+
+/// The chart at @p p0 with normal @p n (unit) and first axis along @p axis; false if @p axis is
+/// (nearly) normal.
+bool makeFanChart(const layout::detail::V3& n, const layout::detail::V3& p0, const layout::detail::V3& axis, FanChart& c)
+{
+    const layout::detail::V3 t1 = layout::detail::sub(axis, layout::detail::scale(n, layout::detail::dot(n, axis)));
+    if (layout::detail::norm(t1) <= 1e-12) return false;
+    c.p0 = p0;
+    c.t1 = layout::detail::normalized(t1);
+    c.t2 = layout::detail::cross(n, c.t1);
+    return true;
+}
+
+/// The faces @p fan round vertex @p v flattened into @p chart, with their corners' (u, v) and the
+/// guiding direction at length @p scale; false if a direction is normal to the chart.
+bool fanTriangles(const TriangleMeshDomain& d, const AlignedParam& param, std::uint32_t v,
+                  const std::vector<std::uint32_t>& fan, const FanChart& chart, double scale,
+                  std::vector<FanTriangle>& tris)
+{
+    tris.clear();
+    for (std::uint32_t s : fan) {
+        FanTriangle t;
+        const auto cells = d.sampleCells(s);
+        for (int i = 0; i < 3; ++i) {
+            t.p[i] = chart.flat(d.cell(cells[i]).position);
+            t.uv[i] = param.cornerUV[s][std::size_t(i)];
+            if (cells[i] == v) t.at = i;
+        }
+        const Vec2 U = chart.flat(layout::detail::add(chart.p0, directionInFrame(d.frame(s), param.chartAngle[s])));
+        const double len = std::hypot(U[0], U[1]);
+        if (len <= 1e-12) return false;
+        t.U = {scale * U[0] / len, scale * U[1] / len};
+        tris.push_back(t);
+    }
+    return true;
+}
+
 } // namespace
 
 namespace detail {
@@ -81,33 +128,14 @@ std::uint32_t proposeNodeMove(const TriangleMeshDomain& d, const AlignedParam& p
     }
     if (layout::detail::norm(n) <= 0) return kNoIndex;
     n = layout::detail::normalized(n);
-    const V3 p0 = cell.position;
-    V3 t1 = layout::detail::sub(d.frame(ring[0]).e1, layout::detail::scale(n, layout::detail::dot(n, d.frame(ring[0]).e1)));
-    if (layout::detail::norm(t1) <= 1e-12) return kNoIndex;
-    t1 = layout::detail::normalized(t1);
-    const V3 t2 = layout::detail::cross(n, t1);
-    const auto flat = [&](const V3& q) {
-        const V3 r = layout::detail::sub(q, p0);
-        return Vec2{layout::detail::dot(r, t1), layout::detail::dot(r, t2)};
-    };
+    FanChart chart;
+    if (!makeFanChart(n, cell.position, d.frame(ring[0]).e1, chart)) return kNoIndex;
     std::vector<FanTriangle> tris;
+    if (!fanTriangles(d, param, v, ring, chart, scale, tris)) return kNoIndex;
     double meanEdge = 0;
-    for (std::uint32_t s : ring) {
-        FanTriangle t;
-        const auto cells = d.sampleCells(s);
-        for (int i = 0; i < 3; ++i) {
-            t.p[i] = flat(d.cell(cells[i]).position);
-            t.uv[i] = param.cornerUV[s][std::size_t(i)];
-            if (cells[i] == v) t.at = i;
-            else meanEdge += std::hypot(t.p[i][0], t.p[i][1]);
-        }
-        const Vec3 u = directionInFrame(d.frame(s), param.chartAngle[s]);
-        Vec2 U = flat(layout::detail::add(p0, u));
-        const double len = std::hypot(U[0], U[1]);
-        if (len <= 1e-12) return kNoIndex;
-        t.U = {scale * U[0] / len, scale * U[1] / len};
-        tris.push_back(t);
-    }
+    for (const FanTriangle& t : tris)
+        for (int i = 0; i < 3; ++i)
+            if (i != t.at) meanEdge += std::hypot(t.p[i][0], t.p[i][1]);
     meanEdge /= double(2 * tris.size());
     // Local residual with u, v and the field held (6.6.1), the node's vertex at @p x.
     const auto energy = [&](const Vec2& x) { return fanResidual(tris, x); };
@@ -125,7 +153,7 @@ std::uint32_t proposeNodeMove(const TriangleMeshDomain& d, const AlignedParam& p
         const auto cells = d.sampleCells(s);
         for (std::uint32_t c : cells) {
             if (c == v || occupied[c] || d.cell(c).boundary) continue;
-            const Vec2 p = flat(d.cell(c).position);
+            const Vec2 p = chart.flat(d.cell(c).position);
             const double dist = std::hypot(p[0] - q[0], p[1] - q[1]);
             if (dist < bestDist - 1e-12 * meanEdge) bestDist = dist, best = c;
         }
@@ -159,35 +187,15 @@ std::uint32_t proposeBoundaryNodeMove(const TriangleMeshDomain& d, const Aligned
     for (std::uint32_t s : fan) n = layout::detail::add(n, layout::detail::scale(d.frame(s).normal, d.sampleArea(s)));
     if (layout::detail::norm(n) <= 0) return kNoIndex;
     n = layout::detail::normalized(n);
-    const V3 p0 = cell.position;
     // The chart: the boundary direction (from one neighbour to the other) and the inward normal.
-    V3 t1 = layout::detail::sub(d.cell(ends[1]).position, d.cell(ends[0]).position);
-    t1 = layout::detail::sub(t1, layout::detail::scale(n, layout::detail::dot(n, t1)));
-    if (layout::detail::norm(t1) <= 1e-12) return kNoIndex;
-    t1 = layout::detail::normalized(t1);
-    const V3 t2 = layout::detail::cross(n, t1);
-    const auto flat = [&](const V3& q) {
-        const V3 r = layout::detail::sub(q, p0);
-        return Vec2{layout::detail::dot(r, t1), layout::detail::dot(r, t2)};
-    };
+    FanChart chart;
+    if (!makeFanChart(n, cell.position, layout::detail::sub(d.cell(ends[1]).position, d.cell(ends[0]).position), chart))
+        return kNoIndex;
     std::vector<FanTriangle> tris;
-    for (std::uint32_t s : fan) {
-        FanTriangle t;
-        const auto cells = d.sampleCells(s);
-        for (int i = 0; i < 3; ++i) {
-            t.p[i] = flat(d.cell(cells[i]).position);
-            t.uv[i] = param.cornerUV[s][std::size_t(i)];
-            if (cells[i] == v) t.at = i;
-        }
-        const Vec2 U = flat(layout::detail::add(p0, directionInFrame(d.frame(s), param.chartAngle[s])));
-        const double len = std::hypot(U[0], U[1]);
-        if (len <= 1e-12) return kNoIndex;
-        t.U = {scale * U[0] / len, scale * U[1] / len};
-        tris.push_back(t);
-    }
+    if (!fanTriangles(d, param, v, fan, chart, scale, tris)) return kNoIndex;
     // The residual of (6.1) on the fan with u, v and the field held (6.6.1), the vertex at x.
     const auto energy = [&](double x) { return fanResidual(tris, {x, 0}); };
-    const Vec2 a = flat(d.cell(ends[0]).position), b = flat(d.cell(ends[1]).position);
+    const Vec2 a = chart.flat(d.cell(ends[0]).position), b = chart.flat(d.cell(ends[1]).position);
     const double eps = 1e-3 * std::min(std::abs(a[0]), std::abs(b[0]));
     if (!(eps > 0)) return kNoIndex;
     const double g = (energy(eps) - energy(-eps)) / (2 * eps);
