@@ -12,6 +12,7 @@
 
 #include <Eigen/SparseCore>
 #include <Eigen/SparseLU>
+#include <tbb/parallel_for.h>
 
 #include <algorithm>
 #include <cmath>
@@ -988,6 +989,12 @@ LayoutQuadMesh extractQuadMesh(const TriangleMeshDomain& d, const QuadLayoutGrap
     }
 
     std::vector<char> usedChart(g.patches.size(), 0);
+    // Per patch its grid of quad-mesh points, (m + 1) × (n + 1) row-major, for (u, v) below.
+    struct PatchGrid {
+        int m = 0, n = 0;
+        std::vector<std::uint32_t> point;
+    };
+    std::vector<PatchGrid> grids(g.patches.size());
     // A quad faces against the surface beneath when its diagonals' normal points away from
     // the normals of the faces its corners lie on.
     const auto facesAgainst = [&](const std::array<std::uint32_t, 4>& q) {
@@ -1061,6 +1068,7 @@ LayoutQuadMesh extractQuadMesh(const TriangleMeshDomain& d, const QuadLayoutGrap
                         qm.quads.push_back({at(i, j), at(i + 1, j), at(i + 1, j + 1), at(i, j + 1)});
                         qm.quadPatch.push_back(pi);
                     }
+                grids[pi] = {m, n, grid};
                 continue;
             }
         }
@@ -1142,7 +1150,37 @@ LayoutQuadMesh extractQuadMesh(const TriangleMeshDomain& d, const QuadLayoutGrap
                 qm.quads.push_back({at(i, j), at(i + 1, j), at(i + 1, j + 1), at(i, j + 1)});
                 qm.quadPatch.push_back(pi);
             }
+        grids[pi] = {m, n, grid};
     }
+
+    // (u, v) of a point of a patch whose grid did not come from its chart: in the grid quad
+    // nearest to it, the inverse of the quad's bilinear map in the quad's plane.
+    const auto gridUV = [&](const PatchGrid& G, const Vec3& x) {
+        std::array<double, 2> best{-1, -1};
+        double bestDist = std::numeric_limits<double>::infinity();
+        for (int j = 0; j < G.n; ++j)
+            for (int i = 0; i < G.m; ++i) {
+                const std::array<Vec3, 4> c{qm.positions[G.point[std::size_t(j * (G.m + 1) + i)]],
+                                            qm.positions[G.point[std::size_t(j * (G.m + 1) + i + 1)]],
+                                            qm.positions[G.point[std::size_t((j + 1) * (G.m + 1) + i + 1)]],
+                                            qm.positions[G.point[std::size_t((j + 1) * (G.m + 1) + i)]]};
+                Vec3 e1 = c[1] - c[0] + (c[2] - c[3]);
+                const Vec3 nq = cross(c[2] - c[0], c[3] - c[1]);
+                if (!(norm(nq) > 0) || !(norm(e1) > 0)) continue;
+                const Vec3 nn = (1 / norm(nq)) * nq;
+                e1 = e1 - dot(e1, nn) * nn;
+                if (!(norm(e1) > 0)) continue;
+                e1 = (1 / norm(e1)) * e1;
+                const Vec3 e2 = cross(nn, e1);
+                const auto flat = [&](const Vec3& q) { return Vec2{dot(q - c[0], e1), dot(q - c[0], e2)}; };
+                const Vec2 st = inverseBilinear({flat(c[0]), flat(c[1]), flat(c[2]), flat(c[3])}, flat(x));
+                const double s0 = st[0], t0 = st[1];
+                const Vec3 back = (1 - s0) * (1 - t0) * c[0] + s0 * (1 - t0) * c[1] + s0 * t0 * c[2] + (1 - s0) * t0 * c[3];
+                const double dist = norm(back - x);
+                if (dist < bestDist) bestDist = dist, best = {(i + s0) / G.m, (j + t0) / G.n};
+            }
+        return best;
+    };
 
     // === Per vertex of the mesh: its patch (the flood fill that reached it first, else the
     // nearest such vertex's) and, where the patch came from its chart, (u, v) in [0, 1]².
@@ -1202,6 +1240,11 @@ LayoutQuadMesh extractQuadMesh(const TriangleMeshDomain& d, const QuadLayoutGrap
                 for (std::uint32_t c : surf.tri[f])
                     if (out.vertexPatch[c] == kNoIndex) out.vertexPatch[c] = out.vertexPatch[queue[h]], queue.push_back(c);
     }
+    // Where the chart gave no (u, v) (patches with a transfinite or Tutte grid, the faces along
+    // arcs), the grid of the vertex's patch does.
+    tbb::parallel_for(std::uint32_t(0), std::uint32_t(d.cellCount()), [&](std::uint32_t c) {
+        if (out.vertexPatch[c] != kNoIndex && out.vertexUV[c][0] < 0) out.vertexUV[c] = gridUV(grids[out.vertexPatch[c]], surf.at(c));
+    });
 
     // === Checks against the surface beneath
     for (const auto& q : qm.quads) {

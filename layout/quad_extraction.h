@@ -89,8 +89,10 @@ struct LayoutQuadMesh {
     /// Per mesh vertex: its patch (the patch whose faces between the arcs hold it, else the
     /// nearest such vertex's; kNoIndex only on a mesh without patches).
     std::vector<std::uint32_t> vertexPatch;
-    /// Per mesh vertex: (u, v) ∈ [0, 1]² in its patch (u along the patch's first arc) where the
-    /// patch's grid came from its chart, else (−1, −1).
+    /// Per mesh vertex: (u, v) ∈ [0, 1]² in its patch (u along the patch's first arc): from the
+    /// patch's chart where its grid came from it, else (transfinite or Tutte grids, and faces
+    /// along arcs) by inverting the bilinear map of the grid quad nearest to the vertex;
+    /// (−1, −1) only on a mesh without patches.
     std::vector<std::array<double, 2>> vertexUV;
 };
 

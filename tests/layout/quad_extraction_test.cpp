@@ -116,6 +116,25 @@ TEST(QuadExtraction, CubeGivesSixGridPatchesOnTheCube)
     }
     EXPECT_EQ(inwardQuads(x.mesh, [](const Vec3& m) { return m; }), 0u);
     EXPECT_NEAR(volume(x.mesh.positions, x.mesh.quads), 8.0, 0.02);
+    // Without a parameterisation every patch grid is transfinite, and every vertex reads its
+    // (u, v) from its patch's grid: on a side of the cube, its two other coordinates mapped
+    // affinely onto [0, 1]² (multiples of 1/8 at the mesh's lattice points). With 7 quads per
+    // side the mesh vertices lie inside grid quads, not on their corners.
+    o.quadSize = 2.0 / 7;
+    const LayoutQuadMesh x7 = extractQuadMesh(r.layout.domain(r.domain), r.layout.graph, r.layout.loops, {}, {}, nullptr, o);
+    EXPECT_EQ(x7.patchesFromParameterisation, 0u);
+    EXPECT_EQ(x7.mesh.quads.size(), 6u * 49u);
+    const TriangleMeshDomain& d = r.layout.domain(r.domain);
+    ASSERT_EQ(x7.vertexUV.size(), d.cellCount());
+    for (std::uint32_t c = 0; c < d.cellCount(); ++c) {
+        const auto uv = x7.vertexUV[c];
+        ASSERT_GE(uv[0], 0.0) << "vertex " << c;
+        ASSERT_GE(uv[1], 0.0) << "vertex " << c;
+        EXPECT_LE(uv[0], 1.0);
+        EXPECT_LE(uv[1], 1.0);
+        EXPECT_NEAR(uv[0] * 8, std::round(uv[0] * 8), 1e-6) << "vertex " << c;
+        EXPECT_NEAR(uv[1] * 8, std::round(uv[1] * 8), 1e-6) << "vertex " << c;
+    }
 }
 
 /// A torus: χ = 0, closed and conforming, with few quads facing in (where long patches wrap

@@ -425,7 +425,7 @@ TEST(LayoutCli, ParamPlyGivesEveryVertexItsPatchAndCoordinates)
         EXPECT_NEAR(v.values[i] * 8, std::round(v.values[i] * 8), 1e-4);
     }
     EXPECT_EQ(byPatch.size(), 6u);
-    EXPECT_GT(withUV, g.vertexCount() / 2);
+    EXPECT_EQ(withUV, g.vertexCount()); // from the patch charts, and along the arcs from the quad grids
     for (const auto& [p, vs] : byPatch) {
         int axis = -1;
         for (int k = 0; k < 3 && axis < 0; ++k) {
