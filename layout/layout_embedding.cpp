@@ -564,9 +564,7 @@ LayoutEmbedding embedLayout(const TriangleMeshDomain& input, const CrossField& f
         // in the face before the crossing) decides the label.
         int label = -1;
         std::size_t at = 0;
-        const auto& lv = layout.loops[arc.loop].vertices;
-        std::vector<std::uint32_t> m4At(d.cellCount(), kNoIndex);
-        for (const LoopVertex& v : lv) m4At[v.cell] = v.m4Vertex;
+        const DualLoop& crossed = layout.loops[arc.loop];
         for (std::size_t i = 0; i + 1 < chain.size() && label < 0; ++i) {
             const std::uint32_t l = d.linkBetween(chain[i], chain[i + 1]);
             if (l == kNoIndex) continue;
@@ -575,8 +573,18 @@ LayoutEmbedding embedLayout(const TriangleMeshDomain& input, const CrossField& f
             for (std::uint32_t c : d.sampleCells(k.a))
                 if (d.sampleHasCell(k.b, c) && n < 2) e[n++] = c;
             if (n != 2 || !loopEdges[arc.loop].count({std::min(e[0], e[1]), std::max(e[0], e[1])})) continue;
+            // The loop's M4 vertex at e[0] on the pass along this edge: a loop that crosses
+            // itself passes e[0] twice, on sheets a quarter turn apart, and the other pass's
+            // vertex labels the arc the wrong way (3holes: loop 2's strip forced to zero width,
+            // 12 arcs of zero length).
+            std::uint32_t at0 = kNoIndex;
+            for (std::size_t j = 0; j < crossed.edgeCount() && at0 == kNoIndex; ++j) {
+                const LoopVertex &p = crossed.vertices[j], &q = crossed.edgeEnd(j);
+                if ((p.cell == e[0] && q.cell == e[1]) || (p.cell == e[1] && q.cell == e[0]))
+                    at0 = p.cell == e[0] ? p.m4Vertex : q.m4Vertex;
+            }
             for (int sheet = 0; sheet < 4 && label < 0; ++sheet)
-                if (m4.liftedCell(e[0], m4.liftedSample(chain[i], sheet)) == m4At[e[0]]) {
+                if (m4.liftedCell(e[0], m4.liftedSample(chain[i], sheet)) == at0) {
                     // The loop's direction there, against the guiding field's angle (re-solved
                     // angles move continuously, so the nearest quarter turn is the sheet's).
                     const double dirAngle = loopField.theta[chain[i]] + sheet * (M_PI / 2);

@@ -13,6 +13,8 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <map>
 #include <set>
@@ -107,4 +109,34 @@ TEST(LayoutEmbedding, SharedModels)
             EXPECT_GT(e.param.foldFreeSolves, 0);
         }
     }
+}
+
+/// A loop that crosses itself passes the crossing vertex twice, on M4 sheets a quarter turn
+/// apart. An arc crossing the loop next to that vertex takes its label from the pass it
+/// crosses; with the other pass's sheet it was labelled the wrong way, and on 3holes.off the
+/// strip of loop 2 (which crosses itself twice) was forced to zero width: 12 arcs of zero
+/// parametric length in the first solve, two patches collapsed to a point, 119 folds. Now no
+/// constrained arc is shorter than 5% of the median.
+TEST(LayoutEmbedding, ArcsAtASelfCrossingTakeTheLabelOfThePassTheyCross)
+{
+    const std::string dir = test::sharedDataDir();
+    if (dir.empty()) return;
+    const test::LayoutRun r(io::read(dir + "/clean/3holes.off"));
+    ASSERT_TRUE(r.layout.graph.validity.valid);
+    std::size_t selfCrossings = 0;
+    for (const LayoutPatch& p : r.layout.graph.patches) selfCrossings += p.loops[0] == p.loops[1];
+    ASSERT_GT(selfCrossings, 0u); // the case this is about
+    LayoutEmbeddingOptions o;
+    o.maxNodeSteps = 0; // the first solve, before nodes move
+    const LayoutEmbedding e = embedLayout(r.domain, r.field, r.report.nodes, r.layout, o);
+    std::vector<double> len;
+    for (const Vec2& x : e.param.constraintDelta) len.push_back(std::abs(x[1]));
+    ASSERT_GT(len.size(), 50u);
+    std::vector<double> sorted = len;
+    std::sort(sorted.begin(), sorted.end());
+    const double median = sorted[sorted.size() / 2];
+    std::printf("3holes: %zu self-crossing patches, shortest arc %.3g of median %.3g, %zu folds\n", selfCrossings,
+                sorted.front(), median, e.quality.folds);
+    EXPECT_GT(sorted.front(), 0.05 * median);
+    EXPECT_LT(e.quality.folds, 60u);
 }
