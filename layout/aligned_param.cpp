@@ -669,7 +669,7 @@ AlignedParam computeAlignedParam(const TriangleMeshDomain& d, const CrossField& 
                 const double eps = opts.foldFreeMinStretch * opts.scale;
                 qp.determinants.push_back({reduced(a), reduced(b), reduced(c), reduced(dd), eps * eps});
             }
-            const geodesy::detail::QuadraticProgramResult res = geodesy::detail::solveQuadraticProgram(qp, opts.foldFreeMaxIterations);
+            const geodesy::detail::QuadraticProgramResult res = geodesy::detail::solveQuadraticProgram(qp, 100);
             ++out.foldFreeSolves;
             out.orientationConstrainedFaces = std::size_t(std::count(constrained.begin(), constrained.end(), 1));
             // A failed solve (constraints that cannot all hold) is not used: stiffening follows.

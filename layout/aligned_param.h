@@ -73,10 +73,6 @@ struct AlignedParamOptions {
     /// The constrained solve is tried only when at most this fraction of the faces fold.
     double foldFreeMaxFraction = 0.05;
     double foldFreeMinStretch = 0.3; ///< ε as a fraction of scale
-    /// Ipopt iterations per constrained solve. On the shared models every solve that succeeded
-    /// took 9–12 iterations; every failed one ran to the former cap of 100 (spot 33 s, the
-    /// bunny scan about 400 s, for nothing), so a failure is declared after 30.
-    int foldFreeMaxIterations = 30;
     /// Stiffening rounds after the constrained solve where folds remain (e.g. the constraints
     /// could not all be met): the weight of folded faces and their rings doubles per round.
     int stiffeningRounds = 10;
