@@ -232,47 +232,13 @@ void moveIndexAlong(const TriangleMeshDomain& d, const std::vector<CellStep>& pa
 
 /// Shortest chain of cells from @p from to @p to through edges both of whose faces lie in
 /// region @p region (so the period-jump edits along it stay inside the region and cross no
-/// loop); empty if there is none. Dijkstra on vertex distances, ties by cell order.
+/// loop); empty if there is none.
 std::vector<CellStep> regionCellPath(const TriangleMeshDomain& d, const std::vector<std::uint32_t>& sampleRegion,
                                      std::uint32_t region, std::uint32_t from, std::uint32_t to)
 {
-    const std::size_t nc = d.cellCount();
-    if (from == to || from >= nc || to >= nc) return {};
-    std::vector<std::vector<CellStep>> adj(nc);
-    for (std::uint32_t l = 0; l < d.linkCount(); ++l) {
-        const DomainLink& k = d.link(l);
-        if (sampleRegion[k.a] != region || sampleRegion[k.b] != region) continue;
-        if (k.cells[0] == kNoIndex || k.cells[1] == kNoIndex) continue;
-        adj[k.cells[0]].push_back({l, true});
-        adj[k.cells[1]].push_back({l, false});
-    }
-    std::vector<double> dist(nc, std::numeric_limits<double>::infinity());
-    std::vector<CellStep> via(nc);
-    using Item = std::pair<double, std::uint32_t>;
-    std::priority_queue<Item, std::vector<Item>, std::greater<Item>> heap;
-    dist[from] = 0;
-    heap.push({0.0, from});
-    while (!heap.empty()) {
-        const auto [du, u] = heap.top();
-        heap.pop();
-        if (du > dist[u]) continue;
-        if (u == to) break;
-        for (const CellStep& st : adj[u]) {
-            const auto& c = d.link(st.link).cells;
-            const std::uint32_t v = st.forward ? c[1] : c[0];
-            const double dv = du + layout::detail::norm(layout::detail::sub(d.cell(v).position, d.cell(u).position));
-            if (dv < dist[v]) dist[v] = dv, via[v] = st, heap.push({dv, v});
-        }
-    }
-    if (!std::isfinite(dist[to])) return {};
-    std::vector<CellStep> path;
-    for (std::uint32_t c = to; c != from;) {
-        path.push_back(via[c]);
-        const auto& cells = d.link(via[c].link).cells;
-        c = via[c].forward ? cells[0] : cells[1];
-    }
-    std::reverse(path.begin(), path.end());
-    return path;
+    return d.cellPath(from, to, [&](std::uint32_t l) {
+        return sampleRegion[d.link(l).a] == region && sampleRegion[d.link(l).b] == region;
+    });
 }
 
 using Clock = std::chrono::steady_clock;

@@ -52,8 +52,9 @@ namespace {
 
 /// Dijkstra over cells; cells are adjacent when a link has both of them. Returns distances
 /// and, per cell, the link step that reached it (for path extraction).
-void cellDijkstra(const SurfaceDomain& d, const std::vector<std::uint32_t>& sources,
-                  std::uint32_t stopAt, std::vector<double>& dist, std::vector<CellStep>& via)
+void cellDijkstra(const SurfaceDomain& d, const std::vector<std::uint32_t>& sources, std::uint32_t stopAt,
+                  const std::function<bool(std::uint32_t)>& allowLink, std::vector<double>& dist,
+                  std::vector<CellStep>& via)
 {
     const std::size_t nc = d.cellCount();
     dist.assign(nc, std::numeric_limits<double>::infinity());
@@ -62,7 +63,7 @@ void cellDijkstra(const SurfaceDomain& d, const std::vector<std::uint32_t>& sour
     std::vector<std::uint32_t> offs(nc + 1, 0);
     for (std::uint32_t l = 0; l < d.linkCount(); ++l) {
         const auto& c = d.link(l).cells;
-        if (c[0] == kNoIndex || c[1] == kNoIndex) continue;
+        if (c[0] == kNoIndex || c[1] == kNoIndex || (allowLink && !allowLink(l))) continue;
         ++offs[c[0] + 1];
         ++offs[c[1] + 1];
     }
@@ -71,7 +72,7 @@ void cellDijkstra(const SurfaceDomain& d, const std::vector<std::uint32_t>& sour
     std::vector<std::uint32_t> fill(offs.begin(), offs.end() - 1);
     for (std::uint32_t l = 0; l < d.linkCount(); ++l) {
         const auto& c = d.link(l).cells;
-        if (c[0] == kNoIndex || c[1] == kNoIndex) continue;
+        if (c[0] == kNoIndex || c[1] == kNoIndex || (allowLink && !allowLink(l))) continue;
         adj[fill[c[0]]++] = CellStep{l, true};
         adj[fill[c[1]]++] = CellStep{l, false};
     }
@@ -106,16 +107,17 @@ std::vector<double> SurfaceDomain::cellDistances(const std::vector<std::uint32_t
 {
     std::vector<double> dist;
     std::vector<CellStep> via;
-    cellDijkstra(*this, sources, kNoIndex, dist, via);
+    cellDijkstra(*this, sources, kNoIndex, {}, dist, via);
     return dist;
 }
 
-std::vector<CellStep> SurfaceDomain::cellPath(std::uint32_t from, std::uint32_t to) const
+std::vector<CellStep> SurfaceDomain::cellPath(std::uint32_t from, std::uint32_t to,
+                                              const std::function<bool(std::uint32_t)>& allowLink) const
 {
     if (from == to || from >= cellCount() || to >= cellCount()) return {};
     std::vector<double> dist;
     std::vector<CellStep> via;
-    cellDijkstra(*this, {from}, to, dist, via);
+    cellDijkstra(*this, {from}, to, allowLink, dist, via);
     if (!std::isfinite(dist[to])) return {};
     std::vector<CellStep> path;
     for (std::uint32_t c = to; c != from;) {

@@ -20,6 +20,7 @@
 
 #include <array>
 #include <cstdint>
+#include <functional>
 #include <limits>
 #include <vector>
 
@@ -129,8 +130,10 @@ public:
     virtual std::vector<double> cellDistances(const std::vector<std::uint32_t>& sources) const;
     /// @brief Shortest chain of cells from @p from to @p to, as the links crossed between
     /// consecutive cells; `forward` is true when the step goes from cells[0] to cells[1] of the
-    /// link. Empty if @p from == @p to or @p to is unreachable.
-    std::vector<CellStep> cellPath(std::uint32_t from, std::uint32_t to) const;
+    /// link. Empty if @p from == @p to or @p to is unreachable. With @p allowLink, only links
+    /// it accepts are crossed (e.g. those inside one layout region).
+    std::vector<CellStep> cellPath(std::uint32_t from, std::uint32_t to,
+                                   const std::function<bool(std::uint32_t link)>& allowLink = {}) const;
     /// @}
 };
 
