@@ -669,16 +669,56 @@ AlignedParam computeAlignedParam(const TriangleMeshDomain& d, const CrossField& 
                 const double eps = opts.foldFreeMinStretch * opts.scale;
                 qp.determinants.push_back({reduced(a), reduced(b), reduced(c), reduced(dd), eps * eps});
             }
-            const geodesy::detail::QuadraticProgramResult res = geodesy::detail::solveQuadraticProgram(qp, 100);
+            if (opts.foldFreeSlackWeight > 0) {
+                // Elastic constraints: where they cannot all hold (or Ipopt cannot find a point
+                // where they do) the solve still ends in a map with fewer folds.
+                double area = 0;
+                std::size_t n = 0;
+                for (std::uint32_t s = 0; s < S; ++s)
+                    if (constrained[s] && flat[s].area > 0) area += flat[s].area, ++n;
+                const double w = opts.foldFreeSlackWeight * area / double(std::max<std::size_t>(n, 1));
+                for (auto& det : qp.determinants) det.slackWeight = w;
+            }
+            // Ipopt's iterates are watched: the one with the fewest folds is kept, and the solve
+            // ends once foldFreePatience iterations have not improved on it (the first iterates
+            // may fold more than the start: the interior point method moves off it first).
+            const auto foldsOf = [&](const double* z) {
+                const Eigen::VectorXd full = M * Eigen::Map<const Eigen::VectorXd>(z, Eigen::Index(F));
+                std::size_t n = 0;
+                for (std::uint32_t s = 0; s < S; ++s) {
+                    const std::uint32_t* k = &copyOf[3 * s];
+                    const double u0 = full(2 * k[0]), v0 = full(2 * k[0] + 1);
+                    n += !((full(2 * k[1]) - u0) * (full(2 * k[2] + 1) - v0) -
+                               (full(2 * k[1] + 1) - v0) * (full(2 * k[2]) - u0) > 0);
+                }
+                return n;
+            };
+            std::size_t bestFolds = std::numeric_limits<std::size_t>::max();
+            int bestIteration = 0;
+            std::vector<double> bestX;
+            const auto monitor = [&](int iteration, const double* z) {
+                const std::size_t n = foldsOf(z);
+                if (n < bestFolds) {
+                    bestFolds = n;
+                    bestIteration = iteration;
+                    bestX.assign(z, z + F);
+                }
+                return iteration - bestIteration < opts.foldFreePatience;
+            };
+            const geodesy::detail::QuadraticProgramResult res =
+                geodesy::detail::solveQuadraticProgram(qp, opts.foldFreeMaxIterations, 1e-9, monitor);
             ++out.foldFreeSolves;
+            out.foldFreeIterations += res.iterations;
             out.orientationConstrainedFaces = std::size_t(std::count(constrained.begin(), constrained.end(), 1));
-            // A failed solve (constraints that cannot all hold) is not used: stiffening follows.
-            if (res.x.size() != F || !res.succeeded) break;
-            const Eigen::VectorXd candidate = Eigen::Map<const Eigen::VectorXd>(res.x.data(), Eigen::Index(F));
+            // The last iterate unless an earlier one folds less; a round that removes no fold ends
+            // the constrained solves (stiffening follows).
+            if (res.x.size() == F && foldsOf(res.x.data()) <= bestFolds) bestX = res.x;
+            if (bestX.size() != F) break;
+            const Eigen::VectorXd candidate = Eigen::Map<const Eigen::VectorXd>(bestX.data(), Eigen::Index(F));
             const std::vector<char> before = folded;
             const AlignedParam keep = out;
             readBack(candidate);
-            if (out.folds > keep.folds) { // the solver gave up in a worse state: keep the previous map
+            if (out.folds >= keep.folds) {
                 out = keep;
                 folded = before;
                 break;

@@ -65,14 +65,23 @@ struct AlignedParamOptions {
     /// Fold-free last solve (6.5.3, "Ipopt with orientation constraints"): if the map folds
     /// faces, minimise (6.1) again subject to det [∇u; ∇v] ≥ ε² on the folded faces and the faces
     /// round their vertices, growing the set while new folds appear, at most foldFreeRounds times.
+    /// A round's map is kept only if it folds fewer faces than the one before.
     bool foldFree = false;
-    int foldFreeRounds = 2;
+    int foldFreeRounds = 5;
     /// Rings of faces round the constrained ones whose unknowns the constrained solve may move
     /// (the rest of the map is held).
     int foldFreeRings = 4;
     /// The constrained solve is tried only when at most this fraction of the faces fold.
     double foldFreeMaxFraction = 0.05;
     double foldFreeMinStretch = 0.3; ///< ε as a fraction of scale
+    /// > 0: the orientation constraints are elastic, a violation s costing this weight times the
+    /// mean area of the constrained faces times s (0: hard constraints, and a solve that cannot
+    /// meet them all is discarded).
+    double foldFreeSlackWeight = 100;
+    /// Ipopt iterations per constrained solve, and how many may pass without an iterate that
+    /// folds fewer faces before the solve stops.
+    int foldFreeMaxIterations = 100;
+    int foldFreePatience = 40;
     /// Stiffening rounds after the constrained solve where folds remain (e.g. the constraints
     /// could not all be met): the weight of folded faces and their rings doubles per round.
     int stiffeningRounds = 10;
@@ -94,6 +103,7 @@ struct AlignedParam {
     std::size_t foldsWithoutOrientationConstraints = 0; ///< folds of the plain least-squares map
     std::size_t orientationConstrainedFaces = 0;
     int foldFreeSolves = 0, stiffeningSolves = 0;
+    int foldFreeIterations = 0; ///< Ipopt iterations over all constrained solves
     std::size_t unknowns = 0, freeUnknowns = 0;
     std::size_t constraints = 0, redundantConstraints = 0;
     /// Boundary edges made iso-lines (AlignedParamOptions::alignBoundary), and boundary edges

@@ -75,6 +75,7 @@ quadcrust_add_test(geodesy_crust_distance_test SOURCES geodesy/crust_distance_te
 quadcrust_add_test(geodesy_crust_sweep_test SOURCES geodesy/crust_sweep_test.cpp LIBS quadcrust::geodesy)
 quadcrust_add_test(geodesy_crust_path_test SOURCES geodesy/crust_path_test.cpp LIBS quadcrust::geodesy nlohmann_json::nlohmann_json)
 quadcrust_add_test(geodesy_parameterization_test SOURCES geodesy/parameterization_test.cpp LIBS quadcrust::geodesy)
+quadcrust_add_test(geodesy_quadratic_program_test SOURCES geodesy/quadratic_program_test.cpp LIBS quadcrust::geodesy)
 quadcrust_add_test(geodesy_distance_cli_test SOURCES geodesy/distance_cli_test.cpp LIBS quadcrust::io nlohmann_json::nlohmann_json)
 # --- tools
 quadcrust_add_test(tools_info_shared_data_test SOURCES tools/info_shared_data_test.cpp LIBS nlohmann_json::nlohmann_json)

@@ -4,6 +4,10 @@
 #include "geodesy/detail/quadratic_program.h"
 
 #include <IpIpoptApplication.hpp>
+#include <IpIpoptCalculatedQuantities.hpp>
+#include <IpIpoptData.hpp>
+#include <IpOrigIpoptNLP.hpp>
+#include <IpTNLPAdapter.hpp>
 #include <IpSolveStatistics.hpp>
 #include <IpTNLP.hpp>
 
@@ -70,13 +74,20 @@ public:
         mLinearNnz = qp.cols.size();
         mNnzJac = mLinearNnz;
         for (const Det& d : mDets) mNnzJac += d.vars.size();
+        // Slacks of elastic determinants follow the program's variables.
+        for (std::size_t i = 0; i < qp.determinants.size(); ++i)
+            if (qp.determinants[i].slackWeight > 0) {
+                mDets[i].slack = std::uint32_t(qp.variables + mSlackOf.size());
+                mSlackOf.push_back(i);
+                ++mNnzJac;
+            }
     }
     QuadraticProgramResult result;
 
     bool get_nlp_info(Ipopt::Index& n, Ipopt::Index& m, Ipopt::Index& nnzJac, Ipopt::Index& nnzH,
                       IndexStyleEnum& style) override
     {
-        n = Ipopt::Index(mQp.variables);
+        n = Ipopt::Index(mQp.variables + mSlackOf.size());
         m = Ipopt::Index(mQp.lower.size() + mQp.determinants.size());
         nnzJac = Ipopt::Index(mNnzJac);
         nnzH = Ipopt::Index(mHVal.size());
@@ -86,10 +97,11 @@ public:
     bool get_bounds_info(Ipopt::Index n, Ipopt::Number* xl, Ipopt::Number* xu, Ipopt::Index m, Ipopt::Number* gl,
                          Ipopt::Number* gu) override
     {
-        for (Ipopt::Index i = 0; i < n; ++i) {
+        for (Ipopt::Index i = 0; i < Ipopt::Index(mQp.variables); ++i) {
             xl[i] = mQp.xl.empty() ? -2e19 : mQp.xl[std::size_t(i)];
             xu[i] = mQp.xu.empty() ? 2e19 : mQp.xu[std::size_t(i)];
         }
+        for (Ipopt::Index i = Ipopt::Index(mQp.variables); i < n; ++i) xl[i] = 0, xu[i] = 2e19;
         for (Ipopt::Index r = 0; r < m; ++r) {
             const std::size_t i = std::size_t(r);
             gl[r] = i < mQp.lower.size() ? mQp.lower[i] : mQp.determinants[i - mQp.lower.size()].lower;
@@ -100,21 +112,34 @@ public:
     bool get_starting_point(Ipopt::Index n, bool initX, Ipopt::Number* x, bool, Ipopt::Number*, Ipopt::Number*,
                             Ipopt::Index, bool, Ipopt::Number*) override
     {
-        if (initX)
-            for (Ipopt::Index i = 0; i < n; ++i) x[i] = mQp.start.empty() ? 0 : mQp.start[std::size_t(i)];
+        if (!initX) return true;
+        const std::size_t nv = mQp.variables;
+        for (std::size_t i = 0; i < nv; ++i) x[i] = mQp.start.empty() ? 0 : mQp.start[i];
+        // Each slack starts where its constraint holds at the starting point.
+        for (std::size_t k = 0; k < mSlackOf.size(); ++k) {
+            const std::size_t i = mSlackOf[k];
+            const auto f = forms(mDets[i], x);
+            x[nv + k] = std::max(0.0, mQp.determinants[i].lower - (f[0] * f[3] - f[1] * f[2]));
+        }
+        (void)n;
         return true;
     }
     bool eval_f(Ipopt::Index n, const Ipopt::Number* x, bool, Ipopt::Number& f) override
     {
         f = 0;
-        for (Ipopt::Index i = 0; i < n; ++i) f += mQp.c[std::size_t(i)] * x[i];
+        for (Ipopt::Index i = 0; i < Ipopt::Index(mQp.variables); ++i) f += mQp.c[std::size_t(i)] * x[i];
+        for (std::size_t k = 0; k < mSlackOf.size(); ++k)
+            f += mQp.determinants[mSlackOf[k]].slackWeight * x[mQp.variables + k];
+        (void)n;
         for (std::size_t k = 0; k < mObjH.size(); ++k)
             f += (mHRow[k] == mHCol[k] ? 0.5 : 1.0) * mObjH[k] * x[mHRow[k]] * x[mHCol[k]];
         return true;
     }
-    bool eval_grad_f(Ipopt::Index n, const Ipopt::Number* x, bool, Ipopt::Number* g) override
+    bool eval_grad_f(Ipopt::Index, const Ipopt::Number* x, bool, Ipopt::Number* g) override
     {
-        for (Ipopt::Index i = 0; i < n; ++i) g[i] = mQp.c[std::size_t(i)];
+        for (Ipopt::Index i = 0; i < Ipopt::Index(mQp.variables); ++i) g[i] = mQp.c[std::size_t(i)];
+        for (std::size_t k = 0; k < mSlackOf.size(); ++k)
+            g[mQp.variables + k] = mQp.determinants[mSlackOf[k]].slackWeight;
         for (std::size_t k = 0; k < mObjH.size(); ++k) {
             g[mHRow[k]] += mObjH[k] * x[mHCol[k]];
             if (mHRow[k] != mHCol[k]) g[mHCol[k]] += mObjH[k] * x[mHRow[k]];
@@ -131,7 +156,7 @@ public:
         }
         for (std::size_t i = 0; i < mDets.size(); ++i) {
             const auto f = forms(mDets[i], x);
-            g[lin + i] = f[0] * f[3] - f[1] * f[2];
+            g[lin + i] = f[0] * f[3] - f[1] * f[2] + (mDets[i].slack ? x[mDets[i].slack] : 0.0);
         }
         return true;
     }
@@ -161,9 +186,33 @@ public:
                     cols[k] = Ipopt::Index(dd.vars[j]);
                 }
             }
+            if (dd.slack) {
+                if (values) values[k] = 1;
+                else {
+                    rows[k] = Ipopt::Index(lin + i);
+                    cols[k] = Ipopt::Index(dd.slack);
+                }
+                ++k;
+            }
         }
         return true;
     }
+    bool intermediate_callback(Ipopt::AlgorithmMode mode, Ipopt::Index iter, Ipopt::Number, Ipopt::Number,
+                               Ipopt::Number, Ipopt::Number, Ipopt::Number, Ipopt::Number, Ipopt::Number,
+                               Ipopt::Number, Ipopt::Index, const Ipopt::IpoptData* data,
+                               Ipopt::IpoptCalculatedQuantities* cq) override
+    {
+        if (!mMonitor || mode != Ipopt::RegularMode || !data || !cq) return true;
+        // Ipopt 3.11 has no TNLP::get_curr_iterate: the iterate is read through the adapter,
+        // which also puts back the variables it removed as fixed.
+        auto* orig = dynamic_cast<Ipopt::OrigIpoptNLP*>(Ipopt::GetRawPtr(cq->GetIpoptNLP()));
+        auto* adapter = orig ? dynamic_cast<Ipopt::TNLPAdapter*>(Ipopt::GetRawPtr(orig->nlp())) : nullptr;
+        if (!adapter || !Ipopt::IsValid(data->curr())) return true;
+        mIterate.resize(mQp.variables + mSlackOf.size());
+        adapter->ResortX(*data->curr()->x(), mIterate.data());
+        return mMonitor(int(iter), mIterate.data());
+    }
+    IterateMonitor mMonitor;
     bool eval_h(Ipopt::Index, const Ipopt::Number*, bool, Ipopt::Number objFactor, Ipopt::Index,
                 const Ipopt::Number* lambda, bool, Ipopt::Index, Ipopt::Index* rows, Ipopt::Index* cols,
                 Ipopt::Number* values) override
@@ -187,7 +236,9 @@ public:
                            Ipopt::Number, const Ipopt::IpoptData*, Ipopt::IpoptCalculatedQuantities*) override
     {
         result.succeeded = status == Ipopt::SUCCESS || status == Ipopt::STOP_AT_ACCEPTABLE_POINT;
-        result.x.assign(x, x + n);
+        result.stopped = status == Ipopt::USER_REQUESTED_STOP;
+        result.x.assign(x, x + mQp.variables);
+        result.slack.assign(x + mQp.variables, x + n);
     }
 
 private:
@@ -196,7 +247,10 @@ private:
         std::vector<std::array<double, 4>> coef; ///< per variable: its weight in a, b, c, d
         std::vector<std::size_t> hSlot;
         std::vector<double> hVal;
+        std::uint32_t slack = 0; ///< the slack's index (0: a hard constraint; index 0 is never a slack)
     };
+    std::vector<std::size_t> mSlackOf; ///< per slack, its determinant
+    std::vector<double> mIterate;
     static std::array<double, 4> forms(const Det& dd, const Ipopt::Number* x)
     {
         std::array<double, 4> f{};
@@ -213,9 +267,11 @@ private:
 
 } // namespace
 
-QuadraticProgramResult solveQuadraticProgram(const QuadraticProgram& qp, int maxIterations, double tolerance)
+QuadraticProgramResult solveQuadraticProgram(const QuadraticProgram& qp, int maxIterations, double tolerance,
+                                             const IterateMonitor& monitor)
 {
     Ipopt::SmartPtr<QpProblem> problem = new QpProblem(qp);
+    problem->mMonitor = monitor;
     Ipopt::SmartPtr<Ipopt::IpoptApplication> app = IpoptApplicationFactory();
     app->Options()->SetIntegerValue("print_level", 0);
     app->Options()->SetStringValue("sb", "yes");

@@ -9,6 +9,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <functional>
 #include <limits>
 #include <vector>
 
@@ -37,6 +38,10 @@ struct QuadraticProgram {
     struct Determinant {
         Form a, b, c, d;
         double lower = 0;
+        /// > 0: an elastic constraint det + s ≥ lower with a slack s ≥ 0 that costs slackWeight·s
+        /// in the objective (an exact penalty: s = 0 where the multiplier stays below the weight),
+        /// so the program stays feasible where the hard constraints cannot all hold.
+        double slackWeight = 0;
     };
     std::vector<Determinant> determinants;
 
@@ -45,12 +50,19 @@ struct QuadraticProgram {
 };
 
 struct QuadraticProgramResult {
-    std::vector<double> x;
+    std::vector<double> x;       ///< the program's variables (slacks left out)
+    std::vector<double> slack;   ///< per elastic determinant, in order
     bool succeeded = false; ///< Ipopt reported success (or an acceptable point)
     int iterations = 0;
+    bool stopped = false;   ///< the monitor ended the solve
 };
 
+/// @brief Called after each regular iteration with its number and the iterate (the program's
+/// variables, then the slacks); returning false ends the solve (QuadraticProgramResult::stopped).
+using IterateMonitor = std::function<bool(int, const double*)>;
+
 /// @brief Solves the program with Ipopt's interior point method (exact constant Hessian).
-QuadraticProgramResult solveQuadraticProgram(const QuadraticProgram& qp, int maxIterations = 500, double tolerance = 1e-9);
+QuadraticProgramResult solveQuadraticProgram(const QuadraticProgram& qp, int maxIterations = 500, double tolerance = 1e-9,
+                                             const IterateMonitor& monitor = {});
 
 } // namespace quadcrust::geodesy::detail

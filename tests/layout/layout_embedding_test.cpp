@@ -140,3 +140,30 @@ TEST(LayoutEmbedding, ArcsAtASelfCrossingTakeTheLabelOfThePassTheyCross)
     EXPECT_GT(sorted.front(), 0.05 * median);
     EXPECT_LT(e.quality.folds, 60u);
 }
+
+/// Ipopt seldom finds a point where every orientation constraint of the last solve holds: on
+/// fertility.off and 3holes.off it ran to its iteration limit and the map kept all its folds
+/// (38 and 31). Now the iterate that folds least is kept, and with elastic constraints the
+/// program stays solvable where the constraints cannot all hold: fertility keeps 11 folds, 24
+/// with hard constraints.
+TEST(LayoutEmbedding, ElasticOrientationConstraintsRemoveMoreFoldsThanHardOnes)
+{
+    const std::string dir = test::sharedDataDir();
+    if (dir.empty()) return;
+    const test::LayoutRun r(io::read(dir + "/clean/fertility.off"));
+    ASSERT_TRUE(r.layout.graph.validity.valid);
+    LayoutEmbeddingOptions hard;
+    hard.param.foldFreeSlackWeight = 0;
+    const LayoutEmbedding h = embedLayout(r.domain, r.field, r.report.nodes, r.layout, hard);
+    const LayoutEmbedding e = embedLayout(r.domain, r.field, r.report.nodes, r.layout, LayoutEmbeddingOptions{});
+    std::printf("fertility: %zu folds without orientation constraints, %zu with hard ones, %zu with elastic ones "
+                "(%d solves, %d Ipopt iterations)\n",
+                e.foldsWithoutConstraints, h.quality.folds, e.quality.folds, e.param.foldFreeSolves,
+                e.param.foldFreeIterations);
+    EXPECT_EQ(h.foldsWithoutConstraints, e.foldsWithoutConstraints); // the same map until the last solve
+    ASSERT_GT(e.foldsWithoutConstraints, 20u);
+    EXPECT_LT(h.quality.folds, h.foldsWithoutConstraints);
+    EXPECT_LT(e.quality.folds, h.quality.folds);
+    EXPECT_LE(e.quality.folds * 2, e.foldsWithoutConstraints);
+    EXPECT_GT(e.param.foldFreeSolves, 0);
+}
