@@ -3,7 +3,7 @@ BUILD_DIR ?= build
 JOBS ?= $(shell nproc 2>/dev/null || echo 2)
 CMAKE_FLAGS ?= -DCMAKE_BUILD_TYPE=Release
 
-.PHONY: all deps configure build demo test bench bench-geodesy bench-layout sanitize fuzz clean
+.PHONY: all deps configure build demo test bench bench-geodesy bench-layout sanitize sanitize-ci fuzz clean
 SECONDS ?= 60
 
 all: build
@@ -48,9 +48,25 @@ sanitize: deps
 	@ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 \
 	  ctest --test-dir build-sanitize --output-on-failure -j $(JOBS)
 
+# The part of `make sanitize` that CI runs (minutes, not an hour): the tests of what reads
+# untrusted files under ASan + UBSan at -O1 — every io test (the readers, and the inputs past
+# fuzz runs broke: io_fuzz_regressions_test) and the .vdb crust reader's (voxel_crust_io_test,
+# voxel_crust_vdb_regressions_test). Only those tests and the libraries they link are built: no
+# CLI, geodesy or layout. SANITIZE_TESTS chooses other test targets (a regex on their names,
+# e.g. '^(io|voxel)_' for every voxel test too, which adds their slow brute-force checks);
+# tests that run the CLI need `make sanitize`.
+SANITIZE_TESTS ?= ^(io_.*|voxel_crust_io_test|voxel_crust_vdb_regressions_test)$$
+SANITIZE_CI_DIR ?= build-sanitize-ci
+sanitize-ci: deps
+	@cmake -S . -B $(SANITIZE_CI_DIR) -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG" \
+	  -DQUADCRUST_BUILD_BENCHMARKS=OFF -DQUADCRUST_SANITIZE=address,undefined -DQUADCRUST_TESTS='$(SANITIZE_TESTS)' >/dev/null
+	@cmake --build $(SANITIZE_CI_DIR) -j $(JOBS) --target quadcrust_tests
+	@ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 \
+	  ctest --test-dir $(SANITIZE_CI_DIR) --output-on-failure -j $(JOBS)
+
 # Every reader's libFuzzer harness for SECONDS seconds each (clang).
 fuzz: deps
 	@scripts/fuzz.sh $(SECONDS)
 
 clean:
-	@rm -rf $(BUILD_DIR) build-sanitize build-fuzz
+	@rm -rf $(BUILD_DIR) build-sanitize build-sanitize-ci build-fuzz

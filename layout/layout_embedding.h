@@ -144,6 +144,18 @@ std::uint32_t proposeBoundaryNodeMove(const TriangleMeshDomain& d, const Aligned
                                       const std::vector<std::uint32_t>& allowed);
 } // namespace detail
 
+/// @brief Estimated peak bytes of embedLayout() beyond what the process holds when it starts,
+/// for a layout on @p faces faces (those of DualLoopLayout::domain(), refined or not).
+///
+/// Measured, not derived: stage 3's peak resident size above the resident size at its start
+/// (`layout` with the peak reset there) was 0.15–4 KiB per face on joint_42k, fertility, block,
+/// bunny_libigl and spot, but 49 KiB per face on casting, where MUMPS' factorisation of the
+/// fold-free Ipopt program (AlignedParamOptions::foldFree) takes it. Whether and how large that
+/// program is depends on where the map folds, which is not known before the solves, so the
+/// estimate is casting's rate with a seventh to spare: 56 KiB per face, many times the use on
+/// meshes that fold little.
+std::uint64_t estimateEmbeddingBytes(std::size_t faces);
+
 /// @brief Parameterises a valid dual loop layout (from buildDualLoopLayout on @p input and
 /// @p field, with @p field's curvature for the quality measures).
 /// @throw InputError if the layout is not valid or a fixed node id is not one of its nodes;

@@ -9,7 +9,15 @@ target_compile_definitions(quadcrust_test_support PRIVATE
   QUADCRUST_SHARED_DATA="${QUADCRUST_SHARED_DATA}"
   QUADCRUST_CLI="$<TARGET_FILE:quadcrust>")
 target_link_libraries(quadcrust_test_support PUBLIC GTest::gtest quadcrust::io nlohmann_json::nlohmann_json PRIVATE quadcrust_warnings)
-add_dependencies(quadcrust_test_support quadcrust)
+
+# A part of the suite: only the test targets whose name matches this regex are built (target
+# quadcrust_tests) and registered with ctest; empty = all. A part builds without the CLI, so it
+# is for tests that do not run `quadcrust` (make sanitize-ci: the readers and the .vdb crust reader).
+set(QUADCRUST_TESTS "" CACHE STRING "Regex of the test targets to build and run (empty: all)")
+add_custom_target(quadcrust_tests)
+if(NOT QUADCRUST_TESTS)
+  add_dependencies(quadcrust_test_support quadcrust)
+endif()
 
 # quadcrust_add_test(NAME SOURCES... LIBS ...)
 function(quadcrust_add_test name)
@@ -17,6 +25,11 @@ function(quadcrust_add_test name)
   add_executable(${name} ${T_SOURCES})
   target_link_libraries(${name} PRIVATE quadcrust_test_support GTest::gtest_main ${T_LIBS} quadcrust_warnings)
   set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
+  if(QUADCRUST_TESTS AND NOT name MATCHES "${QUADCRUST_TESTS}")
+    set_target_properties(${name} PROPERTIES EXCLUDE_FROM_ALL ON) # defined for the settings below
+    return()
+  endif()
+  add_dependencies(quadcrust_tests ${name})
   gtest_discover_tests(${name} WORKING_DIRECTORY ${CMAKE_BINARY_DIR} DISCOVERY_TIMEOUT 60)
 endfunction()
 
@@ -85,6 +98,7 @@ quadcrust_add_test(tools_render_cli_test SOURCES tools/render_cli_test.cpp LIBS 
 quadcrust_add_test(tools_cli_test     SOURCES tools/cli_test.cpp LIBS nlohmann_json::nlohmann_json quadcrust::io)
 quadcrust_add_test(tools_layout_cli_test SOURCES tools/layout_cli_test.cpp LIBS nlohmann_json::nlohmann_json quadcrust::io)
 quadcrust_add_test(tools_layout_points_cli_test SOURCES tools/layout_points_cli_test.cpp LIBS nlohmann_json::nlohmann_json quadcrust::io)
+quadcrust_add_test(tools_layout_memory_budget_cli_test SOURCES tools/layout_memory_budget_cli_test.cpp LIBS quadcrust::io)
 
 if(QUADCRUST_BUILD_BENCHMARKS)
   add_subdirectory(bench)

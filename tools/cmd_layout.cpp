@@ -492,6 +492,21 @@ void runLayout(Context& ctx, const LayoutArgs& a, const std::string& fixNodesFil
     // === Stage 3: guiding field and the constrained parameterisation.
     const bool embed = a.stage == "embedding" && g.validity.valid;
     layout::LayoutEmbedding emb;
+    if (embed && budget != 0) {
+        // Stage 3 against the same budget, from what the process holds now: stage 2's coverings
+        // and loop search are freed by then, its layout and the stage-1 field are not.
+        const std::uint64_t held = residentMemoryBytes();
+        const std::uint64_t est = layout::estimateEmbeddingBytes(ld.sampleCount());
+        if (held + est > budget) {
+            const std::string need = "stage 3 needs at least " + formatMemorySize(held + est) +
+                                     " (the parameterisation on " + std::to_string(ld.sampleCount()) +
+                                     " faces needs about " + std::to_string(est >> 20) + " MiB)";
+            if (a.memoryBudget.empty())
+                throw RuntimeError(a.input, "layout: " + need + ", more than the " + formatMemorySize(budget) +
+                                                " of this machine (--memory-budget overrides)");
+            throw CLI::ValidationError("--memory-budget", a.memoryBudget + " is too small for " + a.input + ": " + need);
+        }
+    }
     if (embed) {
         ctx.note("parameterising the layout");
         layout::LayoutEmbeddingOptions eo;
@@ -758,9 +773,9 @@ void addLayoutCommand(CLI::App& app, Context& ctx)
                     "diagonal, or auto (twice the point spacing); default: 3% of the diagonal, for point\n"
                     "clouds at least twice their spacing");
     cmd->add_option("--memory-budget", a->memoryBudget,
-                    "Peak memory allowed (e.g. 4G; default: the machine's memory): the crust build and\n"
-                    "stage 2 are refused (exit 2) before their big allocations if their estimate exceeds it,\n"
-                    "and a refinement of a coarse mesh is skipped if it would not fit");
+                    "Peak memory allowed (e.g. 4G; default: the machine's memory): the crust build,\n"
+                    "stage 2 and stage 3 are refused (exit 2) before their big allocations if their estimate\n"
+                    "exceeds it, and a refinement of a coarse mesh is skipped if it would not fit");
     cmd->add_option("--param", a->param,
                     "Stage 3: write the mesh with the parameterisation: .obj = per-corner texture coordinates\n"
                     "of the global map; .ply = per vertex its patch (`patch`) and (u, v) in [0,1]^2 in it\n"

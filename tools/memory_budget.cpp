@@ -78,4 +78,16 @@ std::uint64_t physicalMemoryBytes()
     return pages > 0 && size > 0 ? std::uint64_t(pages) * std::uint64_t(size) : 0;
 }
 
+std::uint64_t residentMemoryBytes()
+{
+    // /proc/self/statm: total program size, then resident pages.
+    std::FILE* f = std::fopen("/proc/self/statm", "r");
+    if (!f) return 0;
+    unsigned long long total = 0, resident = 0;
+    const bool ok = std::fscanf(f, "%llu %llu", &total, &resident) == 2;
+    std::fclose(f);
+    const long size = sysconf(_SC_PAGE_SIZE);
+    return ok && size > 0 ? std::uint64_t(resident) * std::uint64_t(size) : 0;
+}
+
 } // namespace quadcrust::tools

@@ -26,4 +26,9 @@ std::string formatMemorySize(std::uint64_t bytes);
 /// `--memory-budget`, so that they refuse instead of running out of memory.
 std::uint64_t physicalMemoryBytes();
 
+/// @brief Resident memory of this process now (bytes; 0 if unknown). Unlike the peak so far it
+/// leaves out what an earlier phase held and freed, so a later phase is checked against what
+/// the process holds when it starts (memory the allocator kept for reuse is still counted).
+std::uint64_t residentMemoryBytes();
+
 } // namespace quadcrust::tools
