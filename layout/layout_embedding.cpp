@@ -246,7 +246,7 @@ double since(Clock::time_point t) { return std::chrono::duration<double>(Clock::
 
 } // namespace
 
-std::uint64_t estimateEmbeddingBytes(std::size_t faces) { return std::uint64_t(faces) * (56u << 10); }
+std::uint64_t estimateEmbeddingBytes(std::size_t faces) { return std::uint64_t(faces) * (72u << 10); }
 
 LayoutEmbedding embedLayout(const TriangleMeshDomain& input, const CrossField& field,
                             const std::vector<Singularity>& singularities, const DualLoopLayout& layout,
