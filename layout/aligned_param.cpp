@@ -24,6 +24,12 @@ namespace quadcrust::layout {
 
 namespace {
 
+/// @brief Twice the signed area of the parametric triangle (a, b, c); a face folds where it is not > 0.
+double doubleSignedArea(const Vec2& a, const Vec2& b, const Vec2& c)
+{
+    return (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0]);
+}
+
 constexpr double kQuarter = M_PI / 2;
 
 int mod4(int q) { return ((q % 4) + 4) % 4; }
@@ -587,9 +593,7 @@ AlignedParam computeAlignedParam(const TriangleMeshDomain& d, const CrossField& 
                 }
             }
             const auto& uv = out.cornerUV[s];
-            const double area = 0.5 * ((uv[1][0] - uv[0][0]) * (uv[2][1] - uv[0][1]) -
-                                       (uv[1][1] - uv[0][1]) * (uv[2][0] - uv[0][0]));
-            folded[s] = !(area > 0);
+            folded[s] = !(doubleSignedArea(uv[0], uv[1], uv[2]) > 0);
             out.folds += folded[s];
             if (t.area <= 0) continue;
             const double phi = out.chartAngle[s];
@@ -685,12 +689,11 @@ AlignedParam computeAlignedParam(const TriangleMeshDomain& d, const CrossField& 
             const auto foldsOf = [&](const double* z) {
                 const Eigen::VectorXd full = M * Eigen::Map<const Eigen::VectorXd>(z, Eigen::Index(F));
                 std::size_t n = 0;
-                for (std::uint32_t s = 0; s < S; ++s) {
-                    const std::uint32_t* k = &copyOf[3 * s];
-                    const double u0 = full(2 * k[0]), v0 = full(2 * k[0] + 1);
-                    n += !((full(2 * k[1]) - u0) * (full(2 * k[2] + 1) - v0) -
-                               (full(2 * k[1] + 1) - v0) * (full(2 * k[2]) - u0) > 0);
-                }
+                const auto corner = [&](std::uint32_t s, int i) {
+                    const std::uint32_t k = copyOf[3 * s + std::uint32_t(i)];
+                    return Vec2{full(2 * k), full(2 * k + 1)};
+                };
+                for (std::uint32_t s = 0; s < S; ++s) n += !(doubleSignedArea(corner(s, 0), corner(s, 1), corner(s, 2)) > 0);
                 return n;
             };
             std::size_t bestFolds = std::numeric_limits<std::size_t>::max();
@@ -762,9 +765,8 @@ ParamQuality measureParamQuality(const TriangleMeshDomain& d, const AlignedParam
     for (std::uint32_t s = 0; s < S; ++s) {
         const FlatTriangle t = flatten(d, s);
         const auto& uv = param.cornerUV[s];
-        const double pa = 0.5 * ((uv[1][0] - uv[0][0]) * (uv[2][1] - uv[0][1]) -
-                                 (uv[1][1] - uv[0][1]) * (uv[2][0] - uv[0][0]));
-        if (!(pa > 0)) ++q.folds;
+        const bool folded = !(doubleSignedArea(uv[0], uv[1], uv[2]) > 0);
+        if (folded) ++q.folds;
         if (t.area <= 0) continue;
         Vec2 gu{0, 0}, gv{0, 0};
         for (int i = 0; i < 3; ++i)
@@ -773,7 +775,7 @@ ParamQuality measureParamQuality(const TriangleMeshDomain& d, const AlignedParam
                 gv[a] += uv[i][1] * t.grad[i][a];
             }
         area += t.area;
-        if (!(pa > 0)) continue; // folded faces are counted, not measured
+        if (folded) continue; // folded faces are counted, not measured
         confArea += t.area;
         // Singular values of the 2×2 Jacobian [∇u; ∇v].
         const double a = gu[0], b = gu[1], c = gv[0], e = gv[1];

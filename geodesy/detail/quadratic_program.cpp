@@ -109,7 +109,7 @@ public:
         }
         return true;
     }
-    bool get_starting_point(Ipopt::Index n, bool initX, Ipopt::Number* x, bool, Ipopt::Number*, Ipopt::Number*,
+    bool get_starting_point(Ipopt::Index, bool initX, Ipopt::Number* x, bool, Ipopt::Number*, Ipopt::Number*,
                             Ipopt::Index, bool, Ipopt::Number*) override
     {
         if (!initX) return true;
@@ -121,16 +121,14 @@ public:
             const auto f = forms(mDets[i], x);
             x[nv + k] = std::max(0.0, mQp.determinants[i].lower - (f[0] * f[3] - f[1] * f[2]));
         }
-        (void)n;
         return true;
     }
-    bool eval_f(Ipopt::Index n, const Ipopt::Number* x, bool, Ipopt::Number& f) override
+    bool eval_f(Ipopt::Index, const Ipopt::Number* x, bool, Ipopt::Number& f) override
     {
         f = 0;
         for (Ipopt::Index i = 0; i < Ipopt::Index(mQp.variables); ++i) f += mQp.c[std::size_t(i)] * x[i];
         for (std::size_t k = 0; k < mSlackOf.size(); ++k)
             f += mQp.determinants[mSlackOf[k]].slackWeight * x[mQp.variables + k];
-        (void)n;
         for (std::size_t k = 0; k < mObjH.size(); ++k)
             f += (mHRow[k] == mHCol[k] ? 0.5 : 1.0) * mObjH[k] * x[mHRow[k]] * x[mHCol[k]];
         return true;
