@@ -435,6 +435,16 @@ std::vector<std::uint32_t> pickFixedNodes(const layout::QuadLayoutGraph& g, cons
     return ids;
 }
 
+/// @brief Refuses a stage whose memory @p need exceeds @p budget: a usage error naming
+/// --memory-budget when one was given (exit 2), else a runtime error naming the machine's memory.
+[[noreturn]] void refuseOverBudget(const LayoutArgs& a, std::uint64_t budget, const std::string& need)
+{
+    if (a.memoryBudget.empty())
+        throw RuntimeError(a.input, "layout: " + need + ", more than the " + formatMemorySize(budget) +
+                                        " of this machine (--memory-budget overrides)");
+    throw CLI::ValidationError("--memory-budget", a.memoryBudget + " is too small for " + a.input + ": " + need);
+}
+
 void runLayout(Context& ctx, const LayoutArgs& a, const std::string& fixNodesFile)
 {
     // A bad --fix-nodes file is refused before any work.
@@ -470,11 +480,7 @@ void runLayout(Context& ctx, const LayoutArgs& a, const std::string& fixNodesFil
         try {
             return layout::buildDualLoopLayout(*domain, field, sing.nodes, lo);
         } catch (const MemoryBudgetError& e) {
-            const std::string need = "stage 2 needs at least " + formatMemorySize(inUse + e.needed()) + " (" + e.what() + ")";
-            if (a.memoryBudget.empty())
-                throw RuntimeError(a.input, "layout: " + need + ", more than the " + formatMemorySize(budget) +
-                                                " of this machine (--memory-budget overrides)");
-            throw CLI::ValidationError("--memory-budget", a.memoryBudget + " is too small for " + a.input + ": " + need);
+            refuseOverBudget(a, budget, "stage 2 needs at least " + formatMemorySize(inUse + e.needed()) + " (" + e.what() + ")");
         }
     }();
     const layout::DualLoopLayoutStats& st = L.stats;
@@ -498,13 +504,9 @@ void runLayout(Context& ctx, const LayoutArgs& a, const std::string& fixNodesFil
         const std::uint64_t held = residentMemoryBytes();
         const std::uint64_t est = layout::estimateEmbeddingBytes(ld.sampleCount());
         if (held + est > budget) {
-            const std::string need = "stage 3 needs at least " + formatMemorySize(held + est) +
-                                     " (the parameterisation on " + std::to_string(ld.sampleCount()) +
-                                     " faces needs about " + std::to_string(est >> 20) + " MiB)";
-            if (a.memoryBudget.empty())
-                throw RuntimeError(a.input, "layout: " + need + ", more than the " + formatMemorySize(budget) +
-                                                " of this machine (--memory-budget overrides)");
-            throw CLI::ValidationError("--memory-budget", a.memoryBudget + " is too small for " + a.input + ": " + need);
+            refuseOverBudget(a, budget, "stage 3 needs at least " + formatMemorySize(held + est) +
+                                            " (the parameterisation on " + std::to_string(ld.sampleCount()) +
+                                            " faces needs about " + std::to_string(est >> 20) + " MiB)");
         }
     }
     if (embed) {
