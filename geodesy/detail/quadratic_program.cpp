@@ -280,6 +280,11 @@ QuadraticProgramResult solveQuadraticProgram(const QuadraticProgram& qp, int max
     app->Options()->SetStringValue("jac_c_constant", "yes");
     app->Options()->SetStringValue("jac_d_constant", linear ? "yes" : "no");
     app->Options()->SetStringValue("mu_strategy", "adaptive");
+    // MUMPS' automatic ordering picks METIS on some programs (fandisk's fold-free solve), and
+    // Debian's METIS build orders differently from run to run, so the solve's round-off and, through
+    // the nonconvex determinant constraints, the fold count varied between identical runs. AMD is
+    // deterministic (and was faster there: 22-26 s against 28 s).
+    app->Options()->SetIntegerValue("mumps_pivot_order", 0);
     QuadraticProgramResult r;
     if (app->Initialize() != Ipopt::Solve_Succeeded) return r;
     app->OptimizeTNLP(problem);

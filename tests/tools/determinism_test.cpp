@@ -2,7 +2,7 @@
 /// @file determinism_test.cpp
 /// @brief Issue [R] 5: the same command on the same shared model gives byte-identical outputs
 /// with --threads 1 and --threads 2 (voxelize .vdb, distance on the mesh and on the crust .txt,
-/// field .ply).
+/// field .ply, layout and quad .obj).
 ///
 /// The .vdb files differ in one field for a benign reason: OpenVDB writes a random UUID into
 /// every archive header (io::Archive, 36 characters at byte 21, not settable), so two writes of
@@ -43,8 +43,8 @@ std::string model(const std::string& rel)
     return fs::exists(p) ? p : std::string();
 }
 
-/// Runs @p args (with "{out}" replaced) once with --threads 1 and once with --threads 2; returns
-/// the two output files' bytes.
+/// Runs @p args (with "{out}" replaced, and "{t}" in any argument by the thread count) once with
+/// --threads 1 and once with --threads 2; returns the two output files' bytes.
 std::pair<std::string, std::string> runTwice(const std::vector<std::string>& args, const std::string& ext)
 {
     const std::string dir = tempDir() + "/determinism";
@@ -53,7 +53,11 @@ std::pair<std::string, std::string> runTwice(const std::vector<std::string>& arg
     for (int t = 1; t <= 2; ++t) {
         const std::string out = dir + "/" + args[0] + "_t" + std::to_string(t) + "." + ext;
         std::vector<std::string> a = {"--quiet", "--threads", std::to_string(t)};
-        for (const auto& x : args) a.push_back(x == "{out}" ? out : x);
+        for (const auto& x : args) {
+            std::string arg = x == "{out}" ? out : x;
+            if (const auto at = arg.find("{t}"); at != std::string::npos) arg.replace(at, 3, std::to_string(t));
+            a.push_back(arg);
+        }
         const auto r = runCliTimed(a, 300, dir);
         EXPECT_TRUE(r.status.exited && r.status.exitCode == 0) << describe(r.status) << ": " << r.err;
         bytes[t - 1] = readFile(out);
@@ -134,4 +138,20 @@ TEST(Determinism, FieldPlyIsByteIdentical)
         EXPECT_EQ(one.rfind("ply\n", 0), 0u);
         EXPECT_TRUE(one == two) << "field outputs differ between 1 and 2 threads";
     }
+}
+
+TEST(Determinism, LayoutAndQuadsAreByteIdentical)
+{
+    // fandisk: its fold-free solve is large enough for Ipopt's linear solver (MUMPS) to pick
+    // METIS when left to choose, whose orderings differ from run to run; the fold count then
+    // varied between identical runs (5, 6, 16, 27, 35 over five runs).
+    const std::string in = model("clean/fandisk.off");
+    if (in.empty()) GTEST_SKIP() << "clean/fandisk.off not found: set QUADCRUST_DATA to the shared data folder";
+    const std::string quads = tempDir() + "/determinism/quads_t{t}.obj";
+    const auto [one, two] = runTwice({"layout", in, "-o", "{out}", "--quads", quads}, "obj");
+    EXPECT_NE(one.find("\nl "), std::string::npos) << "the layout has no arcs";
+    EXPECT_TRUE(one == two) << "layouts differ between 1 and 2 threads";
+    const std::string q1 = readFile(tempDir() + "/determinism/quads_t1.obj");
+    EXPECT_NE(q1.find("\nf "), std::string::npos) << "the quad mesh has no faces";
+    EXPECT_TRUE(q1 == readFile(tempDir() + "/determinism/quads_t2.obj")) << "quad meshes differ between 1 and 2 threads";
 }
