@@ -605,6 +605,26 @@ AlignedParam computeAlignedParam(const TriangleMeshDomain& d, const CrossField& 
     readBack(y);
     out.foldsWithoutOrientationConstraints = out.folds;
 
+    // det [∇u; ∇v] of sample s as four linear forms in the free unknowns: ∇u = (a, b), ∇v = (c, d)
+    // in the face frame.
+    const auto orientation = [&](std::uint32_t s) {
+        Form f[4];
+        for (int i = 0; i < 3; ++i) {
+            const std::uint32_t k = copyOf[3 * s + std::uint32_t(i)];
+            const Vec2& gi = flat[s].grad[i];
+            for (int j = 0; j < 4; ++j)
+                expand(2 * k + std::uint32_t(j / 2), [&](std::uint32_t col, double v) { f[j].emplace_back(col, v * gi[j % 2]); });
+        }
+        for (Form& g : f) normalise(g);
+        return geodesy::detail::QuadraticProgram::Determinant{f[0], f[1], f[2], f[3], 0.0};
+    };
+    const auto countForcedFolds = [&] {
+        out.forcedFolds = 0;
+        for (std::uint32_t s = 0; s < S; ++s)
+            if (folded[s] && !geodesy::detail::determinantCanBePositive(orientation(s))) ++out.forcedFolds;
+    };
+    if (opts.foldFree) countForcedFolds();
+
     // === Fold-free last solve: orientation constraints on folded faces and their rings
     if (opts.foldFree && out.folds > 0 && F > 0) {
         std::vector<std::vector<std::uint32_t>> cellFaces(C);
@@ -654,24 +674,13 @@ AlignedParam computeAlignedParam(const TriangleMeshDomain& d, const CrossField& 
             qp.start.assign(y.data(), y.data() + F);
             for (std::uint32_t s = 0; s < S; ++s) {
                 if (!constrained[s] || flat[s].area <= 0) continue;
-                // det [∇u; ∇v] ≥ ε² with ∇u = (a, b), ∇v = (c, d) in the face frame.
-                Form a, b, c, dd;
-                for (int i = 0; i < 3; ++i) {
-                    const std::uint32_t k = copyOf[3 * s + std::uint32_t(i)];
-                    const Vec2& gi = flat[s].grad[i];
-                    a.emplace_back(2 * k, gi[0]);
-                    b.emplace_back(2 * k, gi[1]);
-                    c.emplace_back(2 * k + 1, gi[0]);
-                    dd.emplace_back(2 * k + 1, gi[1]);
-                }
-                const auto reduced = [&](const Form& f) {
-                    Form terms;
-                    for (const auto& t : f) expand(t.first, [&](std::uint32_t col, double v) { terms.emplace_back(col, t.second * v); });
-                    normalise(terms);
-                    return terms;
-                };
+                // Kept where no map can meet it (forcedFolds): its slack then pulls det up to
+                // 0, a collapsed face rather than a fold (dropping those made fandisk fold more,
+                // 28 -> 41).
+                geodesy::detail::QuadraticProgram::Determinant det = orientation(s);
                 const double eps = opts.foldFreeMinStretch * opts.scale;
-                qp.determinants.push_back({reduced(a), reduced(b), reduced(c), reduced(dd), eps * eps});
+                det.lower = eps * eps;
+                qp.determinants.push_back(std::move(det));
             }
             if (opts.foldFreeSlackWeight > 0) {
                 // Elastic constraints: where they cannot all hold (or Ipopt cannot find a point
@@ -748,6 +757,11 @@ AlignedParam computeAlignedParam(const TriangleMeshDomain& d, const CrossField& 
         const int solves = out.stiffeningSolves;
         if (best.folds < out.folds) out = std::move(best);
         out.stiffeningSolves = solves;
+        for (std::uint32_t s = 0; s < S; ++s) {
+            const auto& uv = out.cornerUV[s];
+            folded[s] = !(doubleSignedArea(uv[0], uv[1], uv[2]) > 0);
+        }
+        countForcedFolds();
     }
     return out;
 }

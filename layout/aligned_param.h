@@ -101,6 +101,10 @@ struct AlignedParam {
     double energy = 0;                   ///< (6.1): Σ_t A_t (|∇u − s·U_t|² + |∇v − s·V_t|²)
     std::size_t folds = 0;               ///< samples with non-positive parametric area
     std::size_t foldsWithoutOrientationConstraints = 0; ///< folds of the plain least-squares map
+    /// Folds the constraints force: samples whose Jacobian the transition and node connection
+    /// constraints confine to det ≤ 0, so no map meeting them unfolds the sample (e.g. in a
+    /// poly-chord forced to zero width). Counted only with AlignedParamOptions::foldFree.
+    std::size_t forcedFolds = 0;
     std::size_t orientationConstrainedFaces = 0;
     int foldFreeSolves = 0, stiffeningSolves = 0;
     int foldFreeIterations = 0; ///< Ipopt iterations over all constrained solves

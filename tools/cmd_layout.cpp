@@ -624,6 +624,7 @@ void runLayout(Context& ctx, const LayoutArgs& a, const std::string& fixNodesFil
         ctx.result["folds"] = emb.quality.folds;
         ctx.result["collapsed_faces"] = emb.quality.collapsed; // left out of E_confor like folds
         ctx.result["folds_without_constraints"] = emb.foldsWithoutConstraints;
+        ctx.result["forced_folds"] = emb.param.forcedFolds; // of folds: no map meeting the constraints unfolds them
         ctx.result["node_steps"] = emb.nodeSteps;
         ctx.result["node_moves"] = emb.nodeMoves;
         ctx.result["fixed_nodes"] = emb.fixedNodes;

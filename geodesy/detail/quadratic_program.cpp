@@ -3,6 +3,8 @@
 /// @brief Sparse convex QP with linear inequalities as an Ipopt TNLP.
 #include "geodesy/detail/quadratic_program.h"
 
+#include <Eigen/Dense>
+
 #include <IpIpoptApplication.hpp>
 #include <IpIpoptCalculatedQuantities.hpp>
 #include <IpIpoptData.hpp>
@@ -264,6 +266,32 @@ private:
 };
 
 } // namespace
+
+bool determinantCanBePositive(const QuadraticProgram::Determinant& det)
+{
+    // The matrix [[a·x, b·x], [c·x, d·x]] ranges over the column space of the 4 × k coefficient
+    // matrix; the determinant is the quadratic form ½ mᵀ Q m on m = (a, b, c, d), and it takes a
+    // positive value there iff Q restricted to an orthonormal basis of that space does.
+    std::map<std::uint32_t, Eigen::Vector4d> column;
+    const QuadraticProgram::Form* f[4] = {&det.a, &det.b, &det.c, &det.d};
+    for (int k = 0; k < 4; ++k)
+        for (const auto& t : *f[k]) column.try_emplace(t.first, Eigen::Vector4d::Zero()).first->second(k) += t.second;
+    if (column.empty()) return false;
+    Eigen::MatrixXd a(4, Eigen::Index(column.size()));
+    Eigen::Index j = 0;
+    for (const auto& c : column) a.col(j++) = c.second;
+    const Eigen::JacobiSVD<Eigen::MatrixXd> svd(a, Eigen::ComputeFullU);
+    const Eigen::VectorXd& sv = svd.singularValues();
+    Eigen::Index rank = 0;
+    while (rank < sv.size() && sv(rank) > 1e-12 * sv(0)) ++rank;
+    if (rank == 0) return false;
+    Eigen::Matrix4d q = Eigen::Matrix4d::Zero();
+    q(0, 3) = q(3, 0) = 1;
+    q(1, 2) = q(2, 1) = -1;
+    const Eigen::MatrixXd basis = svd.matrixU().leftCols(rank);
+    const Eigen::MatrixXd restricted = basis.transpose() * q * basis;
+    return Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(restricted).eigenvalues().maxCoeff() > 1e-9;
+}
 
 QuadraticProgramResult solveQuadraticProgram(const QuadraticProgram& qp, int maxIterations, double tolerance,
                                              const IterateMonitor& monitor)

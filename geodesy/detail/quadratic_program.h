@@ -61,6 +61,11 @@ struct QuadraticProgramResult {
 /// variables, then the slacks); returning false ends the solve (QuadraticProgramResult::stopped).
 using IterateMonitor = std::function<bool(int, const double*)>;
 
+/// @brief Whether some x makes det [[a·x, b·x], [c·x, d·x]] positive. False when the four forms
+/// confine the matrix to a subspace where the determinant is never positive (a·x = b·x = 0 for
+/// every x, or an anti-conformal subspace [[p, q], [q, −p]]): then no lower bound > 0 can hold.
+bool determinantCanBePositive(const QuadraticProgram::Determinant& det);
+
 /// @brief Solves the program with Ipopt's interior point method (exact constant Hessian).
 QuadraticProgramResult solveQuadraticProgram(const QuadraticProgram& qp, int maxIterations = 500, double tolerance = 1e-9,
                                              const IterateMonitor& monitor = {});

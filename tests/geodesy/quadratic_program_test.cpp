@@ -7,6 +7,7 @@
 #include <cmath>
 
 using quadcrust::geodesy::detail::QuadraticProgram;
+using quadcrust::geodesy::detail::determinantCanBePositive;
 using quadcrust::geodesy::detail::solveQuadraticProgram;
 
 namespace {
@@ -90,4 +91,24 @@ TEST(QuadraticProgram, MonitorSeesEveryVariableAndCanEndTheSolve)
     const auto full = solveQuadraticProgram(nearestUnitDeterminant(10, 0.5), 500, 1e-9, [](int, const double*) { return true; });
     EXPECT_FALSE(full.stopped);
     EXPECT_TRUE(full.succeeded);
+}
+
+TEST(QuadraticProgram, DeterminantCanBePositiveExactlyOutsideNonPositiveSubspaces)
+{
+    using Det = QuadraticProgram::Determinant;
+    // [[x0, x1], [x2, x3]]: every matrix.
+    EXPECT_TRUE(determinantCanBePositive(Det{{{0, 1.0}}, {{1, 1.0}}, {{2, 1.0}}, {{3, 1.0}}}));
+    // First row zero (u constant over the face): det ≡ 0.
+    EXPECT_FALSE(determinantCanBePositive(Det{{}, {}, {{2, 1.0}}, {{3, 1.0}}}));
+    // Conformal [[p, q], [−q, p]]: det = p² + q² > 0 off the origin.
+    EXPECT_TRUE(determinantCanBePositive(Det{{{0, 1.0}}, {{1, 1.0}}, {{1, -1.0}}, {{0, 1.0}}}));
+    // Anti-conformal [[p, q], [q, −p]]: det = −p² − q² ≤ 0 (a reflection, folded or collapsed).
+    EXPECT_FALSE(determinantCanBePositive(Det{{{0, 1.0}}, {{1, 1.0}}, {{1, 1.0}}, {{0, -1.0}}}));
+    // One unknown: p·I (det p²) against diag(p, −p) (det −p²); scaled forms change nothing.
+    EXPECT_TRUE(determinantCanBePositive(Det{{{5, 3.0}}, {}, {}, {{5, 3.0}}}));
+    EXPECT_FALSE(determinantCanBePositive(Det{{{5, 3.0}}, {}, {}, {{5, -3.0}}}));
+    // Two unknowns tied so that both rows are equal: det ≡ 0.
+    EXPECT_FALSE(determinantCanBePositive(Det{{{0, 1.0}}, {{1, 2.0}}, {{0, 1.0}}, {{1, 2.0}}}));
+    // No unknowns at all.
+    EXPECT_FALSE(determinantCanBePositive(Det{}));
 }

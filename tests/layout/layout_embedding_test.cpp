@@ -144,9 +144,10 @@ TEST(LayoutEmbedding, ArcsAtASelfCrossingTakeTheLabelOfThePassTheyCross)
 /// Ipopt seldom finds a point where every orientation constraint of the last solve holds: on
 /// fertility.off and 3holes.off it ran to its iteration limit and the map kept all its folds
 /// (38 and 31). Now the iterate that folds least is kept, and with elastic constraints the
-/// program stays solvable where the constraints cannot all hold: fertility keeps 11 folds, 24
-/// with hard constraints.
-TEST(LayoutEmbedding, ElasticOrientationConstraintsRemoveMoreFoldsThanHardOnes)
+/// program stays solvable where the constraints cannot all hold. Fertility keeps 11 folds with
+/// elastic constraints and 10 with hard ones (24 while MUMPS ordered with METIS), 8 of them
+/// forced by the constraints.
+TEST(LayoutEmbedding, HardAndElasticOrientationConstraintsRemoveMostFolds)
 {
     const std::string dir = test::sharedDataDir();
     if (dir.empty()) return;
@@ -162,8 +163,11 @@ TEST(LayoutEmbedding, ElasticOrientationConstraintsRemoveMoreFoldsThanHardOnes)
                 e.param.foldFreeIterations);
     EXPECT_EQ(h.foldsWithoutConstraints, e.foldsWithoutConstraints); // the same map until the last solve
     ASSERT_GT(e.foldsWithoutConstraints, 20u);
-    EXPECT_LT(h.quality.folds, h.foldsWithoutConstraints);
-    EXPECT_LT(e.quality.folds, h.quality.folds);
+    EXPECT_LE(h.quality.folds * 2, h.foldsWithoutConstraints);
     EXPECT_LE(e.quality.folds * 2, e.foldsWithoutConstraints);
     EXPECT_GT(e.param.foldFreeSolves, 0);
+    // Forced folds are folds that no map meeting the constraints can undo: the constraints are
+    // the same for both solves, so are they.
+    EXPECT_LE(e.param.forcedFolds, e.param.folds);
+    EXPECT_EQ(h.param.forcedFolds, e.param.forcedFolds);
 }
