@@ -620,6 +620,24 @@ LayoutEmbedding embedLayout(const TriangleMeshDomain& input, const CrossField& f
             if (fixed[i]) movable[i] = 0;
         double stepScale = 1;
         int halvings = 0;
+        // The link across mesh edge (from, to), or kNoIndex.
+        const auto edgeLinkOf = [&](std::uint32_t from, std::uint32_t to) {
+            for (const CellStep& st : d.cell(from).cycle) {
+                const auto& cc = d.link(st.link).cells;
+                if ((cc[0] == from && cc[1] == to) || (cc[0] == to && cc[1] == from)) return st.link;
+            }
+            return kNoIndex;
+        };
+        // Constrained arcs of (structurally) zero parametric length in a map.
+        const auto collapsedArcs = [&](const AlignedParam& p) {
+            double mean = 0;
+            for (const Vec2& dl : p.constraintDelta) mean += std::abs(dl[1]);
+            mean /= double(std::max<std::size_t>(p.constraintDelta.size(), 1));
+            std::size_t n = 0;
+            for (const Vec2& dl : p.constraintDelta) n += std::abs(dl[1]) <= 1e-9 * mean;
+            return n;
+        };
+        std::vector<std::vector<std::pair<std::uint32_t, std::uint32_t>>> bannedMove(graph.nodes.size());
         for (int step = 0; step < opts.maxNodeSteps; ++step) {
             std::vector<char> occupied(d.cellCount(), 0);
             for (std::uint32_t c : out.nodeCell)
@@ -636,6 +654,8 @@ LayoutEmbedding embedLayout(const TriangleMeshDomain& input, const CrossField& f
                         : detail::proposeNodeMove(d, out.param, out.nodeCell[i], opts.stepDamping * stepScale,
                                                   opts.param.scale, occupied);
                 if (t == kNoIndex) continue;
+                const std::pair<std::uint32_t, std::uint32_t> move{out.nodeCell[i], t};
+                if (std::find(bannedMove[i].begin(), bannedMove[i].end(), move) != bannedMove[i].end()) continue;
                 occupied[t] = 1; // one node per vertex, first come first served
                 target[i] = t;
                 ++moves;
@@ -645,55 +665,70 @@ LayoutEmbedding embedLayout(const TriangleMeshDomain& input, const CrossField& f
                 stepScale *= 0.5;
                 continue;
             }
-            CrossField trialField = guide;
-            std::vector<IsoLineConstraint> trialCons = cons;
-            bool fieldEdited = false;
-            for (std::size_t i = 0; i < graph.nodes.size(); ++i) {
-                if (target[i] == kNoIndex) continue;
-                const std::uint32_t from = out.nodeCell[i], to = target[i];
-                std::uint32_t face = kNoIndex;
-                if (graph.nodes[i].boundary) {
-                    // Along a boundary edge: no turn moves with the node (valence 3), the arcs
-                    // start in the edge's face.
-                    for (const CellStep& st : d.cell(from).cycle)
-                        for (std::uint32_t s : {d.link(st.link).a, d.link(st.link).b})
-                            if (d.sampleHasCell(s, to)) face = s;
-                    if (face == kNoIndex) continue;
-                } else {
-                    // The link across edge (from, to): its two cells are the edge's ends.
-                    std::uint32_t edgeLink = kNoIndex;
-                    for (const CellStep& st : d.cell(from).cycle) {
-                        const auto& cc = d.link(st.link).cells;
-                        if ((cc[0] == from && cc[1] == to) || (cc[0] == to && cc[1] == from)) edgeLink = st.link;
-                    }
-                    if (edgeLink == kNoIndex) continue;
-                    const int quarters = 4 - graph.nodes[i].valence;
-                    for (int q = 0; q < std::abs(quarters); ++q) {
-                        trialField.periodJump[edgeLink] += (d.link(edgeLink).cells[0] == from ? -1 : 1) * (quarters > 0 ? 1 : -1);
-                        fieldEdited = true;
-                    }
-                    face = d.link(edgeLink).a;
-                }
-                // Arcs at the node now start in a face at the new vertex, next to the old one.
-                for (std::size_t k = 0; k < cons.size(); ++k) {
-                    const LayoutArc& arc = graph.arcs[consArc[k]];
-                    IsoLineConstraint& c = trialCons[k];
-                    if (arc.nodes[0] == i && c.startCell == from) {
-                        if (c.faceChain.front() != face) {
-                            c.faceChain.insert(c.faceChain.begin(), face);
-                            ++c.labelAt;
+            // The field, constraints and map of the step that makes the moves in target.
+            CrossField trialField;
+            std::vector<IsoLineConstraint> trialCons;
+            const auto solveTrial = [&](const std::vector<std::uint32_t>& target) {
+                trialField = guide;
+                trialCons = cons;
+                bool fieldEdited = false;
+                for (std::size_t i = 0; i < graph.nodes.size(); ++i) {
+                    if (target[i] == kNoIndex) continue;
+                    const std::uint32_t from = out.nodeCell[i], to = target[i];
+                    std::uint32_t face = kNoIndex;
+                    if (graph.nodes[i].boundary) {
+                        // Along a boundary edge: no turn moves with the node (valence 3), the arcs
+                        // start in the edge's face.
+                        for (const CellStep& st : d.cell(from).cycle)
+                            for (std::uint32_t s : {d.link(st.link).a, d.link(st.link).b})
+                                if (d.sampleHasCell(s, to)) face = s;
+                        if (face == kNoIndex) continue;
+                    } else {
+                        const std::uint32_t edgeLink = edgeLinkOf(from, to);
+                        if (edgeLink == kNoIndex) continue;
+                        const int quarters = 4 - graph.nodes[i].valence;
+                        for (int q = 0; q < std::abs(quarters); ++q) {
+                            trialField.periodJump[edgeLink] += (d.link(edgeLink).cells[0] == from ? -1 : 1) * (quarters > 0 ? 1 : -1);
+                            fieldEdited = true;
                         }
-                        c.startCell = to;
+                        face = d.link(edgeLink).a;
                     }
-                    if (arc.nodes[1] == i && c.endCell == from) {
-                        if (c.faceChain.back() != face) c.faceChain.push_back(face);
-                        c.endCell = to;
+                    // Arcs at the node now start in a face at the new vertex, next to the old one.
+                    for (std::size_t k = 0; k < cons.size(); ++k) {
+                        const LayoutArc& arc = graph.arcs[consArc[k]];
+                        IsoLineConstraint& c = trialCons[k];
+                        if (arc.nodes[0] == i && c.startCell == from) {
+                            if (c.faceChain.front() != face) {
+                                c.faceChain.insert(c.faceChain.begin(), face);
+                                ++c.labelAt;
+                            }
+                            c.startCell = to;
+                        }
+                        if (arc.nodes[1] == i && c.endCell == from) {
+                            if (c.faceChain.back() != face) c.faceChain.push_back(face);
+                            c.endCell = to;
+                        }
                     }
                 }
+                if (fieldEdited) resolveAngles(d, trialField, opts.field);
+                ++out.nodeSolves;
+                return computeAlignedParam(d, trialField, trialCons, opts.param);
+            };
+            AlignedParam trial = solveTrial(target);
+            if (trial.energy < out.param.energy && collapsedArcs(trial) > collapsedArcs(out.param)) {
+                // Arcs forced to zero length: a singular node's move broke the constraints' match
+                // with the layout, and the collapsed strip lowered (6.1). On fertility one step so
+                // forced a whole poly-chord to zero width (11 arcs of length 0, 8 folds no solve
+                // could undo). The step is tried again without the singular nodes' moves, and
+                // those moves are not proposed again.
+                for (std::size_t i = 0; i < graph.nodes.size(); ++i)
+                    if (target[i] != kNoIndex && graph.nodes[i].valence != 4 && !graph.nodes[i].boundary) {
+                        bannedMove[i].push_back({out.nodeCell[i], target[i]});
+                        target[i] = kNoIndex;
+                        ++out.blockedNodeMoves;
+                    }
+                trial = solveTrial(target);
             }
-            if (fieldEdited) resolveAngles(d, trialField, opts.field);
-            AlignedParam trial = computeAlignedParam(d, trialField, trialCons, opts.param);
-            ++out.nodeSolves;
             if (trial.energy < out.param.energy) {
                 guide = std::move(trialField);
                 cons = std::move(trialCons);

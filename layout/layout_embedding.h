@@ -45,7 +45,11 @@
 /// (6.6.2), and the node goes to the ring vertex nearest to the target point; singularities
 /// move with their nodes by period-jump edits, arcs gain the face at the new vertex, the field's
 /// angles and the map are re-solved, and the step is kept only if the residual fell (else the
-/// step length is halved). The thesis' continuous positioning (relocating a vertex under the
+/// step length is halved). A step whose map has more arcs of zero parametric length than before
+/// (a singular node's move broke the constraints' match with the layout, e.g. forced a
+/// poly-chord to zero width, which can lower (6.1)) is solved again without its singular nodes'
+/// moves, which are not proposed again; the thesis' limit of each step to the node's Voronoi
+/// cell is not built. The thesis' continuous positioning (relocating a vertex under the
 /// node) is not implemented. The last solve adds linear orientation constraints where the map
 /// folds (AlignedParamOptions::foldFree).
 ///
@@ -119,6 +123,9 @@ struct LayoutEmbedding {
     double initialEnergy = 0;
     std::vector<double> energyHistory;
     int nodeSteps = 0, nodeMoves = 0, nodeSolves = 0;
+    /// Moves of singular nodes taken back because their step's map had more arcs of zero
+    /// parametric length than before (such a move is not proposed again).
+    int blockedNodeMoves = 0;
     /// Distinct nodes of LayoutEmbeddingOptions::fixedNodes: held on their stage-2 vertex.
     std::size_t fixedNodes = 0;
     /// Folds of the final map without the orientation constraints of the last solve.

@@ -627,6 +627,7 @@ void runLayout(Context& ctx, const LayoutArgs& a, const std::string& fixNodesFil
         ctx.result["forced_folds"] = emb.param.forcedFolds; // of folds: no map meeting the constraints unfolds them
         ctx.result["node_steps"] = emb.nodeSteps;
         ctx.result["node_moves"] = emb.nodeMoves;
+        ctx.result["blocked_node_moves"] = emb.blockedNodeMoves;
         ctx.result["fixed_nodes"] = emb.fixedNodes;
         ctx.result["constrained_arcs"] = emb.constrainedArcs;
         ctx.result["unconstrained_arcs"] = emb.unconstrainedArcs;

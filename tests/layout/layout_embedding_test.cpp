@@ -144,9 +144,9 @@ TEST(LayoutEmbedding, ArcsAtASelfCrossingTakeTheLabelOfThePassTheyCross)
 /// Ipopt seldom finds a point where every orientation constraint of the last solve holds: on
 /// fertility.off and 3holes.off it ran to its iteration limit and the map kept all its folds
 /// (38 and 31). Now the iterate that folds least is kept, and with elastic constraints the
-/// program stays solvable where the constraints cannot all hold. Fertility keeps 11 folds with
-/// elastic constraints and 10 with hard ones (24 while MUMPS ordered with METIS), 8 of them
-/// forced by the constraints.
+/// program stays solvable where the constraints cannot all hold. Fertility keeps 1 fold with
+/// elastic constraints and 8 with hard ones (11 and 10, 8 of them forced by the constraints,
+/// before node optimisation took back moves that collapse arcs).
 TEST(LayoutEmbedding, HardAndElasticOrientationConstraintsRemoveMostFolds)
 {
     const std::string dir = test::sharedDataDir();
@@ -170,4 +170,14 @@ TEST(LayoutEmbedding, HardAndElasticOrientationConstraintsRemoveMostFolds)
     // the same for both solves, so are they.
     EXPECT_LE(e.param.forcedFolds, e.param.folds);
     EXPECT_EQ(h.param.forcedFolds, e.param.forcedFolds);
+    // Node optimisation keeps the constraints matched to the layout: one singular node's step
+    // used to force a whole poly-chord to zero width (11 arcs of length 0, 8 forced folds).
+    EXPECT_GT(e.blockedNodeMoves, 0);
+    EXPECT_EQ(e.param.forcedFolds, 0u);
+    double mean = 0;
+    for (const auto& dl : e.param.constraintDelta) mean += std::abs(dl[1]);
+    mean /= double(e.param.constraintDelta.size());
+    std::size_t zeroLength = 0;
+    for (const auto& dl : e.param.constraintDelta) zeroLength += std::abs(dl[1]) <= 1e-9 * mean;
+    EXPECT_EQ(zeroLength, 0u);
 }
