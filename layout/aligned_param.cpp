@@ -634,6 +634,7 @@ AlignedParam computeAlignedParam(const TriangleMeshDomain& d, const CrossField& 
         // Many folds mean a map far from injective (e.g. a layout too coarse for its mesh):
         // the constrained solve would be slow and seldom feasible, so only stiffening runs.
         const bool tryConstrained = double(out.folds) <= opts.foldFreeMaxFraction * double(S);
+        double weightGrowth = 1;
         for (int round = 0; tryConstrained && round < opts.foldFreeRounds && out.folds > 0; ++round) {
             for (std::uint32_t s = 0; s < S; ++s)
                 if (folded[s])
@@ -689,7 +690,7 @@ AlignedParam computeAlignedParam(const TriangleMeshDomain& d, const CrossField& 
                 std::size_t n = 0;
                 for (std::uint32_t s = 0; s < S; ++s)
                     if (constrained[s] && flat[s].area > 0) area += flat[s].area, ++n;
-                const double w = opts.foldFreeSlackWeight * area / double(std::max<std::size_t>(n, 1));
+                const double w = weightGrowth * opts.foldFreeSlackWeight * area / double(std::max<std::size_t>(n, 1));
                 for (auto& det : qp.determinants) det.slackWeight = w;
             }
             // Ipopt's iterates are watched: the one with the fewest folds is kept, and the solve
@@ -722,8 +723,8 @@ AlignedParam computeAlignedParam(const TriangleMeshDomain& d, const CrossField& 
             ++out.foldFreeSolves;
             out.foldFreeIterations += res.iterations;
             out.orientationConstrainedFaces = std::size_t(std::count(constrained.begin(), constrained.end(), 1));
-            // The last iterate unless an earlier one folds less; a round that removes no fold ends
-            // the constrained solves (stiffening follows).
+            // The last iterate unless an earlier one folds less; a round that removes no fold is
+            // repeated with a higher penalty, or ends the constrained solves (stiffening follows).
             if (res.x.size() == F && foldsOf(res.x.data()) <= bestFolds) bestX = res.x;
             if (bestX.size() != F) break;
             const Eigen::VectorXd candidate = Eigen::Map<const Eigen::VectorXd>(bestX.data(), Eigen::Index(F));
@@ -733,6 +734,12 @@ AlignedParam computeAlignedParam(const TriangleMeshDomain& d, const CrossField& 
             if (out.folds >= keep.folds) {
                 out = keep;
                 folded = before;
+                // A penalty below the constraints' multipliers leaves slacks (folds) at the
+                // optimum: the next round raises it (bunny_libigl 72 -> 20 folds, 3holes 3 -> 0).
+                if (opts.foldFreeSlackWeight > 0 && weightGrowth * opts.foldFreeWeightGrowth <= opts.foldFreeMaxWeightGrowth) {
+                    weightGrowth *= opts.foldFreeWeightGrowth;
+                    continue;
+                }
                 break;
             }
             y = candidate;

@@ -65,7 +65,8 @@ struct AlignedParamOptions {
     /// Fold-free last solve (6.5.3, "Ipopt with orientation constraints"): if the map folds
     /// faces, minimise (6.1) again subject to det [∇u; ∇v] ≥ ε² on the folded faces and the faces
     /// round their vertices, growing the set while new folds appear, at most foldFreeRounds times.
-    /// A round's map is kept only if it folds fewer faces than the one before.
+    /// A round's map is kept only if it folds fewer faces than the one before; a round that
+    /// removes none is repeated with elastic constraints of a higher weight.
     bool foldFree = false;
     int foldFreeRounds = 5;
     /// Rings of faces round the constrained ones whose unknowns the constrained solve may move
@@ -78,6 +79,10 @@ struct AlignedParamOptions {
     /// mean area of the constrained faces times s (0: hard constraints, and a solve that cannot
     /// meet them all is discarded).
     double foldFreeSlackWeight = 100;
+    /// A round that removes no fold is solved again with the slack weight times this factor,
+    /// up to foldFreeMaxWeightGrowth times the start (the rounds count towards foldFreeRounds).
+    double foldFreeWeightGrowth = 10;
+    double foldFreeMaxWeightGrowth = 1000;
     /// Ipopt iterations per constrained solve, and how many may pass without an iterate that
     /// folds fewer faces before the solve stops.
     int foldFreeMaxIterations = 100;

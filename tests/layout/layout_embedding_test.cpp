@@ -144,9 +144,10 @@ TEST(LayoutEmbedding, ArcsAtASelfCrossingTakeTheLabelOfThePassTheyCross)
 /// Ipopt seldom finds a point where every orientation constraint of the last solve holds: on
 /// fertility.off and 3holes.off it ran to its iteration limit and the map kept all its folds
 /// (38 and 31). Now the iterate that folds least is kept, and with elastic constraints the
-/// program stays solvable where the constraints cannot all hold. Fertility keeps 1 fold with
-/// elastic constraints and 8 with hard ones (11 and 10, 8 of them forced by the constraints,
-/// before node optimisation took back moves that collapse arcs).
+/// program stays solvable where the constraints cannot all hold; a round that removes no fold
+/// is repeated with a 10× penalty. Fertility ends with 0 folds with elastic constraints and 8
+/// with hard ones (1 elastic without the growing penalty; 11 and 10, 8 of them forced by the
+/// constraints, before node optimisation took back moves that collapse arcs).
 TEST(LayoutEmbedding, HardAndElasticOrientationConstraintsRemoveMostFolds)
 {
     const std::string dir = test::sharedDataDir();
@@ -165,6 +166,7 @@ TEST(LayoutEmbedding, HardAndElasticOrientationConstraintsRemoveMostFolds)
     ASSERT_GT(e.foldsWithoutConstraints, 20u);
     EXPECT_LE(h.quality.folds * 2, h.foldsWithoutConstraints);
     EXPECT_LE(e.quality.folds * 2, e.foldsWithoutConstraints);
+    EXPECT_EQ(e.quality.folds, 0u);
     EXPECT_GT(e.param.foldFreeSolves, 0);
     // Forced folds are folds that no map meeting the constraints can undo: the constraints are
     // the same for both solves, so are they.
