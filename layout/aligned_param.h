@@ -66,9 +66,10 @@ struct AlignedParamOptions {
     /// faces, minimise (6.1) again subject to det [∇u; ∇v] ≥ ε² on the folded faces and the faces
     /// round their vertices, growing the set while new folds appear, at most foldFreeRounds times.
     /// A round's map is kept only if it folds fewer faces than the one before; a round that
-    /// removes none is repeated with elastic constraints of a higher weight.
+    /// removes none is repeated with elastic constraints of a higher weight, so the rounds end
+    /// after at most three such repeats (foldFreeMaxWeightGrowth) or foldFreeRounds in all.
     bool foldFree = false;
-    int foldFreeRounds = 5;
+    int foldFreeRounds = 12;
     /// Rings of faces round the constrained ones whose unknowns the constrained solve may move
     /// (the rest of the map is held).
     int foldFreeRings = 4;

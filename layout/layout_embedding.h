@@ -157,8 +157,9 @@ std::uint32_t proposeBoundaryNodeMove(const TriangleMeshDomain& d, const Aligned
 /// Measured, not derived: stage 3's peak resident size above the resident size at its start
 /// (`layout` with the peak reset there) was 0.15–4 KiB per face on joint_42k, fertility, block,
 /// bunny_libigl and spot, but 58 KiB per face on casting (258 → 834 MiB), where MUMPS'
-/// factorisation of the fold-free Ipopt programs (AlignedParamOptions::foldFree, up to 5
-/// rounds) takes it. Whether and how large those programs are depends on where the map folds,
+/// factorisation of the fold-free Ipopt programs (AlignedParamOptions::foldFree; measured with
+/// up to 5 rounds, not yet with 12: each round's program is freed before the next, so more
+/// rounds need not raise the peak) takes it. Whether and how large those programs are depends on where the map folds,
 /// which is not known before the solves, so the estimate is casting's rate with a fifth to
 /// spare: 72 KiB per face, many times the use on meshes that fold little.
 std::uint64_t estimateEmbeddingBytes(std::size_t faces);
