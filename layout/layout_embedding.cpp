@@ -686,11 +686,11 @@ LayoutEmbedding embedLayout(const TriangleMeshDomain& input, const CrossField& f
                     } else {
                         const std::uint32_t edgeLink = edgeLinkOf(from, to);
                         if (edgeLink == kNoIndex) continue;
+                        // The node's singularity moves with it, one edge over.
                         const int quarters = 4 - graph.nodes[i].valence;
-                        for (int q = 0; q < std::abs(quarters); ++q) {
-                            trialField.periodJump[edgeLink] += (d.link(edgeLink).cells[0] == from ? -1 : 1) * (quarters > 0 ? 1 : -1);
-                            fieldEdited = true;
-                        }
+                        moveIndexAlong(d, {CellStep{edgeLink, d.link(edgeLink).cells[0] == from}}, from, quarters,
+                                       trialField.periodJump);
+                        fieldEdited = fieldEdited || quarters != 0;
                         face = d.link(edgeLink).a;
                     }
                     // Arcs at the node now start in a face at the new vertex, next to the old one.
