@@ -39,7 +39,11 @@ Eigen::VectorXd solveGreedyMixedInteger(const Eigen::SparseMatrix<double>& H, co
     if (n == 0) return Eigen::VectorXd();
 
     // CHOLMOD simplicial LDLᵀ: no BLAS threads inside, so results never depend on threads.
+    // The ordering is AMD only: left to choose, CHOLMOD also tries METIS on systems whose AMD
+    // fill is high, and METIS orderings are not reproducible (see solveQuadraticProgram).
     Eigen::CholmodSimplicialLDLT<Eigen::SparseMatrix<double>> solver;
+    solver.cholmod().nmethods = 1;
+    solver.cholmod().method[0].ordering = CHOLMOD_AMD;
     solver.analyzePattern(H);
     if (solver.info() != Eigen::Success)
         throw RuntimeError("", "cross field: CHOLMOD could not analyse the system");
