@@ -27,6 +27,7 @@ add_library(quadcrust_layout STATIC
   aligned_param.cpp
   layout_embedding.cpp
   quad_extraction.cpp
+  base_complex.cpp
   # [P] point domain over the crust
   crust_samples.cpp
 )

@@ -5,6 +5,7 @@
 
 #include "geodesy/detail/closest_point.h"
 #include "layout/aligned_param.h"
+#include "layout/detail/chart_map.h"
 #include "layout/detail/union_find.h"
 #include "layout/dual_loops.h"
 #include "layout/primalize.h"
@@ -144,48 +145,14 @@ int cornerIndexOf(const std::array<std::uint32_t, 3>& t, std::uint32_t c)
     return -1;
 }
 
-Vec2 rot(const Vec2& x, int q)
-{
-    switch (((q % 4) + 4) % 4) {
-    case 0: return x;
-    case 1: return {-x[1], x[0]};
-    case 2: return {-x[0], -x[1]};
-    default: return {x[1], -x[0]};
-    }
-}
-
 double cross2(const Vec2& a, const Vec2& b, const Vec2& c)
 {
     return (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0]);
 }
 
-/// A rigid chart map x ↦ R(k·π/2)·x + t.
-struct Rigid {
-    int k = 0;
-    Vec2 t{0, 0};
-    Vec2 operator()(const Vec2& x) const
-    {
-        const Vec2 r = rot(x, k);
-        return {r[0] + t[0], r[1] + t[1]};
-    }
-};
-
-/// The map from the chart of sample @p from into the chart of the other sample of link @p l.
-Rigid acrossLink(const TriangleMeshDomain& d, const AlignedParam& p, std::uint32_t l, std::uint32_t from)
-{
-    if (!p.cutLink[l]) return {};
-    const int q = p.transitionTurns[l];
-    if (d.link(l).a == from) return {q, p.translation[l]};
-    const Vec2 t = rot(p.translation[l], -q); // inverse of x ↦ R(q)x + t
-    return {-q, {-t[0], -t[1]}};
-}
-
-/// f ∘ g.
-Rigid compose(const Rigid& f, const Rigid& g)
-{
-    const Vec2 r = rot(g.t, f.k);
-    return {f.k + g.k, {r[0] + f.t[0], r[1] + f.t[1]}};
-}
+using detail::acrossLink;
+using detail::compose;
+using detail::Rigid;
 
 /// One patch read in one chart of the parameterisation: its faces (those between its arcs,
 /// found by flood fill on the mesh) with their corners' (u, v) in the chart, and its corners.

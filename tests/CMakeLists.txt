@@ -73,6 +73,7 @@ quadcrust_add_test(layout_refinement_test   SOURCES layout/refinement_test.cpp  
 quadcrust_add_test(layout_aligned_param_test SOURCES layout/aligned_param_test.cpp LIBS quadcrust::layout)
 quadcrust_add_test(layout_embedding_test    SOURCES layout/layout_embedding_test.cpp LIBS quadcrust::layout TBB::tbb)
 quadcrust_add_test(layout_quad_extraction_test SOURCES layout/quad_extraction_test.cpp LIBS quadcrust::layout TBB::tbb)
+quadcrust_add_test(layout_base_complex_test SOURCES layout/base_complex_test.cpp LIBS quadcrust::layout TBB::tbb)
 quadcrust_add_test(layout_boundary_embedding_test SOURCES layout/layout_boundary_embedding_test.cpp LIBS quadcrust::layout TBB::tbb)
 quadcrust_add_test(layout_fixed_nodes_test SOURCES layout/layout_fixed_nodes_test.cpp LIBS quadcrust::layout TBB::tbb)
 # --- geodesy

@@ -12,6 +12,7 @@
 #include "io/errors.h"
 #include "io/read.h"
 #include "io/write.h"
+#include "layout/base_complex.h"
 #include "layout/cross_field.h"
 #include "layout/dual_loop_layout.h"
 #include "layout/layout_embedding.h"
@@ -520,6 +521,11 @@ void runLayout(Context& ctx, const LayoutArgs& a, const std::string& fixNodesFil
         ctx.addSeconds("node_optimisation", emb.secondsNodes);
         ctx.addSeconds("fold_free", emb.secondsFoldFree);
     }
+    layout::BaseComplex traced;
+    if (embed) {
+        auto t = ctx.phase("base_complex");
+        traced = layout::traceBaseComplex(ld, g, emb.param, emb.nodeCell);
+    }
     layout::LayoutQuadMesh quads;
     const bool paramPly = embed && !a.param.empty() && lowerExtensionOf(a.param) == "ply";
     if ((!a.quads.empty() || paramPly) && g.validity.valid) {
@@ -625,6 +631,11 @@ void runLayout(Context& ctx, const LayoutArgs& a, const std::string& fixNodesFil
         ctx.result["collapsed_faces"] = emb.quality.collapsed; // left out of E_confor like folds
         ctx.result["folds_without_constraints"] = emb.foldsWithoutConstraints;
         ctx.result["forced_folds"] = emb.param.forcedFolds; // of folds: no map meeting the constraints unfolds them
+        // 6.4.2: the iso-lines traced from the nodes form the layout again.
+        ctx.result["base_complex_matches"] = traced.matchesLayout;
+        if (!traced.matchesLayout) ctx.result["base_complex_mismatch"] = traced.mismatch;
+        ctx.result["traced_arcs"] = traced.matchedArcs; // arcs whose iso-lines join their nodes
+        ctx.result["failed_traces"] = traced.failedTraces;
         ctx.result["node_steps"] = emb.nodeSteps;
         ctx.result["node_moves"] = emb.nodeMoves;
         ctx.result["blocked_node_moves"] = emb.blockedNodeMoves;
