@@ -5,6 +5,7 @@
 
 #include "io/errors.h"
 #include "layout/cross_field.h"
+#include "layout/detail/chart_map.h"
 #include "layout/detail/greedy_mixed_integer.h"
 #include "layout/detail/union_find.h"
 #include "layout/detail/vec.h"
@@ -77,7 +78,9 @@ FormPair rotated(const FormPair& p, int q)
 /// telescoping (seam chains), which a general sparse QR would not exploit.
 class Eliminator {
 public:
-    explicit Eliminator(std::size_t n) : mExpr(n), mEliminated(n, 0), mOccurs(n) {}
+    /// @param keep an unknown never eliminated (the constant 1 of affine rows), or kNoIndex
+    explicit Eliminator(std::size_t n, std::uint32_t keep = kNoIndex)
+        : mExpr(n), mEliminated(n, 0), mOccurs(n), mKeep(keep) {}
 
     /// Substitutes eliminated unknowns: the result holds free unknowns only.
     Form substitute(const Form& row) const
@@ -96,13 +99,14 @@ public:
     {
         Form r = substitute(row);
         double big = 0;
-        for (const auto& t : r) big = std::max(big, std::abs(t.second));
+        for (const auto& t : r)
+            if (t.first != mKeep) big = std::max(big, std::abs(t.second));
         if (big < 1e-9) return false;
         // Pivot: among the largest coefficients, the unknown that occurs in the fewest
         // eliminated forms (least fill), then the highest index (translations last).
         std::size_t best = r.size();
         for (std::size_t i = 0; i < r.size(); ++i) {
-            if (std::abs(r[i].second) < 0.99 * big) continue;
+            if (r[i].first == mKeep || std::abs(r[i].second) < 0.99 * big) continue;
             if (best == r.size()) { best = i; continue; }
             const std::size_t oi = mOccurs[r[i].first].size(), ob = mOccurs[r[best].first].size();
             if (oi < ob || (oi == ob && r[i].first > r[best].first)) best = i;
@@ -137,6 +141,7 @@ private:
     std::vector<Form> mExpr;
     std::vector<char> mEliminated;
     std::vector<std::vector<std::uint32_t>> mOccurs;
+    std::uint32_t mKeep = kNoIndex;
 };
 
 /// 2D corner positions of a sample in its frame, and its (signed) area.
@@ -302,7 +307,12 @@ AlignedParam computeAlignedParam(const TriangleMeshDomain& d, const CrossField& 
     std::uint32_t cutCount = 0;
     for (std::uint32_t l = 0; l < L; ++l)
         if (cut[l]) cutSlot[l] = cutCount++;
-    const std::size_t nVars = 2 * std::size_t(copies) + 2 * std::size_t(cutCount);
+    // Node-spacing constraints are affine (length = spacing): their constant multiplies one
+    // more unknown, held at 1 in the solves and never eliminated.
+    const bool spaced = opts.enforceConstraints && std::any_of(constraints.begin(), constraints.end(),
+                                                               [](const IsoLineConstraint& c) { return std::isfinite(c.spacing); });
+    const std::size_t nVars = 2 * std::size_t(copies) + 2 * std::size_t(cutCount) + (spaced ? 1 : 0);
+    const std::uint32_t one = spaced ? std::uint32_t(nVars - 1) : kNoIndex;
     const auto uvForms = [&](std::uint32_t s, std::uint32_t c) {
         const int i = cornerOf(corners[s], c);
         const std::uint32_t k = copyOf[3 * s + std::uint32_t(i)];
@@ -404,7 +414,8 @@ AlignedParam computeAlignedParam(const TriangleMeshDomain& d, const CrossField& 
             m.t = rotated(m.t, -q);
         }
     };
-    std::vector<Form> nodeRows, lengthRows;
+    std::vector<Form> nodeRows, lengthRows, spacingRows;
+    out.constraintSign.clear();
     for (std::size_t ci = 0; ci < constraints.size(); ++ci) {
         const IsoLineConstraint& con = constraints[ci];
         const std::string where = "aligned parameterisation: constraint " + std::to_string(ci) + ": ";
@@ -479,11 +490,25 @@ AlignedParam computeAlignedParam(const TriangleMeshDomain& d, const CrossField& 
             addScaled(row, comp == 0 ? m.t.u : m.t.v, -1);
             (comp == label ? nodeRows : lengthRows).push_back(std::move(row));
         }
+        // The direction in the last chart: theta's quarter turns less the comb's, then the
+        // chain's transitions after the label's sample.
+        int sign = 0;
+        if (con.direction >= 0) {
+            const Vec2 dir = detail::rotQuarter({1, 0}, con.direction - turns[con.faceChain[con.labelAt]] + (m.k - turnsAtLabel));
+            sign = int(std::lround(dir[std::size_t(1 - label)]));
+        }
+        out.constraintSign.push_back(sign);
+        if (spaced && std::isfinite(con.spacing) && sign != 0) {
+            Form row = lengthRows.back();
+            row.emplace_back(one, -sign * con.spacing);
+            spacingRows.push_back(std::move(row));
+        }
     }
     if (opts.enforceConstraints) rows.insert(rows.end(), nodeRows.begin(), nodeRows.end());
+    rows.insert(rows.end(), spacingRows.begin(), spacingRows.end());
 
     // === Eliminate
-    Eliminator elim(nVars);
+    Eliminator elim(nVars, one);
     for (const Form& r : rows)
         if (!elim.add(r)) ++out.redundantConstraints;
     out.unknowns = nVars;
@@ -534,6 +559,12 @@ AlignedParam computeAlignedParam(const TriangleMeshDomain& d, const CrossField& 
         Eigen::SparseMatrix<double> H(Eigen::Index(2 * copies), Eigen::Index(2 * copies));
         H.setFromTriplets(hT.begin(), hT.end());
         Hr = M.transpose() * H * M;
+        // Every column keeps a diagonal entry (zero where no energy term sees it: a translation,
+        // the constant of node-spacing rows), so the solver can hold it fixed in the same pattern.
+        Eigen::SparseMatrix<double> zero(Hr.rows(), Hr.cols());
+        zero.setIdentity();
+        zero *= 0.0;
+        Hr += zero;
         gr = M.transpose() * g;
     };
     std::vector<double> weight(S, 1.0);
@@ -544,6 +575,7 @@ AlignedParam computeAlignedParam(const TriangleMeshDomain& d, const CrossField& 
         Eigen::VectorXd diag = Hr.diagonal();
         for (std::uint32_t i = 0; i < F; ++i)
             if (!(diag(i) > 1e-14)) fixedValue[i] = 0;
+        if (spaced) fixedValue[column[one]] = 1;
     }
     detail::GreedyRoundingOptions ro;
     Eigen::VectorXd y =
@@ -552,6 +584,30 @@ AlignedParam computeAlignedParam(const TriangleMeshDomain& d, const CrossField& 
     // === Read back
     std::vector<double> x(nVars, 0);
     std::vector<char> folded(S, 0);
+    std::vector<std::vector<std::uint32_t>> cellFaces(C);
+    for (std::uint32_t s = 0; s < S; ++s)
+        for (std::uint32_t c : corners[s]) cellFaces[c].push_back(s);
+    // Cone defects: inner vertices round which the map turns by another angle than the field's
+    // cone, (4 − index) quarter turns, although none of their faces folds — a branch point, or
+    // a singular vertex whose faces were flattened into a smaller cone (joint.off: a valence-5
+    // node in a cone of one quarter turn, slivers round it). det > 0 does not see them.
+    const auto countConeDefects = [&](auto&& cornerUV, const std::vector<char>& isFolded) {
+        std::size_t n = 0;
+        for (std::uint32_t c = 0; c < C; ++c) {
+            if (d.cell(c).boundary || cellFaces[c].empty()) continue;
+            double sum = 0;
+            bool anyFolded = false;
+            for (std::uint32_t f : cellFaces[c]) {
+                anyFolded = anyFolded || isFolded[f];
+                const int i = cornerOf(corners[f], c);
+                const Vec2 p = cornerUV(f, i), a = cornerUV(f, (i + 1) % 3), b = cornerUV(f, (i + 2) % 3);
+                const double ax = a[0] - p[0], ay = a[1] - p[1], bx = b[0] - p[0], by = b[1] - p[1];
+                sum += std::atan2(ax * by - ay * bx, ax * bx + ay * by);
+            }
+            n += !anyFolded && std::abs(sum - (4 - index[c]) * kQuarter) > kQuarter / 2;
+        }
+        return n;
+    };
     const auto readBack = [&](const Eigen::VectorXd& sol) {
         for (std::uint32_t i = 0; i < nVars; ++i) {
             double v = 0;
@@ -601,6 +657,7 @@ AlignedParam computeAlignedParam(const TriangleMeshDomain& d, const CrossField& 
             out.energy += t.area * ((gu[0] - U[0]) * (gu[0] - U[0]) + (gu[1] - U[1]) * (gu[1] - U[1]) +
                                     (gv[0] + U[1]) * (gv[0] + U[1]) + (gv[1] - U[0]) * (gv[1] - U[0]));
         }
+        out.coneDefects = countConeDefects([&](std::uint32_t f, int i) { return out.cornerUV[f][std::size_t(i)]; }, folded);
     };
     readBack(y);
     out.foldsWithoutOrientationConstraints = out.folds;
@@ -627,9 +684,6 @@ AlignedParam computeAlignedParam(const TriangleMeshDomain& d, const CrossField& 
 
     // === Fold-free last solve: orientation constraints on folded faces and their rings
     if (opts.foldFree && out.folds > 0 && F > 0) {
-        std::vector<std::vector<std::uint32_t>> cellFaces(C);
-        for (std::uint32_t s = 0; s < S; ++s)
-            for (std::uint32_t c : corners[s]) cellFaces[c].push_back(s);
         std::vector<char> constrained(S, 0);
         // Many folds mean a map far from injective (e.g. a layout too coarse for its mesh):
         // the constrained solve would be slow and seldom feasible, so only stiffening runs.

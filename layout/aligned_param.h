@@ -26,6 +26,7 @@
 #include <array>
 #include <cstddef>
 #include <cstdint>
+#include <limits>
 #include <vector>
 
 namespace quadcrust::layout {
@@ -47,6 +48,15 @@ struct IsoLineConstraint {
     /// along the chain through the transitions to the other samples.
     int label = 0;
     std::size_t labelAt = 0;
+    /// The way the curve runs from the start to the end node: quarter turns from the field's
+    /// theta at faceChain[labelAt] (so label = direction mod 2 names the other parameter); −1
+    /// unknown. It gives the sign the arc's parametric length should have
+    /// (AlignedParam::constraintSign).
+    int direction = -1;
+    /// Node spacing (thesis 6.9): when finite (and direction known), the arc's parametric length
+    /// in its direction is held at this value (parametric units), so the two nodes keep their
+    /// order and distance along their iso-line. NaN: free.
+    double spacing = std::numeric_limits<double>::quiet_NaN();
 };
 
 /// @brief Options for computeAlignedParam().
@@ -111,6 +121,10 @@ struct AlignedParam {
     /// constraints confine to det ≤ 0, so no map meeting them unfolds the sample (e.g. in a
     /// poly-chord forced to zero width). Counted only with AlignedParamOptions::foldFree.
     std::size_t forcedFolds = 0;
+    /// Inner vertices round which the map turns by another angle than the field's cone (4 −
+    /// index quarter turns) with none of their faces folded: branch points and flattened cones
+    /// (slivers round a singularity), non-injective although det > 0 everywhere. Counted only.
+    std::size_t coneDefects = 0;
     std::size_t orientationConstrainedFaces = 0;
     int foldFreeSolves = 0, stiffeningSolves = 0;
     int foldFreeIterations = 0; ///< Ipopt iterations over all constrained solves
@@ -125,6 +139,10 @@ struct AlignedParam {
     /// sample's chart, as (labelled component, other component): the first is 0 when the
     /// constraint is imposed, the second is the arc's signed parametric length.
     std::vector<Vec2> constraintDelta;
+    /// Per node connection constraint: the sign constraintDelta[1] has when the end node lies
+    /// ahead of the start node in the constraint's direction (IsoLineConstraint::direction),
+    /// ±1; 0 where the direction is unknown or runs along the constant parameter.
+    std::vector<int> constraintSign;
 };
 
 /// @brief Computes the aligned parameterisation of a closed or open manifold triangle mesh.

@@ -530,7 +530,7 @@ LayoutEmbedding embedLayout(const TriangleMeshDomain& input, const CrossField& f
         }
         // Where the chain crosses its loop: the direction the loop follows there (its M4 sheet
         // in the face before the crossing) decides the label.
-        int label = -1;
+        int label = -1, direction = -1;
         std::size_t at = 0;
         const DualLoop& crossed = layout.loops[arc.loop];
         for (std::size_t i = 0; i + 1 < chain.size() && label < 0; ++i) {
@@ -556,7 +556,11 @@ LayoutEmbedding embedLayout(const TriangleMeshDomain& input, const CrossField& f
                     // The loop's direction there, against the guiding field's angle (re-solved
                     // angles move continuously, so the nearest quarter turn is the sheet's).
                     const double dirAngle = loopField.theta[chain[i]] + sheet * (M_PI / 2);
-                    label = int(std::lround((dirAngle - guide.theta[chain[i]]) / (M_PI / 2)) % 2 + 2) % 2;
+                    const long quarters = std::lround((dirAngle - guide.theta[chain[i]]) / (M_PI / 2));
+                    label = int((quarters % 2 + 2) % 2);
+                    // The arc runs from the loop's left (nodes[0]) to its right: a quarter
+                    // turn clockwise from the loop's direction.
+                    direction = int(((quarters - 1) % 4 + 4) % 4);
                 }
             at = i;
             if (label < 0) break;
@@ -571,6 +575,7 @@ LayoutEmbedding embedLayout(const TriangleMeshDomain& input, const CrossField& f
         c.endCell = c1;
         c.label = label;
         c.labelAt = at;
+        c.direction = direction;
         cons.push_back(std::move(c));
         consArc.push_back(std::uint32_t(ai));
         out.arcLabel[ai] = label;
@@ -587,7 +592,27 @@ LayoutEmbedding embedLayout(const TriangleMeshDomain& input, const CrossField& f
         for (const Vec2& delta : seamless.constraintDelta)
             out.labelDisagreements += std::abs(delta[0]) > std::abs(delta[1]);
     }
+    // Node spacing (6.9): an arc whose parametric length in its direction (from the loop's
+    // left to its right) falls below the minimal spacing, or below zero (its nodes swapped
+    // order along their iso-line, which the node connection constraints alone allow), is held
+    // at the minimal spacing in the following solves.
+    double area = 0;
+    for (std::uint32_t s = 0; s < d.sampleCount(); ++s) area += d.sampleArea(s);
+    const double minSpacing = opts.nodeSpacing * opts.param.scale * std::sqrt(area / 4000);
+    const auto addSpacing = [&](std::vector<IsoLineConstraint>& cs, const AlignedParam& p) {
+        std::size_t added = 0;
+        if (!(minSpacing > 0) || p.constraintSign.size() != cs.size()) return added;
+        for (std::size_t k = 0; k < cs.size(); ++k) {
+            if (std::isfinite(cs[k].spacing) || p.constraintSign[k] == 0) continue;
+            if (p.constraintSign[k] * p.constraintDelta[k][1] >= minSpacing) continue;
+            cs[k].spacing = minSpacing;
+            ++added;
+        }
+        return added;
+    };
     out.param = computeAlignedParam(d, guide, cons, opts.param);
+    for (int round = 0; round < 3 && addSpacing(cons, out.param) > 0; ++round)
+        out.param = computeAlignedParam(d, guide, cons, opts.param);
     out.initialEnergy = out.param.energy;
     out.energyHistory.push_back(out.param.energy);
     out.secondsParam = since(t1);
@@ -712,7 +737,12 @@ LayoutEmbedding embedLayout(const TriangleMeshDomain& input, const CrossField& f
                 }
                 if (fieldEdited) resolveAngles(d, trialField, opts.field);
                 ++out.nodeSolves;
-                return computeAlignedParam(d, trialField, trialCons, opts.param);
+                AlignedParam p = computeAlignedParam(d, trialField, trialCons, opts.param);
+                for (int round = 0; round < 3 && addSpacing(trialCons, p) > 0; ++round) {
+                    ++out.nodeSolves;
+                    p = computeAlignedParam(d, trialField, trialCons, opts.param);
+                }
+                return p;
             };
             AlignedParam trial = solveTrial(target);
             if (trial.energy < out.param.energy && collapsedArcs(trial) > collapsedArcs(out.param)) {
@@ -754,6 +784,7 @@ LayoutEmbedding embedLayout(const TriangleMeshDomain& input, const CrossField& f
     }
     out.arcChain.assign(graph.arcs.size(), {});
     for (std::size_t k = 0; k < cons.size(); ++k) out.arcChain[consArc[k]] = cons[k].faceChain;
+    for (const IsoLineConstraint& c : cons) out.spacedArcs += std::isfinite(c.spacing);
     out.secondsFoldFree = since(t3);
 
     // === Quality against the input's principal directions

@@ -89,6 +89,10 @@ struct LayoutEmbeddingOptions {
     std::vector<std::uint32_t> fixedNodes;
     /// Solve the final map once more with orientation constraints where it folds (6.5.3).
     bool foldFree = true;
+    /// Node spacing (6.9): an arc whose parametric length falls below this many default quad
+    /// sizes (√(area / 4000), in parametric units), or whose nodes swap order along their
+    /// iso-line, is held at that length in the following solves. 0: off.
+    double nodeSpacing = 0.25;
 };
 
 /// @brief The constrained parameterisation of a layout.
@@ -126,6 +130,9 @@ struct LayoutEmbedding {
     /// Moves of singular nodes taken back because their step's map had more arcs of zero
     /// parametric length than before (such a move is not proposed again).
     int blockedNodeMoves = 0;
+    /// Arcs held at the minimal spacing (LayoutEmbeddingOptions::nodeSpacing) by the end: their
+    /// length fell below it or changed sign against the layout's order in some solve.
+    std::size_t spacedArcs = 0;
     /// Distinct nodes of LayoutEmbeddingOptions::fixedNodes: held on their stage-2 vertex.
     std::size_t fixedNodes = 0;
     /// Folds of the final map without the orientation constraints of the last solve.

@@ -630,6 +630,7 @@ void runLayout(Context& ctx, const LayoutArgs& a, const std::string& fixNodesFil
         ctx.result["folds"] = emb.quality.folds;
         ctx.result["collapsed_faces"] = emb.quality.collapsed; // left out of E_confor like folds
         ctx.result["folds_without_constraints"] = emb.foldsWithoutConstraints;
+        ctx.result["cone_defects"] = emb.param.coneDefects; // branch points and flattened cones (no fold)
         ctx.result["forced_folds"] = emb.param.forcedFolds; // of folds: no map meeting the constraints unfolds them
         // 6.4.2: the iso-lines traced from the nodes form the layout again.
         ctx.result["base_complex_matches"] = traced.matchesLayout;
@@ -639,6 +640,7 @@ void runLayout(Context& ctx, const LayoutArgs& a, const std::string& fixNodesFil
         ctx.result["node_steps"] = emb.nodeSteps;
         ctx.result["node_moves"] = emb.nodeMoves;
         ctx.result["blocked_node_moves"] = emb.blockedNodeMoves;
+        ctx.result["spaced_arcs"] = emb.spacedArcs; // held at the minimal node spacing (6.9)
         ctx.result["fixed_nodes"] = emb.fixedNodes;
         ctx.result["constrained_arcs"] = emb.constrainedArcs;
         ctx.result["unconstrained_arcs"] = emb.unconstrainedArcs;

@@ -15,6 +15,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <utility>
 
 using namespace quadcrust;
@@ -111,4 +112,33 @@ TEST(BaseComplex, EightIsTracedBackFromItsMap)
     std::size_t valenceSum = 0;
     for (const LayoutNode& n : r.layout.graph.nodes) valenceSum += n.rotation.size();
     EXPECT_EQ(b.traces, valenceSum);
+}
+
+/// Node spacing (thesis 6.9) keeps the layout's structure: on 3holes.off the node connection
+/// constraints alone let short arcs come out reversed (their two nodes swap order along their
+/// iso-line, with no fold to show it), so iso-lines from three nodes run past the node their
+/// arc ends at: 9 of 86 arcs not traced back. Holding such arcs at a minimal length in the
+/// right direction traces every arc back, still without folds.
+TEST(BaseComplex, NodeSpacingKeepsTheOrderOfNodesAlongIsoLines)
+{
+    const std::string dir = test::sharedDataDir();
+    if (dir.empty()) return;
+    const test::LayoutRun r(io::read(dir + "/clean/3holes.off"));
+    ASSERT_TRUE(r.layout.graph.validity.valid);
+    const QuadLayoutGraph& g = r.layout.graph;
+    LayoutEmbeddingOptions off;
+    off.nodeSpacing = 0;
+    const LayoutEmbedding free = embedLayout(r.domain, r.field, r.report.nodes, r.layout, off);
+    const BaseComplex bf = traceBaseComplex(free.domain(r.domain), g, free.param, free.nodeCell);
+    EXPECT_EQ(free.spacedArcs, 0u);
+    EXPECT_LT(bf.matchedArcs, g.arcs.size() - free.unconstrainedArcs);
+
+    const LayoutEmbedding e = embedLayout(r.domain, r.field, r.report.nodes, r.layout);
+    const BaseComplex b = traceBaseComplex(e.domain(r.domain), g, e.param, e.nodeCell);
+    std::printf("3holes: traced back %zu of %zu arcs without node spacing, %zu with (%zu arcs spaced, %zu folds)\n",
+                bf.matchedArcs, g.arcs.size(), b.matchedArcs, e.spacedArcs, e.quality.folds);
+    EXPECT_GT(e.spacedArcs, 0u);
+    EXPECT_EQ(e.quality.folds, 0u);
+    EXPECT_TRUE(b.matchesLayout) << b.mismatch;
+    EXPECT_EQ(b.matchedArcs, g.arcs.size());
 }
