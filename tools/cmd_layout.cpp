@@ -56,12 +56,14 @@ layout::Vec3 nodePosition(const layout::TriangleMeshDomain& d, const layout::Qua
     return g.nodes[n].position;
 }
 
-/// The polyline of an arc along its face chain (after stage 3 the embedding's); a boundary arc
-/// along the mesh boundary.
+/// The polyline of an arc: its iso-line where the base complex traced it (6.4.2), else along
+/// its face chain (after stage 3 the embedding's); a boundary arc along the mesh boundary.
 std::vector<layout::Vec3> arcPolyline(const layout::TriangleMeshDomain& d, const layout::QuadLayoutGraph& g,
                                       std::size_t arc, const layout::LayoutEmbedding* moved,
-                                      const std::vector<layout::DualLoop>& loops)
+                                      const std::vector<layout::DualLoop>& loops, const layout::BaseComplex* traced)
 {
+    if (traced && arc < traced->arcCurves.size() && !traced->arcCurves[arc].empty() && !g.arcs[arc].boundary)
+        return traced->arcCurves[arc];
     static const std::vector<std::uint32_t> noCells;
     static const std::vector<std::vector<std::uint32_t>> noChains;
     return layout::arcPolyline(d, g, arc, moved ? moved->nodeCell : noCells, moved ? moved->arcChain : noChains, &loops);
@@ -190,7 +192,8 @@ void writeQuadObj(const std::string& path, const std::string& input, const layou
 /// what each element is; every number is printed with a fixed format, so equal layouts give
 /// equal bytes.
 void writeLayoutObj(const std::string& path, const std::string& input, const layout::TriangleMeshDomain& d,
-                    const layout::DualLoopLayout& L, const layout::LayoutEmbedding* moved)
+                    const layout::DualLoopLayout& L, const layout::LayoutEmbedding* moved,
+                    const layout::BaseComplex* traced)
 {
     const layout::QuadLayoutGraph& g = L.graph;
     io::detail::AtomicFile out(path);
@@ -211,7 +214,8 @@ void writeLayoutObj(const std::string& path, const std::string& input, const lay
                   g.arcs.size(), g.patches.size(), L.loops.size(), int(g.validity.valid));
     buf += line;
     buf += "# object nodes: one point per layout node (group valence_V); object arcs: one polyline per\n"
-           "# arc along its chain of face centres; object loops: one closed polyline per dual loop\n";
+           "# arc, its iso-line where traced in the parameterisation, else along its chain of face\n"
+           "# centres; object loops: one closed polyline per dual loop\n";
     std::size_t next = 1; // OBJ indices are 1-based and global
 
     // === Nodes, grouped by valence.
@@ -240,9 +244,10 @@ void writeLayoutObj(const std::string& path, const std::string& input, const lay
     buf += "o arcs\n";
     for (std::size_t i = 0; i < g.arcs.size(); ++i) {
         const layout::LayoutArc& a = g.arcs[i];
-        const std::vector<layout::Vec3> pts = arcPolyline(d, g, i, moved, L.loops);
-        std::snprintf(line, sizeof line, "g arc_%zu\n# arc %zu nodes %u %u loop %u\n", i, i, a.nodes[0], a.nodes[1],
-                      a.loop);
+        const std::vector<layout::Vec3> pts = arcPolyline(d, g, i, moved, L.loops, traced);
+        const bool isoLine = traced && i < traced->arcCurves.size() && !traced->arcCurves[i].empty() && !a.boundary;
+        std::snprintf(line, sizeof line, "g arc_%zu\n# arc %zu nodes %u %u loop %u%s\n", i, i, a.nodes[0], a.nodes[1],
+                      a.loop, isoLine ? " iso-line" : "");
         buf += line;
         for (const auto& p : pts) vertex(p);
         buf += "l";
@@ -541,7 +546,7 @@ void runLayout(Context& ctx, const LayoutArgs& a, const std::string& fixNodesFil
     {
         auto t = ctx.phase("write");
         if (!a.quads.empty() && !quads.mesh.quads.empty()) writeQuadObj(a.quads, a.input, quads.mesh);
-        writeLayoutObj(a.output, a.input, ld, L, embed ? &emb : nullptr);
+        writeLayoutObj(a.output, a.input, ld, L, embed ? &emb : nullptr, embed ? &traced : nullptr);
         if (paramPly) writeParamPly(a.param, ld, quads, stage1.overCrust && stage1.domain ? &geom : nullptr);
         else if (embed && !a.param.empty()) writeParamObj(a.param, a.input, ld, emb.param);
     }
@@ -672,7 +677,7 @@ void runLayout(Context& ctx, const LayoutArgs& a, const std::string& fixNodesFil
                 ro.segments.push_back(sg);
             }
         for (std::size_t arc = 0; arc < g.arcs.size(); ++arc) {
-            const std::vector<layout::Vec3> pts = arcPolyline(ld, g, arc, embed ? &emb : nullptr, L.loops);
+            const std::vector<layout::Vec3> pts = arcPolyline(ld, g, arc, embed ? &emb : nullptr, L.loops, embed ? &traced : nullptr);
             for (std::size_t k = 0; k + 1 < pts.size(); ++k) {
                 RenderOptions::Segment sg;
                 for (int q = 0; q < 3; ++q) sg.a[q] = pts[k][q], sg.b[q] = pts[k + 1][q];

@@ -272,7 +272,17 @@ TEST(LayoutCli, DefaultStageParameterisesTheLayout)
     EXPECT_LT(j["E_final_per_area"].get<double>(), 1e-6);
     for (const char* k : {"E_init", "E_final", "E_seamless", "E_angle_deg", "E_planar", "surface_area"})
         EXPECT_TRUE(j.contains(k)) << k;
-    for (const char* k : {"guiding_field", "embedding"}) EXPECT_TRUE(j["seconds"].contains(k)) << k;
+    for (const char* k : {"guiding_field", "embedding", "base_complex"}) EXPECT_TRUE(j["seconds"].contains(k)) << k;
+    // The base complex traced from the map is the layout (6.4.2), and the OBJ's arcs are its
+    // iso-lines: the cube's edges, straight from corner to corner.
+    EXPECT_EQ(j["base_complex_matches"], true);
+    EXPECT_EQ(j["traced_arcs"], 12);
+    EXPECT_EQ(j["failed_traces"], 0);
+    EXPECT_EQ(j["cone_defects"], 0);
+    const std::string text = test::readFile(obj);
+    std::size_t isoLines = 0;
+    for (std::size_t at = 0; (at = text.find(" iso-line\n", at)) != std::string::npos; ++at) ++isoLines;
+    EXPECT_EQ(isoLines, 12u);
     const io::RawGeometry g = io::read(param);
     EXPECT_EQ(g.faceCount(), 6u * 8 * 8 * 2);
     EXPECT_EQ(countLines(test::readFile(param), "vt "), 3 * g.faceCount());
