@@ -7,6 +7,7 @@
 #include "layout/covering.h"
 #include "layout/detail/vec.h"
 #include "layout/dual_loop_layout.h"
+#include "layout/quad_extraction.h"
 #include "layout/refinement.h"
 #include "layout/singularities.h"
 #include "layout/triangle_mesh_domain.h"
@@ -596,9 +597,7 @@ LayoutEmbedding embedLayout(const TriangleMeshDomain& input, const CrossField& f
     // left to its right) falls below the minimal spacing, or below zero (its nodes swapped
     // order along their iso-line, which the node connection constraints alone allow), is held
     // at the minimal spacing in the following solves.
-    double area = 0;
-    for (std::uint32_t s = 0; s < d.sampleCount(); ++s) area += d.sampleArea(s);
-    const double minSpacing = opts.nodeSpacing * opts.param.scale * std::sqrt(area / 4000);
+    const double minSpacing = opts.nodeSpacing * opts.param.scale * defaultQuadSize(d);
     const auto addSpacing = [&](std::vector<IsoLineConstraint>& cs, const AlignedParam& p) {
         std::size_t added = 0;
         if (!(minSpacing > 0) || p.constraintSign.size() != cs.size()) return added;
@@ -775,6 +774,20 @@ LayoutEmbedding embedLayout(const TriangleMeshDomain& input, const CrossField& f
     }
     out.secondsNodes = since(t2);
     const auto t3 = Clock::now();
+    for (const IsoLineConstraint& c : cons) out.spacedArcs += std::isfinite(c.spacing);
+    if (opts.integerSize > 0 && out.param.constraintSign.size() == cons.size()) {
+        // Mixed-integer sizes (6.7), rounded once: arcs of one poly-chord have one length, so
+        // they round alike and the patches of a chord keep their common width.
+        const double unit = opts.integerSize * opts.param.scale;
+        out.integerSize = unit;
+        for (std::size_t k = 0; k < cons.size(); ++k) {
+            const int sign = out.param.constraintSign[k];
+            if (sign == 0) continue;
+            cons[k].spacing = unit * double(std::max(1L, std::lround(sign * out.param.constraintDelta[k][1] / unit)));
+            ++out.integerArcs;
+        }
+        out.param = computeAlignedParam(d, guide, cons, opts.param);
+    }
     out.foldsWithoutConstraints = out.param.folds;
     if (opts.foldFree && out.param.folds > 0) {
         // The last iteration with orientation constraints (6.5.3).
@@ -784,7 +797,6 @@ LayoutEmbedding embedLayout(const TriangleMeshDomain& input, const CrossField& f
     }
     out.arcChain.assign(graph.arcs.size(), {});
     for (std::size_t k = 0; k < cons.size(); ++k) out.arcChain[consArc[k]] = cons[k].faceChain;
-    for (const IsoLineConstraint& c : cons) out.spacedArcs += std::isfinite(c.spacing);
     out.secondsFoldFree = since(t3);
 
     // === Quality against the input's principal directions

@@ -93,6 +93,11 @@ struct LayoutEmbeddingOptions {
     /// sizes (√(area / 4000), in parametric units), or whose nodes swap order along their
     /// iso-line, is held at that length in the following solves. 0: off.
     double nodeSpacing = 0.25;
+    /// Mixed-integer sizes (6.7): > 0 (model units, the quad size q) rounds every constrained
+    /// arc's parametric length after node optimisation to the nearest whole multiple k·q·scale,
+    /// k ≥ 1, and holds it there in the last solves, so each patch is a k × l grid of the map.
+    /// 0: off.
+    double integerSize = 0;
 };
 
 /// @brief The constrained parameterisation of a layout.
@@ -133,6 +138,9 @@ struct LayoutEmbedding {
     /// Arcs held at the minimal spacing (LayoutEmbeddingOptions::nodeSpacing) by the end: their
     /// length fell below it or changed sign against the layout's order in some solve.
     std::size_t spacedArcs = 0;
+    /// Arcs whose parametric length was rounded to a multiple of LayoutEmbeddingOptions::integerSize.
+    std::size_t integerArcs = 0;
+    double integerSize = 0; ///< the unit they were rounded to (parametric units; 0: not rounded)
     /// Distinct nodes of LayoutEmbeddingOptions::fixedNodes: held on their stage-2 vertex.
     std::size_t fixedNodes = 0;
     /// Folds of the final map without the orientation constraints of the last solve.

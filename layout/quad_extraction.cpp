@@ -583,6 +583,13 @@ std::vector<Vec3> arcPolyline(const TriangleMeshDomain& d, const QuadLayoutGraph
     return pts;
 }
 
+double defaultQuadSize(const TriangleMeshDomain& d)
+{
+    double area = 0;
+    for (std::uint32_t s = 0; s < d.sampleCount(); ++s) area += d.sampleArea(s);
+    return std::sqrt(area / 4000);
+}
+
 LayoutQuadMesh extractQuadMesh(const TriangleMeshDomain& d, const QuadLayoutGraph& g, const std::vector<DualLoop>& loops,
                                const std::vector<std::uint32_t>& nodeCell,
                                const std::vector<std::vector<std::uint32_t>>& arcChain, const AlignedParam* param,
@@ -594,9 +601,7 @@ LayoutQuadMesh extractQuadMesh(const TriangleMeshDomain& d, const QuadLayoutGrap
         return out;
     }
     const Surface surf(d);
-    double area = 0;
-    for (std::uint32_t s = 0; s < d.sampleCount(); ++s) area += d.sampleArea(s);
-    out.quadSize = opts.quadSize > 0 ? opts.quadSize : std::sqrt(area / 4000);
+    out.quadSize = opts.quadSize > 0 ? opts.quadSize : defaultQuadSize(d);
     const std::size_t N = g.nodes.size(), A = g.arcs.size();
     QuadMesh& qm = out.mesh;
     std::vector<std::uint32_t> pointFace;
@@ -901,6 +906,24 @@ LayoutQuadMesh extractQuadMesh(const TriangleMeshDomain& d, const QuadLayoutGrap
                 corners = cross2(C.corner[std::size_t(k)], C.corner[std::size_t((k + 1) % 4)], C.corner[std::size_t((k + 2) % 4)]) > 0;
             C.ok = corners;
         }
+    }
+    if (opts.parametricUnit > 0) {
+        // Integer sizes (6.7): a chord's count is its patches' side in the map, in units (the
+        // map's sizes are whole multiples of it with LayoutEmbeddingOptions::integerSize).
+        std::vector<int> chordCount(A, 0);
+        for (std::uint32_t pi = 0; pi < g.patches.size(); ++pi) {
+            if (!charts[pi].ok) continue;
+            for (std::size_t k = 0; k < 4; ++k) {
+                const Vec2 &p = charts[pi].corner[k], &q = charts[pi].corner[(k + 1) % 4];
+                const double side = std::hypot(q[0] - p[0], q[1] - p[1]);
+                int& c = chordCount[chords.find(g.patches[pi].arcs[k])];
+                if (c == 0) c = std::max(1, int(std::lround(side / opts.parametricUnit)));
+            }
+        }
+        for (std::uint32_t a = 0; a < A; ++a)
+            if (const int c = chordCount[chords.find(a)]; c > 0) {
+                count[a] = c;
+            }
     }
     const auto chartPoint = [&](const PatchChart& C, double s, double t, Placed& p) {
         const auto& c = C.corner;

@@ -56,6 +56,9 @@ struct QuadMesh {
     std::vector<std::uint32_t> quadPatch;             ///< per quad: its layout patch
 };
 
+/// @brief The default quad edge length of a mesh: √(area / 4000), about 4000 quads.
+double defaultQuadSize(const TriangleMeshDomain& domain);
+
 /// @brief Options for extractQuadMesh().
 struct QuadMeshOptions {
     /// Target quad edge length q (model units); 0 = √(area / 4000), about 4000 quads.
@@ -65,6 +68,11 @@ struct QuadMeshOptions {
     /// Curve-shortening steps of every arc per resolution level (its face chain straightened
     /// on the surface).
     int arcSmoothingSteps = 32;
+    /// > 0: a chord's quad count is the side of its patches in the parameterisation's charts
+    /// divided by this (parametric units), rounded (at least 1), where a chart holds it; else
+    /// from the arcs' lengths on the surface. The quad size in parametric units with
+    /// LayoutEmbeddingOptions::integerSize, whose sizes are whole multiples of it.
+    double parametricUnit = 0;
 };
 
 /// @brief The quad mesh and what it took.

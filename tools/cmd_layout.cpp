@@ -519,6 +519,7 @@ void runLayout(Context& ctx, const LayoutArgs& a, const std::string& fixNodesFil
         ctx.note("parameterising the layout");
         layout::LayoutEmbeddingOptions eo;
         eo.maxNodeSteps = a.nodeSteps;
+        if (a.integerSizes) eo.integerSize = a.quadSize > 0 ? a.quadSize : layout::defaultQuadSize(ld);
         eo.fixedNodes = fixedNodes;
         emb = layout::embedLayout(*domain, field, sing.nodes, L, eo);
         ctx.addSeconds("guiding_field", emb.secondsField);
@@ -538,6 +539,7 @@ void runLayout(Context& ctx, const LayoutArgs& a, const std::string& fixNodesFil
         auto t = ctx.phase("extraction");
         layout::QuadMeshOptions qo;
         qo.quadSize = a.quadSize;
+        if (embed && a.integerSizes) qo.parametricUnit = emb.integerSize; // the map's unit (scale 1)
         static const std::vector<std::uint32_t> noCells;
         static const std::vector<std::vector<std::uint32_t>> noChains;
         quads = layout::extractQuadMesh(ld, g, L.loops, embed ? emb.nodeCell : noCells,
@@ -646,6 +648,7 @@ void runLayout(Context& ctx, const LayoutArgs& a, const std::string& fixNodesFil
         ctx.result["node_moves"] = emb.nodeMoves;
         ctx.result["blocked_node_moves"] = emb.blockedNodeMoves;
         ctx.result["spaced_arcs"] = emb.spacedArcs; // held at the minimal node spacing (6.9)
+        if (a.integerSizes) ctx.result["integer_arcs"] = emb.integerArcs; // lengths k·q, k ≥ 1 (6.7)
         ctx.result["fixed_nodes"] = emb.fixedNodes;
         ctx.result["constrained_arcs"] = emb.constrainedArcs;
         ctx.result["unconstrained_arcs"] = emb.unconstrainedArcs;
@@ -809,6 +812,9 @@ void addLayoutCommand(CLI::App& app, Context& ctx)
                     "Target quad edge length for --quads (model units; 0 = about 4000 quads)")
         ->capture_default_str()
         ->check(CLI::Range(0.0, 1e300));
+    cmd->add_flag("--integer-sizes", a->integerSizes,
+                  "Stage 3: make every arc's parametric length a whole multiple (at least 1) of the quad\n"
+                  "size, so patches are integer k x l grids of the map (thesis 6.7, mixed-integer sizes)");
     addFieldOptions(cmd, a->field);
     cmd->add_option("--alpha", a->alpha,
                     "Anisotropy of the loop measure (1 = geodesics, large = pure field tracing)")

@@ -28,6 +28,7 @@ struct LayoutArgs {
     bool separateFromBoundary = false; ///< --separate-from-boundary
     int extraLoops = 0;                ///< --extra-loops N (thesis 5.3)
     int nodeSteps = layout::LayoutEmbeddingOptions{}.maxNodeSteps;
+    bool integerSizes = false; ///< --integer-sizes: arcs' parametric lengths whole multiples of q (6.7)
 };
 
 /// @brief Runs the layout job: reads a.input, writes a.output (and a.param, a.quads, a.preview

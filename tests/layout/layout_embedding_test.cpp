@@ -183,3 +183,38 @@ TEST(LayoutEmbedding, HardAndElasticOrientationConstraintsRemoveMostFolds)
     for (const auto& dl : e.param.constraintDelta) zeroLength += std::abs(dl[1]) <= 1e-9 * mean;
     EXPECT_EQ(zeroLength, 0u);
 }
+
+/// Mixed-integer sizes (6.7): with LayoutEmbeddingOptions::integerSize every constrained arc's
+/// parametric length in its direction is a whole multiple k ≥ 1 of the quad size, exactly (the
+/// lengths are held by affine constraints), and the map of eight.off still does not fold.
+TEST(LayoutEmbedding, IntegerSizesMakeArcLengthsWholeMultiplesOfTheQuadSize)
+{
+    const std::string dir = test::sharedDataDir();
+    if (dir.empty()) return;
+    const LayoutRun r(io::read(dir + "/clean/eight.off"));
+    ASSERT_TRUE(r.layout.graph.validity.valid);
+    LayoutEmbeddingOptions o;
+    o.integerSize = 0.07;
+    const LayoutEmbedding e = embedLayout(r.domain, r.field, r.report.nodes, r.layout, o);
+    ASSERT_GT(e.integerArcs, 0u);
+    EXPECT_DOUBLE_EQ(e.integerSize, 0.07);
+    ASSERT_EQ(e.param.constraintSign.size(), e.param.constraintDelta.size());
+    std::size_t whole = 0;
+    for (std::size_t k = 0; k < e.param.constraintDelta.size(); ++k) {
+        if (e.param.constraintSign[k] == 0) continue;
+        const double units = e.param.constraintSign[k] * e.param.constraintDelta[k][1] / 0.07;
+        EXPECT_GE(units, 1 - 1e-9) << "arc " << k;
+        EXPECT_NEAR(units, std::round(units), 1e-7) << "arc " << k;
+        ++whole;
+    }
+    EXPECT_EQ(whole, e.integerArcs);
+    EXPECT_EQ(e.quality.folds, 0u);
+    // Without the option the lengths are not whole multiples.
+    const LayoutEmbedding free = embedLayout(r.domain, r.field, r.report.nodes, r.layout);
+    std::size_t fractional = 0;
+    for (std::size_t k = 0; k < free.param.constraintDelta.size(); ++k) {
+        const double units = std::abs(free.param.constraintDelta[k][1]) / 0.07;
+        fractional += std::abs(units - std::round(units)) > 1e-3;
+    }
+    EXPECT_GT(fractional, 0u);
+}

@@ -404,6 +404,18 @@ TEST(LayoutCli, QuadsWritesAConformingQuadMesh)
     EXPECT_EQ(eulerOf(g), 2);
     EXPECT_EQ(countLines(test::readFile(quads), "g patch_"), 6u);
 
+    // --integer-sizes with q = 0.3: all 12 arcs (length 2 = 6.67 q) are held at 7 q in the map,
+    // which stays fold-free and traces back to the layout; the counts read from the map's
+    // charts are 7 x 7 per side (on the cube the same as from the surface lengths).
+    const auto ri = test::runCliTimed({"layout", cube, "--align-features", "45", "-o", obj, "--quads", quads,
+                                       "--quad-size", "0.3", "--integer-sizes", "--json", "--quiet"},
+                                      120, dir);
+    const nlohmann::json ji = expectValidLayout(cube, obj, ri);
+    EXPECT_EQ(ji["integer_arcs"], 12);
+    EXPECT_EQ(ji["quads"], 6 * 49);
+    EXPECT_EQ(ji["folds"], 0);
+    EXPECT_EQ(ji["base_complex_matches"], true);
+
     const auto bad = test::runCliTimed({"layout", cube, "-o", obj, "--quads", dir + "/q.ply"}, 60, dir);
     EXPECT_TRUE(bad.status.exited && bad.status.exitCode == 2) << test::describe(bad.status);
 }
