@@ -591,16 +591,17 @@ AlignedParam computeAlignedParam(const TriangleMeshDomain& d, const CrossField& 
     // cone, (4 − index) quarter turns, although none of their faces folds — a branch point, or
     // a singular vertex whose faces were flattened into a smaller cone (joint.off: a valence-5
     // node in a cone of one quarter turn, slivers round it). det > 0 does not see them.
-    const auto countConeDefects = [&](auto&& cornerUV, const std::vector<char>& isFolded) {
+    const auto countConeDefects = [&] {
         std::size_t n = 0;
         for (std::uint32_t c = 0; c < C; ++c) {
             if (d.cell(c).boundary || cellFaces[c].empty()) continue;
             double sum = 0;
             bool anyFolded = false;
             for (std::uint32_t f : cellFaces[c]) {
-                anyFolded = anyFolded || isFolded[f];
+                anyFolded = anyFolded || folded[f];
                 const int i = cornerOf(corners[f], c);
-                const Vec2 p = cornerUV(f, i), a = cornerUV(f, (i + 1) % 3), b = cornerUV(f, (i + 2) % 3);
+                const auto& uv = out.cornerUV[f];
+                const Vec2 &p = uv[std::size_t(i)], &a = uv[std::size_t((i + 1) % 3)], &b = uv[std::size_t((i + 2) % 3)];
                 const double ax = a[0] - p[0], ay = a[1] - p[1], bx = b[0] - p[0], by = b[1] - p[1];
                 sum += std::atan2(ax * by - ay * bx, ax * bx + ay * by);
             }
@@ -657,7 +658,7 @@ AlignedParam computeAlignedParam(const TriangleMeshDomain& d, const CrossField& 
             out.energy += t.area * ((gu[0] - U[0]) * (gu[0] - U[0]) + (gu[1] - U[1]) * (gu[1] - U[1]) +
                                     (gv[0] + U[1]) * (gv[0] + U[1]) + (gv[1] - U[0]) * (gv[1] - U[0]));
         }
-        out.coneDefects = countConeDefects([&](std::uint32_t f, int i) { return out.cornerUV[f][std::size_t(i)]; }, folded);
+        out.coneDefects = countConeDefects();
     };
     readBack(y);
     out.foldsWithoutOrientationConstraints = out.folds;
