@@ -732,6 +732,10 @@ void runLayout(Context& ctx, const LayoutArgs& a, const std::string& fixNodesFil
                       emb.unconstrainedEnergy / emb.surfaceArea, emb.quality.conformal, angle, emb.quality.folds,
                       emb.constrainedArcs, g.arcs.size());
         ctx.say(line);
+        std::snprintf(line, sizeof line, "  base complex: %zu of %zu arcs traced back as iso-lines%s, %zu cone defects",
+                      traced.matchedArcs, g.arcs.size(), traced.matchesLayout ? " (the layout)" : "",
+                      emb.param.coneDefects);
+        ctx.say(line);
         if (!fixNodesFile.empty())
             ctx.say("  " + std::to_string(emb.fixedNodes) + " nodes held where stage 2 put them (--fix-nodes)");
     }

@@ -293,7 +293,9 @@ TEST(LayoutStage2, HemisphereIsCutByBoundaryCurvesIntoValidPatches)
         for (std::size_t i = 1; i + 1 < l.vertices.size(); ++i) EXPECT_FALSE(s.domain.cell(l.vertices[i].cell).boundary);
     }
     for (const LayoutNode& node : g.nodes)
-        if (node.boundary) EXPECT_TRUE(s.domain.cell(node.cell).boundary);
+        if (node.boundary) {
+            EXPECT_TRUE(s.domain.cell(node.cell).boundary);
+        }
     expectConsistentLayout(s.domain, L);
 }
 
@@ -761,7 +763,9 @@ TEST(LayoutStage2, LoopGrazingItselfOnM2IsNotCrossedUnseen)
         for (const LoopVertex& v : L.loops[i].vertices) m2.insert(v.m2Vertex);
         grazing += m2.size() < L.loops[i].vertices.size();
         for (std::size_t j = 0; j < L.loops.size(); ++j)
-            if (i != j) EXPECT_EQ(b.crossingsOnM2(L.loops[i], L.loops[j]), 0) << "loops " << i << ", " << j;
+            if (i != j) {
+                EXPECT_EQ(b.crossingsOnM2(L.loops[i], L.loops[j]), 0) << "loops " << i << ", " << j;
+            }
     }
     std::printf("rocker-arm, 256 rounding solves: %zu loops (%d grazing themselves on M2), %zu patches\n",
                 L.loops.size(), grazing, L.graph.patches.size());
