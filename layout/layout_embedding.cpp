@@ -609,9 +609,18 @@ LayoutEmbedding embedLayout(const TriangleMeshDomain& input, const CrossField& f
         }
         return added;
     };
-    out.param = computeAlignedParam(d, guide, cons, opts.param);
-    for (int round = 0; round < 3 && addSpacing(cons, out.param) > 0; ++round)
-        out.param = computeAlignedParam(d, guide, cons, opts.param);
+    // The map of @p cs, solved again (up to 3 times) while solving adds spacing rows; the
+    // repeat solves are counted in @p resolves.
+    const auto solveSpaced = [&](const CrossField& field, std::vector<IsoLineConstraint>& cs, int& resolves) {
+        AlignedParam p = computeAlignedParam(d, field, cs, opts.param);
+        for (int round = 0; round < 3 && addSpacing(cs, p) > 0; ++round) {
+            ++resolves;
+            p = computeAlignedParam(d, field, cs, opts.param);
+        }
+        return p;
+    };
+    int initialResolves = 0; // part of the first map, not of node optimisation
+    out.param = solveSpaced(guide, cons, initialResolves);
     out.initialEnergy = out.param.energy;
     out.energyHistory.push_back(out.param.energy);
     out.secondsParam = since(t1);
@@ -736,12 +745,7 @@ LayoutEmbedding embedLayout(const TriangleMeshDomain& input, const CrossField& f
                 }
                 if (fieldEdited) resolveAngles(d, trialField, opts.field);
                 ++out.nodeSolves;
-                AlignedParam p = computeAlignedParam(d, trialField, trialCons, opts.param);
-                for (int round = 0; round < 3 && addSpacing(trialCons, p) > 0; ++round) {
-                    ++out.nodeSolves;
-                    p = computeAlignedParam(d, trialField, trialCons, opts.param);
-                }
-                return p;
+                return solveSpaced(trialField, trialCons, out.nodeSolves);
             };
             AlignedParam trial = solveTrial(target);
             if (trial.energy < out.param.energy && collapsedArcs(trial) > collapsedArcs(out.param)) {

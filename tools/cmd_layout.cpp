@@ -56,14 +56,22 @@ layout::Vec3 nodePosition(const layout::TriangleMeshDomain& d, const layout::Qua
     return g.nodes[n].position;
 }
 
-/// The polyline of an arc: its iso-line where the base complex traced it (6.4.2), else along
-/// its face chain (after stage 3 the embedding's); a boundary arc along the mesh boundary.
+/// The iso-line the base complex traced for an inner arc (6.4.2), or null.
+const std::vector<layout::Vec3>* tracedCurve(const layout::BaseComplex* traced, const layout::QuadLayoutGraph& g,
+                                             std::size_t arc)
+{
+    if (!traced || arc >= traced->arcCurves.size() || traced->arcCurves[arc].empty() || g.arcs[arc].boundary)
+        return nullptr;
+    return &traced->arcCurves[arc];
+}
+
+/// The polyline of an arc: its iso-line where the base complex traced it, else along its face
+/// chain (after stage 3 the embedding's); a boundary arc along the mesh boundary.
 std::vector<layout::Vec3> arcPolyline(const layout::TriangleMeshDomain& d, const layout::QuadLayoutGraph& g,
                                       std::size_t arc, const layout::LayoutEmbedding* moved,
                                       const std::vector<layout::DualLoop>& loops, const layout::BaseComplex* traced)
 {
-    if (traced && arc < traced->arcCurves.size() && !traced->arcCurves[arc].empty() && !g.arcs[arc].boundary)
-        return traced->arcCurves[arc];
+    if (const std::vector<layout::Vec3>* curve = tracedCurve(traced, g, arc)) return *curve;
     static const std::vector<std::uint32_t> noCells;
     static const std::vector<std::vector<std::uint32_t>> noChains;
     return layout::arcPolyline(d, g, arc, moved ? moved->nodeCell : noCells, moved ? moved->arcChain : noChains, &loops);
@@ -245,7 +253,7 @@ void writeLayoutObj(const std::string& path, const std::string& input, const lay
     for (std::size_t i = 0; i < g.arcs.size(); ++i) {
         const layout::LayoutArc& a = g.arcs[i];
         const std::vector<layout::Vec3> pts = arcPolyline(d, g, i, moved, L.loops, traced);
-        const bool isoLine = traced && i < traced->arcCurves.size() && !traced->arcCurves[i].empty() && !a.boundary;
+        const bool isoLine = tracedCurve(traced, g, i) != nullptr;
         std::snprintf(line, sizeof line, "g arc_%zu\n# arc %zu nodes %u %u loop %u%s\n", i, i, a.nodes[0], a.nodes[1],
                       a.loop, isoLine ? " iso-line" : "");
         buf += line;
