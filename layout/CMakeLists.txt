@@ -25,6 +25,7 @@ add_library(quadcrust_layout STATIC
   refinement.cpp
   # [L3] stage 3
   aligned_param.cpp
+  sizing_field.cpp
   layout_embedding.cpp
   quad_extraction.cpp
   base_complex.cpp

@@ -11,6 +11,7 @@
 #include "layout/detail/vec.h"
 #include "geodesy/detail/quadratic_program.h"
 #include "layout/singularities.h"
+#include "layout/sizing_field.h"
 #include "layout/triangle_mesh_domain.h"
 
 #include <Eigen/Sparse>
@@ -181,6 +182,19 @@ int cornerOf(const std::array<std::uint32_t, 3>& cells, std::uint32_t c)
 
 } // namespace
 
+double gradientResidual(const Vec2& gu, const Vec2& gv, const Vec2& U, double anisotropy)
+{
+    if (anisotropy == 1)
+        return (gu[0] - U[0]) * (gu[0] - U[0]) + (gu[1] - U[1]) * (gu[1] - U[1]) + (gv[0] + U[1]) * (gv[0] + U[1]) +
+               (gv[1] - U[0]) * (gv[1] - U[0]);
+    const double len = std::hypot(U[0], U[1]);
+    if (!(len > 0)) return gu[0] * gu[0] + gu[1] * gu[1] + gv[0] * gv[0] + gv[1] * gv[1];
+    const Vec2 a{U[0] / len, U[1] / len}, b{-a[1], a[0]};
+    const double ua = gu[0] * a[0] + gu[1] * a[1] - len, ub = gu[0] * b[0] + gu[1] * b[1];
+    const double va = gv[0] * a[0] + gv[1] * a[1], vb = gv[0] * b[0] + gv[1] * b[1] - len;
+    return ua * ua + vb * vb + anisotropy * (ub * ub + va * va);
+}
+
 AlignedParam computeAlignedParam(const TriangleMeshDomain& d, const CrossField& field,
                                  const std::vector<IsoLineConstraint>& constraints,
                                  const AlignedParamOptions& opts)
@@ -190,6 +204,9 @@ AlignedParam computeAlignedParam(const TriangleMeshDomain& d, const CrossField& 
     const std::size_t S = d.sampleCount(), L = d.linkCount(), C = d.cellCount();
     if (field.theta.size() != S || field.periodJump.size() != L)
         throw InputError("", "aligned parameterisation: the cross field does not belong to this mesh");
+    if (!(opts.anisotropy > 0) || !std::isfinite(opts.anisotropy))
+        throw InputError("", "aligned parameterisation: anisotropy must be positive, got " +
+                                 std::to_string(opts.anisotropy));
     std::vector<std::array<std::uint32_t, 3>> corners(S);
     for (std::uint32_t s = 0; s < S; ++s) corners[s] = d.sampleCells(s);
 
@@ -277,6 +294,19 @@ AlignedParam computeAlignedParam(const TriangleMeshDomain& d, const CrossField& 
     out.transitionTurns.assign(L, 0);
     out.chartAngle.resize(S);
     for (std::uint32_t s = 0; s < S; ++s) out.chartAngle[s] = field.theta[s] + turns[s] * kQuarter;
+    out.anisotropy = opts.anisotropy;
+    out.targetLength.assign(S, opts.scale);
+    if (opts.curlSizing) {
+        SizingFieldOptions so;
+        so.maxFactor = opts.maxSizing;
+        const std::vector<double> factor = curlReducingSizing(d, field, so);
+        for (std::uint32_t s = 0; s < S; ++s) out.targetLength[s] *= factor[s];
+    }
+    const auto targetLength = [&](std::uint32_t s) { return out.targetLength[s]; };
+    const auto targetResidual = [&](std::uint32_t s, const Vec2& gu, const Vec2& gv) {
+        const double len = targetLength(s), phi = out.chartAngle[s];
+        return gradientResidual(gu, gv, {len * std::cos(phi), len * std::sin(phi)}, opts.anisotropy);
+    };
     for (std::uint32_t l = 0; l < L; ++l) {
         const DomainLink& k = d.link(l);
         // Effective jump after combing; the direction u of a, carried to b, is b's direction
@@ -541,18 +571,31 @@ AlignedParam computeAlignedParam(const TriangleMeshDomain& d, const CrossField& 
             const FlatTriangle& t = flat[s];
             if (t.area <= 0) continue;
             const double w = t.area * weight[s];
-            const double phi = out.chartAngle[s];
-            const Vec2 U{opts.scale * std::cos(phi), opts.scale * std::sin(phi)};
+            const double len = targetLength(s), phi = out.chartAngle[s];
+            const Vec2 U{len * std::cos(phi), len * std::sin(phi)};
             const Vec2 V{-U[1], U[0]};
+            // The anisotropic norm weights the parts across U (for ∇u) and across V (for ∇v);
+            // the plain norm keeps the isotropic form.
+            const double aniso = opts.anisotropy;
+            const Vec2 a{std::cos(phi), std::sin(phi)}, b{-a[1], a[0]}; // unit U and V
             for (int i = 0; i < 3; ++i) {
                 const std::uint32_t ki = copyOf[3 * s + std::uint32_t(i)];
                 g(2 * ki) += w * (t.grad[i][0] * U[0] + t.grad[i][1] * U[1]);
                 g(2 * ki + 1) += w * (t.grad[i][0] * V[0] + t.grad[i][1] * V[1]);
+                const double ia = t.grad[i][0] * a[0] + t.grad[i][1] * a[1];
+                const double ib = t.grad[i][0] * b[0] + t.grad[i][1] * b[1];
                 for (int j = 0; j < 3; ++j) {
                     const std::uint32_t kj = copyOf[3 * s + std::uint32_t(j)];
-                    const double h = w * (t.grad[i][0] * t.grad[j][0] + t.grad[i][1] * t.grad[j][1]);
-                    hT.emplace_back(2 * ki, 2 * kj, h);
-                    hT.emplace_back(2 * ki + 1, 2 * kj + 1, h);
+                    if (aniso == 1) {
+                        const double h = w * (t.grad[i][0] * t.grad[j][0] + t.grad[i][1] * t.grad[j][1]);
+                        hT.emplace_back(2 * ki, 2 * kj, h);
+                        hT.emplace_back(2 * ki + 1, 2 * kj + 1, h);
+                        continue;
+                    }
+                    const double ja = t.grad[j][0] * a[0] + t.grad[j][1] * a[1];
+                    const double jb = t.grad[j][0] * b[0] + t.grad[j][1] * b[1];
+                    hT.emplace_back(2 * ki, 2 * kj, w * (ia * ja + aniso * ib * jb));
+                    hT.emplace_back(2 * ki + 1, 2 * kj + 1, w * (ib * jb + aniso * ia * ja));
                 }
             }
         }
@@ -653,10 +696,7 @@ AlignedParam computeAlignedParam(const TriangleMeshDomain& d, const CrossField& 
             folded[s] = !(doubleSignedArea(uv[0], uv[1], uv[2]) > 0);
             out.folds += folded[s];
             if (t.area <= 0) continue;
-            const double phi = out.chartAngle[s];
-            const Vec2 U{opts.scale * std::cos(phi), opts.scale * std::sin(phi)};
-            out.energy += t.area * ((gu[0] - U[0]) * (gu[0] - U[0]) + (gu[1] - U[1]) * (gu[1] - U[1]) +
-                                    (gv[0] + U[1]) * (gv[0] + U[1]) + (gv[1] - U[0]) * (gv[1] - U[0]));
+            out.energy += t.area * targetResidual(s, gu, gv);
         }
         out.coneDefects = countConeDefects();
     };
@@ -734,7 +774,7 @@ AlignedParam computeAlignedParam(const TriangleMeshDomain& d, const CrossField& 
                 // 0, a collapsed face rather than a fold (dropping those made fandisk fold more,
                 // 28 -> 41).
                 geodesy::detail::QuadraticProgram::Determinant det = orientation(s);
-                const double eps = opts.foldFreeMinStretch * opts.scale;
+                const double eps = opts.foldFreeMinStretch * targetLength(s);
                 det.lower = eps * eps;
                 qp.determinants.push_back(std::move(det));
             }

@@ -63,6 +63,15 @@ struct IsoLineConstraint {
 struct AlignedParamOptions {
     /// Target gradient length of u and v (parametric units per model unit).
     double scale = 1;
+    /// Anisotropic norm (thesis 6.4.3 after [BZK09]): a deviation of ∇u or ∇v across its target
+    /// direction (a turn) costs this many times one along it (a change of length). 1 is the
+    /// plain norm of (6.1); the thesis uses 10.
+    double anisotropy = 1;
+    /// Curl-reducing sizing field (thesis 6.4.3 after [RLL*06]): the target length varies over
+    /// the surface by the factor curlReducingSizing() computes from the field given (so it
+    /// follows the singularities as nodes move); false: the same length everywhere.
+    bool curlSizing = false;
+    double maxSizing = 4; ///< SizingFieldOptions::maxFactor
     /// Impose the node connection constraints; false only measures them (constraintDelta) on
     /// the seamless map, e.g. to check labels against the field.
     bool enforceConstraints = true;
@@ -110,11 +119,17 @@ struct AlignedParam {
     /// Per sample: the combed cross direction (radians, sample frame): ∇u should follow it,
     /// ∇v the direction a quarter turn further.
     std::vector<double> chartAngle;
+    /// Per sample: the target length of ∇u and ∇v (AlignedParamOptions::scale, times the
+    /// sizing factor with AlignedParamOptions::curlSizing).
+    std::vector<double> targetLength;
+    double anisotropy = 1; ///< AlignedParamOptions::anisotropy of the energy
     std::vector<char> cutLink;           ///< per link: on the cut (charts differ across it)
     /// Per link: quarter turns q of the transition (u, v)_b = R(q·π/2)(u, v)_a + t (0 off the cut).
     std::vector<int> transitionTurns;
     std::vector<Vec2> translation;       ///< per link: t (zero off the cut)
-    double energy = 0;                   ///< (6.1): Σ_t A_t (|∇u − s·U_t|² + |∇v − s·V_t|²)
+    /// (6.1): Σ_t A_t (|∇u − s_t·U_t|² + |∇v − s_t·V_t|²), in the anisotropic norm
+    /// (gradientResidual()) where AlignedParamOptions::anisotropy ≠ 1.
+    double energy = 0;
     std::size_t folds = 0;               ///< samples with non-positive parametric area
     std::size_t foldsWithoutOrientationConstraints = 0; ///< folds of the plain least-squares map
     /// Folds the constraints force: samples whose Jacobian the transition and node connection
@@ -144,6 +159,11 @@ struct AlignedParam {
     /// ±1; 0 where the direction is unknown or runs along the constant parameter.
     std::vector<int> constraintSign;
 };
+
+/// @brief The integrand of (6.1) on one face: |∇u − U|² + |∇v − J·U|², with the parts of each
+/// deviation across its target direction weighted by @p anisotropy (U the target of ∇u, its
+/// length the target length; all in one 2D frame).
+double gradientResidual(const Vec2& gu, const Vec2& gv, const Vec2& U, double anisotropy);
 
 /// @brief Computes the aligned parameterisation of a closed or open manifold triangle mesh.
 /// @param field cross field with integer period jumps (its singular cells end up on the cut)

@@ -31,6 +31,7 @@ struct FanTriangle {
     int at = 0; ///< corner of the moving vertex
     Vec2 uv[3];
     Vec2 U;
+    double anisotropy = 1;
 };
 
 /// The residual of (6.1) on a fan with u, v and the field held (6.6.1), the moving vertex at @p x
@@ -53,10 +54,7 @@ double fanResidual(const std::vector<FanTriangle>& tris, const Vec2& x)
                 gv[k] += t.uv[i][1] * g[k];
             }
         }
-        const Vec2 V{-t.U[1], t.U[0]};
-        e += 0.5 * a2 *
-             ((gu[0] - t.U[0]) * (gu[0] - t.U[0]) + (gu[1] - t.U[1]) * (gu[1] - t.U[1]) +
-              (gv[0] - V[0]) * (gv[0] - V[0]) + (gv[1] - V[1]) * (gv[1] - V[1]));
+        e += 0.5 * a2 * gradientResidual(gu, gv, t.U, t.anisotropy);
     }
     return e;
 }
@@ -102,7 +100,9 @@ bool fanTriangles(const TriangleMeshDomain& d, const AlignedParam& param, std::u
         const Vec2 U = chart.flat(layout::detail::add(chart.p0, directionInFrame(d.frame(s), param.chartAngle[s])));
         const double len = std::hypot(U[0], U[1]);
         if (len <= 1e-12) return false;
-        t.U = {scale * U[0] / len, scale * U[1] / len};
+        const double target = param.targetLength.empty() ? scale : param.targetLength[s];
+        t.U = {target * U[0] / len, target * U[1] / len};
+        t.anisotropy = param.anisotropy;
         tris.push_back(t);
     }
     return true;

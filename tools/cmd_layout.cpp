@@ -527,6 +527,8 @@ void runLayout(Context& ctx, const LayoutArgs& a, const std::string& fixNodesFil
         ctx.note("parameterising the layout");
         layout::LayoutEmbeddingOptions eo;
         eo.maxNodeSteps = a.nodeSteps;
+        eo.param.anisotropy = a.normRatio;
+        eo.param.curlSizing = a.sizing;
         if (a.integerSizes) eo.integerSize = a.quadSize > 0 ? a.quadSize : layout::defaultQuadSize(ld);
         eo.fixedNodes = fixedNodes;
         emb = layout::embedLayout(*domain, field, sing.nodes, L, eo);
@@ -657,6 +659,12 @@ void runLayout(Context& ctx, const LayoutArgs& a, const std::string& fixNodesFil
         ctx.result["blocked_node_moves"] = emb.blockedNodeMoves;
         ctx.result["spaced_arcs"] = emb.spacedArcs; // held at the minimal node spacing (6.9)
         if (a.integerSizes) ctx.result["integer_arcs"] = emb.integerArcs; // lengths k·q, k ≥ 1 (6.7)
+        ctx.result["norm_ratio"] = a.normRatio; // 6.4.3: anisotropic norm of (6.1)
+        ctx.result["sizing"] = a.sizing;        // 6.4.3: curl-reducing sizing field
+        if (a.sizing && !emb.param.targetLength.empty()) {
+            const auto [lo, hi] = std::minmax_element(emb.param.targetLength.begin(), emb.param.targetLength.end());
+            ctx.result["sizing_range"] = {*lo, *hi}; // target gradient length, scale 1
+        }
         ctx.result["fixed_nodes"] = emb.fixedNodes;
         ctx.result["constrained_arcs"] = emb.constrainedArcs;
         ctx.result["unconstrained_arcs"] = emb.unconstrainedArcs;
@@ -827,6 +835,14 @@ void addLayoutCommand(CLI::App& app, Context& ctx)
     cmd->add_flag("--integer-sizes", a->integerSizes,
                   "Stage 3: make every arc's parametric length a whole multiple (at least 1) of the quad\n"
                   "size, so patches are integer k x l grids of the map (thesis 6.7, mixed-integer sizes)");
+    cmd->add_option("--norm-ratio", a->normRatio,
+                    "Stage 3: weight of a gradient's turn against its change of length in the map's energy\n"
+                    "(1 = the plain norm; the thesis uses 10 for better alignment, 6.4.3)")
+        ->capture_default_str()
+        ->check(CLI::Range(1.0, 1e6));
+    cmd->add_flag("--sizing", a->sizing,
+                  "Stage 3: let the target quad size vary so the sized cross field has less curl and the\n"
+                  "map can follow it more closely (thesis 6.4.3)");
     addFieldOptions(cmd, a->field);
     cmd->add_option("--alpha", a->alpha,
                     "Anisotropy of the loop measure (1 = geodesics, large = pure field tracing)")

@@ -29,6 +29,8 @@ struct LayoutArgs {
     int extraLoops = 0;                ///< --extra-loops N (thesis 5.3)
     int nodeSteps = layout::LayoutEmbeddingOptions{}.maxNodeSteps;
     bool integerSizes = false; ///< --integer-sizes: arcs' parametric lengths whole multiples of q (6.7)
+    double normRatio = 1;      ///< --norm-ratio: the anisotropic norm's ratio in (6.1) (6.4.3)
+    bool sizing = false;       ///< --sizing: curl-reducing sizing field (6.4.3)
 };
 
 /// @brief Runs the layout job: reads a.input, writes a.output (and a.param, a.quads, a.preview

@@ -218,3 +218,26 @@ TEST(LayoutEmbedding, IntegerSizesMakeArcLengthsWholeMultiplesOfTheQuadSize)
     }
     EXPECT_GT(fractional, 0u);
 }
+
+/// The curl-reducing sizing field (6.4.3; the thesis uses it for all its examples) lets the map
+/// follow the guiding field more closely: on eight.off E_angle_deg falls from 4.55° to 3.75°,
+/// still without folds and with every arc traced back. The target lengths vary round the mean
+/// 1 (the scale) and stay inside the clamp.
+TEST(LayoutEmbedding, SizingFieldImprovesAlignmentOnEight)
+{
+    const std::string dir = test::sharedDataDir();
+    if (dir.empty()) return;
+    const LayoutRun r(io::read(dir + "/clean/eight.off"));
+    ASSERT_TRUE(r.layout.graph.validity.valid);
+    const LayoutEmbedding plain = embedLayout(r.domain, r.field, r.report.nodes, r.layout);
+    LayoutEmbeddingOptions o;
+    o.param.curlSizing = true;
+    const LayoutEmbedding sized = embedLayout(r.domain, r.field, r.report.nodes, r.layout, o);
+    EXPECT_EQ(sized.quality.folds, 0u);
+    EXPECT_LT(sized.quality.angleDeg, plain.quality.angleDeg - 0.5);
+    const auto [lo, hi] = std::minmax_element(sized.param.targetLength.begin(), sized.param.targetLength.end());
+    EXPECT_LT(*lo, 0.8);
+    EXPECT_GT(*hi, 1.25);
+    EXPECT_GE(*lo, 1 / 4.0 / 2);
+    for (double len : plain.param.targetLength) ASSERT_EQ(len, 1.0);
+}
