@@ -300,38 +300,30 @@ int workerThreads()
                                       tbb::global_control::active_value(tbb::global_control::max_allowed_parallelism)));
 }
 
-std::uint64_t parseBudget(const DistanceArgs& a)
-{
-    if (a.memoryBudget.empty()) return 0;
-    try {
-        return parseMemorySize(a.memoryBudget);
-    } catch (const std::invalid_argument& e) {
-        throw CLI::ValidationError("--memory-budget", e.what());
-    }
-}
-
-/// @brief Refuses (usage error) a --memory-budget the in-memory solver cannot meet, before the
-/// crust is built: the crust build with node normals (voxel::planCrustMemory()) plus the
-/// solver's per-node arrays (positions, values, flags, heap: about 64 bytes per node).
+/// @brief Refuses a budget the in-memory solver cannot meet (--memory-budget, else the machine's
+/// memory), before the crust is built: the crust build with node normals
+/// (voxel::planCrustMemory()) plus the solver's per-node arrays (positions, values, flags, heap:
+/// about 64 bytes per node).
 void checkInMemoryBudget(const DistanceArgs& a, const io::RawGeometry& geom)
 {
-    const std::uint64_t budget = parseBudget(a);
-    if (budget == 0 || !a.crust.crustFile.empty()) return;
+    const RunBudget limit = runBudget(a.memoryBudget);
+    if (limit.bytes == 0 || !a.crust.crustFile.empty()) return;
     voxel::VoxelizeOptions vo = voxelizeOptions(a, geom);
-    vo.memoryBudget = budget;
+    vo.memoryBudget = limit.bytes;
     const voxel::MemoryPlan plan = voxel::planCrustMemory(geom, vo, workerThreads());
     const std::uint64_t solver = std::uint64_t(64 * 1.2) * plan.counts.nodes;
     const std::uint64_t needed = plan.minimumPeak + solver;
-    if (plan.fits && needed <= budget) return;
-    throw CLI::ValidationError("--memory-budget", a.memoryBudget + " is too small for the in-memory solver: it needs " +
-                                                      (plan.lowerBound ? "more than " : "about ") +
-                                                      formatMemorySize(needed) + "; try --sweep");
+    if (plan.fits && needed <= limit.bytes) return;
+    refuseOverBudget(limit, a.input, "distance",
+                     std::string("the in-memory solver needs ") + (plan.lowerBound ? "more than " : "about ") +
+                         formatMemorySize(needed) + " (try --sweep)");
 }
 
 /// @brief `distance --sweep`: the sweeping solver (thesis 10.5.2); no crust is built whole.
 void runSweep(Context& ctx, DistanceArgs& a, const io::RawGeometry& geom, const geodesy::CrustSources& src)
 {
-    const std::uint64_t budget = parseBudget(a);
+    const RunBudget limit = runBudget(a.memoryBudget);
+    const std::uint64_t budget = limit.bytes;
     voxel::VoxelizeOptions vo = voxelizeOptions(a, geom);
     const voxel::GridSpec grid = voxel::gridFor(geom, vo);
     // === Memory: the bridge precomputation (a record-free crust, tiled to fit) and the sweep
@@ -346,18 +338,17 @@ void runSweep(Context& ctx, DistanceArgs& a, const io::RawGeometry& geom, const 
             vo.crust.recordVertices = false;
             const voxel::MemoryPlan plan = voxel::planCrustMemory(geom, vo, workerThreads());
             if (!plan.fits)
-                throw CLI::ValidationError("--memory-budget", a.memoryBudget + " is too small even for --sweep: its gap "
-                                                              "closing needs " + (plan.lowerBound ? "more than " : "about ") +
-                                                              formatMemorySize(plan.minimumPeak) +
-                                                              " (try a smaller --close-gaps or --close-gaps 0)");
+                refuseOverBudget(limit, a.input, "distance",
+                                 std::string("even for --sweep, its gap closing needs ") + (plan.lowerBound ? "more than " : "about ") +
+                                     formatMemorySize(plan.minimumPeak) + " (try a smaller --close-gaps or --close-gaps 0)");
             tileSize = plan.tileSize;
             bridgePhase = plan.estimate.peak;
         }
         estimate = std::max(bridgePhase, vo.memoryInUse + geodesy::estimateSweepMemory(geom, grid, 0));
         if (estimate > budget)
-            throw CLI::ValidationError("--memory-budget", a.memoryBudget + " is too small even for --sweep: it needs about " +
-                                                          formatMemorySize(estimate) +
-                                                          " (element index and front); try a lower --resolution");
+            refuseOverBudget(limit, a.input, "distance",
+                             "even for --sweep, it needs about " + formatMemorySize(estimate) +
+                                 " (element index and front); try a lower --resolution");
     }
     geodesy::CrustSweepOptions so;
     so.distance.update = a.update == "first-order" ? geodesy::CrustUpdate::FirstOrder
@@ -403,7 +394,7 @@ void runSweep(Context& ctx, DistanceArgs& a, const io::RawGeometry& geom, const 
     ctx.result["peak_live_blocks"] = field.peakLiveBlocks;
     ctx.result["block_builds"] = field.blockBuilds;
     ctx.result["index_mb"] = double(solver->indexBytes()) / 1048576.0;
-    if (budget > 0) {
+    if (!limit.option.empty()) {
         ctx.result["memory_budget_mb"] = double(budget) / 1048576.0;
         ctx.result["memory_estimate_mb"] = double(estimate) / 1048576.0;
     }
@@ -570,7 +561,7 @@ void addDistanceCommand(CLI::App& app, Context& ctx)
                 throw CLI::ValidationError("--sweep", "--sweep never builds the whole crust and cannot reuse --crust");
         }
         if (mesh && a->sweep) throw CLI::ValidationError("--sweep", "--sweep works on the crust, not --domain mesh");
-        if (!a->memoryBudget.empty()) parseBudget(*a);
+        if (!a->memoryBudget.empty()) runBudget(a->memoryBudget); // a malformed size is a usage error
         opts.repair = a->repair == "none" ? 0 : a->repair == "iterative" ? 2 : 1;
         opts.k = a->k;
         opts.steiner = a->steiner;

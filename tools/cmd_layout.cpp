@@ -449,16 +449,6 @@ std::vector<std::uint32_t> pickFixedNodes(const layout::QuadLayoutGraph& g, cons
     return ids;
 }
 
-/// @brief Refuses a stage whose memory @p need exceeds @p budget: a usage error naming
-/// --memory-budget when one was given (exit 2), else a runtime error naming the machine's memory.
-[[noreturn]] void refuseOverBudget(const LayoutArgs& a, std::uint64_t budget, const std::string& need)
-{
-    if (a.memoryBudget.empty())
-        throw RuntimeError(a.input, "layout: " + need + ", more than the " + formatMemorySize(budget) +
-                                        " of this machine (--memory-budget overrides)");
-    throw CLI::ValidationError("--memory-budget", a.memoryBudget + " is too small for " + a.input + ": " + need);
-}
-
 void runLayout(Context& ctx, const LayoutArgs& a, const std::string& fixNodesFile)
 {
     // A bad --fix-nodes file is refused before any work.
@@ -468,7 +458,7 @@ void runLayout(Context& ctx, const LayoutArgs& a, const std::string& fixNodesFil
     io::RawGeometry geom = ctx.readGeometry(a.input);
     if (geom.sourcePath.empty()) geom.sourcePath = a.input;
     LayoutDomainArgs da = a.domain;
-    if (!a.memoryBudget.empty()) da.memoryBudget = parseMemorySize(a.memoryBudget);
+    da.budget = runBudget(a.memoryBudget);
     Stage1 stage1 = runLayoutStage1(ctx, geom, a.field, da);
     const layout::TriangleMeshDomain* domain = &stage1.mesh();
     const layout::CrossField& field = stage1.field;
@@ -487,14 +477,15 @@ void runLayout(Context& ctx, const LayoutArgs& a, const std::string& fixNodesFil
     lo.progress = ctx.progress();
     // The budget counts what the process holds already (its peak so far); without
     // --memory-budget the machine's memory is the budget, so a run that cannot fit is refused.
-    const std::uint64_t budget = a.memoryBudget.empty() ? physicalMemoryBytes() : parseMemorySize(a.memoryBudget);
+    const RunBudget& runLimit = da.budget;
+    const std::uint64_t budget = runLimit.bytes;
     const std::uint64_t inUse = std::uint64_t(peakRssMb() * 1048576.0);
     lo.memoryBudget = budget == 0 ? 0 : budget > inUse ? budget - inUse : 1; // 0: the machine's size is unknown
     const layout::DualLoopLayout L = [&] {
         try {
             return layout::buildDualLoopLayout(*domain, field, sing.nodes, lo);
         } catch (const MemoryBudgetError& e) {
-            refuseOverBudget(a, budget, "stage 2 needs at least " + formatMemorySize(inUse + e.needed()) + " (" + e.what() + ")");
+            refuseOverBudget(runLimit, a.input, "layout", "stage 2 needs at least " + formatMemorySize(inUse + e.needed()) + " (" + e.what() + ")");
         }
     }();
     const layout::DualLoopLayoutStats& st = L.stats;
@@ -518,7 +509,7 @@ void runLayout(Context& ctx, const LayoutArgs& a, const std::string& fixNodesFil
         const std::uint64_t held = residentMemoryBytes();
         const std::uint64_t est = layout::estimateEmbeddingBytes(ld.sampleCount());
         if (held + est > budget) {
-            refuseOverBudget(a, budget, "stage 3 needs at least " + formatMemorySize(held + est) +
+            refuseOverBudget(runLimit, a.input, "layout", "stage 3 needs at least " + formatMemorySize(held + est) +
                                             " (the parameterisation on " + std::to_string(ld.sampleCount()) +
                                             " faces needs about " + std::to_string(est >> 20) + " MiB)");
         }

@@ -68,21 +68,18 @@ void addVoxelizeCommand(CLI::App& app, Context& ctx)
                     "1024-based). Chooses --tile-size so that the estimated peak fits; refuses at "
                     "once (exit 2, saying the minimum) if it cannot, or if a given --tile-size "
                     "does not fit. Rasterisation and node normals are not tiled, so they set the "
-                    "floor");
+                    "floor. Without it the machine's physical memory is the budget (a build that "
+                    "cannot fit ends with exit 1)");
     cmd->add_option("--preview", a->preview,
                     "Also draw the crust as a PNG: solid cells grey, bridge cells orange (also "
                     "where hidden behind other cells)");
     cmd->add_flag("--no-normals", a->noNormals, "Do not store node normals in the .vdb");
     cmd->callback([&ctx, a] {
         ctx.run = [&ctx, a] {
-            std::uint64_t budget = 0;
-            if (!a->memoryBudget.empty()) {
-                try {
-                    budget = parseMemorySize(a->memoryBudget);
-                } catch (const std::invalid_argument& e) {
-                    throw CLI::ValidationError("--memory-budget", e.what());
-                }
-            }
+            // Without --memory-budget the machine's memory is the budget: a build that cannot
+            // fit is tiled or refused instead of exhausting memory.
+            const RunBudget limit = runBudget(a->memoryBudget);
+            const std::uint64_t budget = limit.bytes;
             io::RawGeometry geom = ctx.readGeometry(a->input);
             voxel::VoxelizeOptions vo;
             vo.memoryBudget = budget;
@@ -96,9 +93,7 @@ void addVoxelizeCommand(CLI::App& app, Context& ctx)
             vo.progress = ctx.progress();
             vo.crust.recordFaces = !a->noNormals;
             vo.crust.recordVertices = !a->noNormals;
-            auto refuse = [&](const std::string& why) {
-                throw CLI::ValidationError("--memory-budget", a->memoryBudget + " is too small: " + why);
-            };
+            auto refuse = [&](const std::string& why) { refuseOverBudget(limit, a->input, "voxelize", why); };
             voxel::VoxelizeResult r;
             try {
                 r = voxel::voxelize(geom, vo);
@@ -164,7 +159,7 @@ void addVoxelizeCommand(CLI::App& app, Context& ctx)
                           {"close_gaps", r.closeGaps},   {"tiles", r.tiles},
                           {"normals", storedNormals}};
             if (r.tiles > 1) ctx.result["tile_retries"] = r.gaps.tileRetries;
-            if (budget > 0) {
+            if (!limit.option.empty()) {
                 ctx.result["memory_budget_mb"] = double(budget) / 1048576.0;
                 ctx.result["memory_estimate_mb"] = double(estimate) / 1048576.0;
             }

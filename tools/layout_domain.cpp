@@ -106,7 +106,7 @@ void crustDomain(Context& ctx, const io::RawGeometry& geom, const LayoutDomainAr
     vo.voxelSize = layoutVoxelSize(d, geom);
     vo.resolution = d.resolution > 0 ? d.resolution : 256;
     vo.closeGaps = layoutGapWidth(d, geom);
-    vo.memoryBudget = d.memoryBudget;
+    vo.memoryBudget = d.budget.bytes;
     vo.planNodeNormals = false;
     vo.countNodes = false;
     vo.progress = ctx.progress();
@@ -114,10 +114,9 @@ void crustDomain(Context& ctx, const io::RawGeometry& geom, const LayoutDomainAr
     try {
         vr = voxel::voxelize(geom, vo);
     } catch (const voxel::MemoryBudgetError& e) {
-        throw CLI::ValidationError("--memory-budget", formatMemorySize(d.memoryBudget) +
-                                                          " is too small: the layout's crust needs " +
-                                                          (e.lowerBound() ? "more than " : "at least ") +
-                                                          formatMemorySize(e.needed()));
+        refuseOverBudget(d.budget, geom.sourcePath, "layout",
+                         std::string("the layout's crust needs ") + (e.lowerBound() ? "more than " : "at least ") +
+                             formatMemorySize(e.needed()));
     }
     // A handful of cells is no surface: its hull would be a box around a few points.
     constexpr std::uint64_t kMinCells = 32;

@@ -8,6 +8,7 @@
 #pragma once
 
 #include "tools/field_options.h"
+#include "tools/memory_budget.h"
 
 #include <cstdint>
 #include <string>
@@ -27,7 +28,7 @@ struct LayoutDomainArgs {
     double voxelSize = 0;        ///< --voxel-size (0 = from samples or resolution)
     std::int64_t resolution = 0; ///< --resolution (0 = from samples)
     std::string closeGaps;       ///< --close-gaps W|W%|auto (empty: the layout default)
-    std::uint64_t memoryBudget = 0; ///< --memory-budget in bytes (0 = none), for the crust
+    RunBudget budget; ///< --memory-budget, else the machine's memory, for the crust
 };
 
 /// @brief Whether @p s describes a clean closed manifold mesh the mesh domain takes: faces,

@@ -3,6 +3,10 @@
 /// @brief Memory sizes for `--memory-budget` (see memory_budget.h).
 #include "tools/memory_budget.h"
 
+#include "io/errors.h"
+
+#include <CLI/CLI.hpp>
+
 #include <cctype>
 #include <cmath>
 #include <cstdio>
@@ -76,6 +80,31 @@ std::uint64_t physicalMemoryBytes()
 {
     const long pages = sysconf(_SC_PHYS_PAGES), size = sysconf(_SC_PAGE_SIZE);
     return pages > 0 && size > 0 ? std::uint64_t(pages) * std::uint64_t(size) : 0;
+}
+
+RunBudget runBudget(const std::string& option)
+{
+    RunBudget b;
+    b.option = option;
+    if (option.empty()) {
+        b.bytes = physicalMemoryBytes();
+        return b;
+    }
+    try {
+        b.bytes = parseMemorySize(option);
+    } catch (const std::invalid_argument& e) {
+        throw CLI::ValidationError("--memory-budget", e.what());
+    }
+    return b;
+}
+
+void refuseOverBudget(const RunBudget& budget, const std::string& file, const std::string& command,
+                      const std::string& need)
+{
+    if (budget.option.empty())
+        throw RuntimeError(file, command + ": " + need + "; this machine has " + formatMemorySize(budget.bytes) +
+                                     " (--memory-budget overrides)");
+    throw CLI::ValidationError("--memory-budget", budget.option + " is too small for " + file + ": " + need);
 }
 
 std::uint64_t residentMemoryBytes()

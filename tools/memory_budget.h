@@ -26,6 +26,25 @@ std::string formatMemorySize(std::uint64_t bytes);
 /// `--memory-budget`, so that they refuse instead of running out of memory.
 std::uint64_t physicalMemoryBytes();
 
+/// @brief The memory budget of a run: the `--memory-budget` value if one was given, else the
+/// machine's physical memory, so that a run that cannot fit is refused either way instead of
+/// exhausting memory.
+struct RunBudget {
+    std::uint64_t bytes = 0; ///< 0: no option and the machine's size unknown (nothing is checked)
+    std::string option;      ///< the text given to --memory-budget; empty: the machine's memory
+};
+
+/// @brief The budget for @p option (the text of --memory-budget, empty if not given).
+/// @throw CLI::ValidationError (usage error, exit 2) for a malformed size
+RunBudget runBudget(const std::string& option);
+
+/// @brief Refuses a run that does not fit @p budget; @p need says what needs how much. With
+/// --memory-budget a usage error (exit 2) "--memory-budget: SIZE is too small for FILE: NEED";
+/// without it a runtime error (exit 1) "FILE: COMMAND: NEED; this machine has SIZE
+/// (--memory-budget overrides)".
+[[noreturn]] void refuseOverBudget(const RunBudget& budget, const std::string& file, const std::string& command,
+                                   const std::string& need);
+
 /// @brief Resident memory of this process now (bytes; 0 if unknown). Unlike the peak so far it
 /// leaves out what an earlier phase held and freed, so a later phase is checked against what
 /// the process holds when it starts (memory the allocator kept for reuse is still counted).

@@ -3,10 +3,9 @@
 /// @brief `quadcrust layout --memory-budget` for stage 3 (layout::estimateEmbeddingBytes): a
 /// budget that stage 2 meets but the parameterisation's estimate does not is refused after
 /// stage 2, before the embedding (exit 2, one line, nothing written).
-///
-/// Not tested: the refusal without `--memory-budget` (the machine's physical memory as the
-/// budget) needs a machine smaller than stage 3 of a model whose stages 1 and 2 fit; the code
-/// path is the one above with the budget from sysconf, and faking sysconf would test the fake.
+/// Without `--memory-budget` the machine's physical memory is the budget of voxelize, distance
+/// and layout: a request far beyond it is refused at once from the estimate (exit 1, one line
+/// naming the file and the machine's size), instead of exhausting memory.
 #include "io/write.h"
 #include "tests/layout/shapes.h"
 #include "tests/tools/cli_runner.h"
@@ -14,7 +13,9 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <filesystem>
 #include <string>
+#include <vector>
 
 using namespace quadcrust;
 
@@ -65,4 +66,37 @@ TEST(LayoutMemoryBudgetCli, StageThreeIsRefusedWhereStageTwoFits)
     EXPECT_GT(neededMiB(r.err, "stage 3"), stage2 * 1.25) << r.err;
     EXPECT_TRUE(r.out.empty()) << r.out; // no JSON summary of a run that did not happen
     EXPECT_EQ(test::listDir(dir), before); // no OBJ, no temporary file
+}
+
+/// 400000 voxels along a cube's side would need terabytes: without --memory-budget each
+/// command refuses from its estimate within seconds (a run that started to rasterise would
+/// meet the timeout or the machine's memory first), in one line naming the input and the
+/// machine's memory, exit 1, and writes nothing.
+TEST(MemoryBudgetCli, WithoutABudgetTheMachinesMemoryIsTheLimit)
+{
+    const std::string dir = test::tempDir() + "/no_budget";
+    std::filesystem::create_directories(dir);
+    const std::string cube = dir + "/cube.obj", soup = dir + "/soup.obj";
+    // A big cube (side 2000), so that 400000 voxels stay above OpenVDB's smallest voxel size.
+    io::RawGeometry big = test::makeCube(8);
+    for (auto& p : big.positions)
+        for (double& x : p) x *= 1000;
+    io::writeObj(cube, big);
+    io::writeObj(soup, test::makeSoup(big));
+    const std::vector<std::vector<std::string>> runs = {
+        {"voxelize", cube, "--resolution", "400000", "-o", dir + "/out.vdb"},
+        {"distance", cube, "--source-vertex", "0", "--resolution", "400000", "-o", dir + "/out.txt"},
+        {"layout", soup, "--domain", "crust", "--resolution", "400000", "-o", dir + "/out.obj"},
+    };
+    for (const auto& args : runs) {
+        const auto before = test::listDir(dir);
+        const auto r = test::runCliTimed(args, 60, test::tempDir());
+        ASSERT_TRUE(r.status.exited) << args[0] << ": " << test::describe(r.status);
+        EXPECT_EQ(r.status.exitCode, 1) << args[0] << ": " << r.err;
+        EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+        EXPECT_NE(r.err.find(args[1]), std::string::npos) << r.err;
+        EXPECT_NE(r.err.find("this machine has"), std::string::npos) << r.err;
+        EXPECT_NE(r.err.find("--memory-budget"), std::string::npos) << r.err;
+        EXPECT_EQ(test::listDir(dir), before) << args[0] << ": nothing written";
+    }
 }
