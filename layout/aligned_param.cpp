@@ -730,7 +730,8 @@ AlignedParam computeAlignedParam(const TriangleMeshDomain& d, const CrossField& 
         // the constrained solve would be slow and seldom feasible, so only stiffening runs.
         const bool tryConstrained = double(out.folds) <= opts.foldFreeMaxFraction * double(S);
         double weightGrowth = 1;
-        for (int round = 0; tryConstrained && round < opts.foldFreeRounds && out.folds > 0; ++round) {
+        int rings = opts.foldFreeRings, roundLimit = opts.foldFreeRounds;
+        for (int round = 0; tryConstrained && round < roundLimit && out.folds > 0; ++round) {
             for (std::uint32_t s = 0; s < S; ++s)
                 if (folded[s])
                     for (std::uint32_t c : corners[s])
@@ -746,7 +747,7 @@ AlignedParam computeAlignedParam(const TriangleMeshDomain& d, const CrossField& 
             // Only the unknowns near the constrained faces move (the others are held at the
             // current solution): the program stays small on big meshes.
             std::vector<char> nearFace = constrained;
-            for (int grow = 0; grow < opts.foldFreeRings; ++grow) {
+            for (int grow = 0; grow < rings; ++grow) {
                 std::vector<char> next = nearFace;
                 for (std::uint32_t s = 0; s < S; ++s)
                     if (nearFace[s])
@@ -833,6 +834,16 @@ AlignedParam computeAlignedParam(const TriangleMeshDomain& d, const CrossField& 
                 // optimum: the next round raises it (bunny_libigl 72 -> 20 folds, 3holes 3 -> 0).
                 if (opts.foldFreeSlackWeight > 0 && weightGrowth * opts.foldFreeWeightGrowth <= opts.foldFreeMaxWeightGrowth) {
                     weightGrowth *= opts.foldFreeWeightGrowth;
+                    continue;
+                }
+                // Stuck with the near unknowns only: once, free a wider neighbourhood and start
+                // the penalties again from the best map so far (it is kept unless a round folds
+                // less, so this never adds folds).
+                if (opts.foldFreeWideRings > rings) {
+                    rings = opts.foldFreeWideRings;
+                    weightGrowth = 1;
+                    roundLimit = std::max(roundLimit, round + 1 + opts.foldFreeWideRounds);
+                    ++out.foldFreeWidenings;
                     continue;
                 }
                 break;

@@ -92,6 +92,10 @@ struct AlignedParamOptions {
     /// Rings of faces round the constrained ones whose unknowns the constrained solve may move
     /// (the rest of the map is held).
     int foldFreeRings = 4;
+    /// When the rounds stop removing folds with foldFreeRings (every penalty tried), they go on
+    /// once with this many rings, for up to foldFreeWideRounds more rounds (≤ foldFreeRings: never).
+    int foldFreeWideRings = 8;
+    int foldFreeWideRounds = 4;
     /// The constrained solve is tried only when at most this fraction of the faces fold.
     double foldFreeMaxFraction = 0.05;
     double foldFreeMinStretch = 0.3; ///< ε as a fraction of scale
@@ -142,6 +146,7 @@ struct AlignedParam {
     std::size_t coneDefects = 0;
     std::size_t orientationConstrainedFaces = 0;
     int foldFreeSolves = 0, stiffeningSolves = 0;
+    int foldFreeWidenings = 0; ///< times the fold-free rounds went on with foldFreeWideRings
     int foldFreeIterations = 0; ///< Ipopt iterations over all constrained solves
     std::size_t unknowns = 0, freeUnknowns = 0;
     std::size_t constraints = 0, redundantConstraints = 0;

@@ -640,6 +640,8 @@ void runLayout(Context& ctx, const LayoutArgs& a, const std::string& fixNodesFil
         ctx.result["folds_without_constraints"] = emb.foldsWithoutConstraints;
         ctx.result["cone_defects"] = emb.param.coneDefects; // branch points and flattened cones (no fold)
         ctx.result["forced_folds"] = emb.param.forcedFolds; // of folds: no map meeting the constraints unfolds them
+        ctx.result["fold_free_solves"] = emb.param.foldFreeSolves;
+        ctx.result["fold_free_widenings"] = emb.param.foldFreeWidenings; // rounds went on with more rings
         // 6.4.2: the iso-lines traced from the nodes form the layout again.
         ctx.result["base_complex_matches"] = traced.matchesLayout;
         if (!traced.matchesLayout) ctx.result["base_complex_mismatch"] = traced.mismatch;

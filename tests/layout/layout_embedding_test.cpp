@@ -241,3 +241,26 @@ TEST(LayoutEmbedding, SizingFieldImprovesAlignmentOnEight)
     EXPECT_GE(*lo, 1 / 4.0 / 2);
     for (double len : plain.param.targetLength) ASSERT_EQ(len, 1.0);
 }
+
+/// When the fold-free rounds stall with the unknowns of a few rings round the folds free, they
+/// go on once with a wider neighbourhood (AlignedParamOptions::foldFreeWideRings) from the best
+/// map so far: with only the folded faces' own unknowns free (zero rings), 3holes keeps 18 of
+/// its 28 folds; widened to four rings once those rounds stall, it ends with none.
+TEST(LayoutEmbedding, StalledFoldFreeRoundsGoOnWithWiderRings)
+{
+    const std::string dir = test::sharedDataDir();
+    if (dir.empty()) return;
+    const LayoutRun r(io::read(dir + "/clean/3holes.off"));
+    ASSERT_TRUE(r.layout.graph.validity.valid);
+    LayoutEmbeddingOptions narrow;
+    narrow.param.foldFreeRings = 0;
+    narrow.param.foldFreeWideRings = 0; // no widening
+    const LayoutEmbedding a = embedLayout(r.domain, r.field, r.report.nodes, r.layout, narrow);
+    LayoutEmbeddingOptions wide = narrow;
+    wide.param.foldFreeWideRings = 4;
+    const LayoutEmbedding b = embedLayout(r.domain, r.field, r.report.nodes, r.layout, wide);
+    EXPECT_EQ(a.param.foldFreeWidenings, 0);
+    ASSERT_GT(a.quality.folds, 0u);
+    EXPECT_EQ(b.param.foldFreeWidenings, 1);
+    EXPECT_LT(b.quality.folds, a.quality.folds);
+}
