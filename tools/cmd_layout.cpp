@@ -481,53 +481,83 @@ void runLayout(Context& ctx, const LayoutArgs& a, const std::string& fixNodesFil
     const std::uint64_t budget = runLimit.bytes;
     const std::uint64_t inUse = std::uint64_t(peakRssMb() * 1048576.0);
     lo.memoryBudget = budget == 0 ? 0 : budget > inUse ? budget - inUse : 1; // 0: the machine's size is unknown
-    const layout::DualLoopLayout L = [&] {
+    const auto buildLayout = [&](const layout::DualLoopLayoutOptions& o) {
         try {
-            return layout::buildDualLoopLayout(*domain, field, sing.nodes, lo);
+            layout::DualLoopLayout built = layout::buildDualLoopLayout(*domain, field, sing.nodes, o);
+            ctx.addSeconds("coverings", built.stats.secondsCoverings);
+            ctx.addSeconds("indicators", built.stats.secondsIndicators);
+            ctx.addSeconds("loops", built.stats.secondsLoops);
+            ctx.addSeconds("primalise", built.stats.secondsPrimalise);
+            return built;
         } catch (const MemoryBudgetError& e) {
             refuseOverBudget(runLimit, a.input, "layout", "stage 2 needs at least " + formatMemorySize(inUse + e.needed()) + " (" + e.what() + ")");
         }
-    }();
-    const layout::DualLoopLayoutStats& st = L.stats;
-    ctx.addSeconds("coverings", st.secondsCoverings);
-    ctx.addSeconds("indicators", st.secondsIndicators);
-    ctx.addSeconds("loops", st.secondsLoops);
-    ctx.addSeconds("primalise", st.secondsPrimalise);
-    const layout::TriangleMeshDomain& ld = L.domain(*domain);
-    const layout::QuadLayoutGraph& g = L.graph;
+    };
+    layout::DualLoopLayout L = buildLayout(lo);
     // Points pick nodes where stage 2 put them (as `--stage connectivity` writes them), the
     // positions a user sees before stage 3 moves any.
     const std::vector<std::uint32_t> fixedNodes =
-        fixPoints.empty() ? std::vector<std::uint32_t>{} : pickFixedNodes(g, fixPoints, fixNodesFile);
+        fixPoints.empty() ? std::vector<std::uint32_t>{} : pickFixedNodes(L.graph, fixPoints, fixNodesFile);
 
     // === Stage 3: guiding field and the constrained parameterisation.
-    const bool embed = a.stage == "embedding" && g.validity.valid;
-    layout::LayoutEmbedding emb;
-    if (embed && budget != 0) {
-        // Stage 3 against the same budget, from what the process holds now: stage 2's coverings
-        // and loop search are freed by then, its layout and the stage-1 field are not.
-        const std::uint64_t held = residentMemoryBytes();
-        const std::uint64_t est = layout::estimateEmbeddingBytes(ld.sampleCount());
-        if (held + est > budget) {
-            refuseOverBudget(runLimit, a.input, "layout", "stage 3 needs at least " + formatMemorySize(held + est) +
-                                            " (the parameterisation on " + std::to_string(ld.sampleCount()) +
-                                            " faces needs about " + std::to_string(est >> 20) + " MiB)");
+    const bool embed = a.stage == "embedding" && L.graph.validity.valid;
+    const auto embedOne = [&](const layout::DualLoopLayout& layoutToEmbed) {
+        const layout::TriangleMeshDomain& on = layoutToEmbed.domain(*domain);
+        if (budget != 0) {
+            // Stage 3 against the same budget, from what the process holds now: stage 2's coverings
+            // and loop search are freed by then, its layout and the stage-1 field are not.
+            const std::uint64_t held = residentMemoryBytes();
+            const std::uint64_t est = layout::estimateEmbeddingBytes(on.sampleCount());
+            if (held + est > budget) {
+                refuseOverBudget(runLimit, a.input, "layout", "stage 3 needs at least " + formatMemorySize(held + est) +
+                                                " (the parameterisation on " + std::to_string(on.sampleCount()) +
+                                                " faces needs about " + std::to_string(est >> 20) + " MiB)");
+            }
         }
-    }
-    if (embed) {
         ctx.note("parameterising the layout");
         layout::LayoutEmbeddingOptions eo;
         eo.maxNodeSteps = a.nodeSteps;
         eo.param.anisotropy = a.normRatio;
         eo.param.curlSizing = a.sizing;
-        if (a.integerSizes) eo.integerSize = a.quadSize > 0 ? a.quadSize : layout::defaultQuadSize(ld);
+        if (a.integerSizes) eo.integerSize = a.quadSize > 0 ? a.quadSize : layout::defaultQuadSize(on);
         eo.fixedNodes = fixedNodes;
-        emb = layout::embedLayout(*domain, field, sing.nodes, L, eo);
-        ctx.addSeconds("guiding_field", emb.secondsField);
-        ctx.addSeconds("embedding", emb.secondsParam);
-        ctx.addSeconds("node_optimisation", emb.secondsNodes);
-        ctx.addSeconds("fold_free", emb.secondsFoldFree);
+        layout::LayoutEmbedding e = layout::embedLayout(*domain, field, sing.nodes, layoutToEmbed, eo);
+        ctx.addSeconds("guiding_field", e.secondsField);
+        ctx.addSeconds("embedding", e.secondsParam);
+        ctx.addSeconds("node_optimisation", e.secondsNodes);
+        ctx.addSeconds("fold_free", e.secondsFoldFree);
+        return e;
+    };
+    layout::LayoutEmbedding emb;
+    int layoutsEmbedded = 0;
+    double keptAlongFactor = lo.loops.alongLoopCostFactor;
+    if (embed) {
+        emb = embedOne(L);
+        ++layoutsEmbedded;
     }
+    if (embed && emb.quality.folds > 0 && a.layouts > 1 && fixedNodes.empty()) {
+        // Which faces fold follows the layout more than any option of stage 3 (see --layouts):
+        // a second arrangement, its loops kept off each other's mesh edges, on the same mesh
+        // (no refinement beyond the first's), is embedded too and the one folding less is kept.
+        ctx.note("the map folds " + std::to_string(emb.quality.folds) +
+                 " faces; trying a second layout with loops kept apart");
+        layout::DualLoopLayoutOptions apart = lo;
+        apart.loops.alongLoopCostFactor = 2;
+        apart.maxRefinements = L.stats.refinements;
+        layout::DualLoopLayout second = buildLayout(apart);
+        if (second.graph.validity.valid && !second.stats.plainRetry && second.stats.refinements == L.stats.refinements) {
+            layout::LayoutEmbedding other = embedOne(second);
+            ++layoutsEmbedded;
+            if (other.quality.folds < emb.quality.folds) {
+                L = std::move(second);
+                emb = std::move(other);
+                keptAlongFactor = apart.loops.alongLoopCostFactor;
+            }
+        }
+    }
+    const layout::DualLoopLayoutStats& st = L.stats;
+    const layout::TriangleMeshDomain& ld = L.domain(*domain);
+    const layout::QuadLayoutGraph& g = L.graph;
     layout::BaseComplex traced;
     if (embed) {
         auto t = ctx.phase("base_complex");
@@ -652,6 +682,8 @@ void runLayout(Context& ctx, const LayoutArgs& a, const std::string& fixNodesFil
         ctx.result["blocked_node_moves"] = emb.blockedNodeMoves;
         ctx.result["spaced_arcs"] = emb.spacedArcs; // held at the minimal node spacing (6.9)
         if (a.integerSizes) ctx.result["integer_arcs"] = emb.integerArcs; // lengths k·q, k ≥ 1 (6.7)
+        ctx.result["layouts_embedded"] = layoutsEmbedded; // 2: the first layout's map folded (--layouts)
+        ctx.result["along_loop_factor"] = keptAlongFactor; // of the layout kept: 1, or 2 for the second
         ctx.result["norm_ratio"] = a.normRatio; // 6.4.3: anisotropic norm of (6.1)
         ctx.result["sizing"] = a.sizing;        // 6.4.3: curl-reducing sizing field
         if (a.sizing && !emb.param.targetLength.empty()) {
@@ -833,6 +865,12 @@ void addLayoutCommand(CLI::App& app, Context& ctx)
                     "(1 = the plain norm; the thesis uses 10 for better alignment, 6.4.3)")
         ->capture_default_str()
         ->check(CLI::Range(1.0, 1e6));
+    cmd->add_option("--layouts", a->layouts,
+                    "Stage 3: when the map of the layout folds faces, build a second layout on the same mesh\n"
+                    "whose loops keep off each other's mesh edges, embed it too and keep the one folding fewer\n"
+                    "faces (1 = the first layout only; --fix-nodes implies 1)")
+        ->capture_default_str()
+        ->check(CLI::Range(1, 2));
     cmd->add_flag("--sizing", a->sizing,
                   "Stage 3: let the target quad size vary so the sized cross field has less curl and the\n"
                   "map can follow it more closely (thesis 6.4.3)");

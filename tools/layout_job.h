@@ -31,6 +31,7 @@ struct LayoutArgs {
     bool integerSizes = false; ///< --integer-sizes: arcs' parametric lengths whole multiples of q (6.7)
     double normRatio = 1;      ///< --norm-ratio: the anisotropic norm's ratio in (6.1) (6.4.3)
     bool sizing = false;       ///< --sizing: curl-reducing sizing field (6.4.3)
+    int layouts = 2;           ///< --layouts: embed a second layout where the first one's map folds
 };
 
 /// @brief Runs the layout job: reads a.input, writes a.output (and a.param, a.quads, a.preview

@@ -254,6 +254,22 @@ TEST(LayoutCli, CoarseJointIsRefinedIntoAValidLayout)
     EXPECT_FALSE(j0.value("invalid_reason", "").empty());
 }
 
+/// --layouts (default 2): where the first layout's map folds, a second layout (loops kept off
+/// each other's edges) is embedded and kept if it folds less. 3holes with --norm-ratio 3 folds
+/// one face in its first layout and none in the second.
+TEST(LayoutCli, ASecondLayoutIsKeptWhereTheFirstOnesMapFolds)
+{
+    const std::string data = test::sharedDataDir();
+    if (data.empty()) return;
+    const std::string dir = test::tempDir(), input = data + "/clean/3holes.off", obj = dir + "/3holes_layout.obj";
+    const auto r = test::runCliTimed({"layout", input, "--norm-ratio", "3", "-o", obj, "--json", "--quiet"}, 300, dir);
+    const nlohmann::json j = expectValidLayout(input, obj, r);
+    EXPECT_EQ(j["layouts_embedded"], 2); // the first map folded
+    EXPECT_EQ(j["along_loop_factor"], 2.0);
+    EXPECT_EQ(j["folds"], 0);
+    EXPECT_EQ(j["refinements"], 0);
+}
+
 /// Without --stage the pipeline runs to stage 3: on the cube the constrained parameterisation
 /// is the unfolded cube (conformal, no folds), written as per-corner texture coordinates.
 TEST(LayoutCli, DefaultStageParameterisesTheLayout)
