@@ -793,7 +793,7 @@ LayoutEmbedding embedLayout(const TriangleMeshDomain& input, const CrossField& f
         out.param = computeAlignedParam(d, guide, cons, opts.param);
     }
     out.foldsWithoutConstraints = out.param.folds;
-    if (opts.foldFree && out.param.folds > 0) {
+    if (opts.foldFree && out.param.folds > 0 && out.param.folds <= opts.foldFreeAtMost) {
         // The last iteration with orientation constraints (6.5.3).
         AlignedParamOptions last = opts.param;
         last.foldFree = true;

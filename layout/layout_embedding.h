@@ -67,6 +67,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <memory>
+#include <limits>
 #include <vector>
 
 namespace quadcrust::layout {
@@ -89,6 +90,9 @@ struct LayoutEmbeddingOptions {
     std::vector<std::uint32_t> fixedNodes;
     /// Solve the final map once more with orientation constraints where it folds (6.5.3).
     bool foldFree = true;
+    /// The fold-free solve runs only where the map folds at most this many faces before it
+    /// (e.g. to compare a second layout with a first one only where it starts better).
+    std::size_t foldFreeAtMost = std::numeric_limits<std::size_t>::max();
     /// Node spacing (6.9): an arc whose parametric length falls below this many default quad
     /// sizes (√(area / 4000), in parametric units), or whose nodes swap order along their
     /// iso-line, is held at that length in the following solves. 0: off.

@@ -37,6 +37,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <fstream>
+#include <limits>
 #include <memory>
 #include <sstream>
 #include <string>
@@ -501,7 +502,7 @@ void runLayout(Context& ctx, const LayoutArgs& a, const std::string& fixNodesFil
 
     // === Stage 3: guiding field and the constrained parameterisation.
     const bool embed = a.stage == "embedding" && L.graph.validity.valid;
-    const auto embedOne = [&](const layout::DualLoopLayout& layoutToEmbed) {
+    const auto embedOne = [&](const layout::DualLoopLayout& layoutToEmbed, std::size_t foldFreeAtMost) {
         const layout::TriangleMeshDomain& on = layoutToEmbed.domain(*domain);
         if (budget != 0) {
             // Stage 3 against the same budget, from what the process holds now: stage 2's coverings
@@ -521,6 +522,7 @@ void runLayout(Context& ctx, const LayoutArgs& a, const std::string& fixNodesFil
         eo.param.curlSizing = a.sizing;
         if (a.integerSizes) eo.integerSize = a.quadSize > 0 ? a.quadSize : layout::defaultQuadSize(on);
         eo.fixedNodes = fixedNodes;
+        eo.foldFreeAtMost = foldFreeAtMost;
         layout::LayoutEmbedding e = layout::embedLayout(*domain, field, sing.nodes, layoutToEmbed, eo);
         ctx.addSeconds("guiding_field", e.secondsField);
         ctx.addSeconds("embedding", e.secondsParam);
@@ -532,7 +534,7 @@ void runLayout(Context& ctx, const LayoutArgs& a, const std::string& fixNodesFil
     int layoutsEmbedded = 0;
     double keptAlongFactor = lo.loops.alongLoopCostFactor;
     if (embed) {
-        emb = embedOne(L);
+        emb = embedOne(L, std::numeric_limits<std::size_t>::max());
         ++layoutsEmbedded;
     }
     if (embed && emb.quality.folds > 0 && a.layouts > 1 && fixedNodes.empty()) {
@@ -546,7 +548,10 @@ void runLayout(Context& ctx, const LayoutArgs& a, const std::string& fixNodesFil
         apart.maxRefinements = L.stats.refinements;
         layout::DualLoopLayout second = buildLayout(apart);
         if (second.graph.validity.valid && !second.stats.plainRetry && second.stats.refinements == L.stats.refinements) {
-            layout::LayoutEmbedding other = embedOne(second);
+            // Its fold-free solve (the costly part) runs only if it starts with fewer folds:
+            // spot 111 against 266 (then 0 against 13), while fandisk (189 / 178) and rocker-arm
+            // (856 / 239) ended with more folds (2 / 1, 36 / 8) after 1.0x and 2.6x the time.
+            layout::LayoutEmbedding other = embedOne(second, std::max<std::size_t>(emb.foldsWithoutConstraints, 1) - 1);
             ++layoutsEmbedded;
             if (other.quality.folds < emb.quality.folds) {
                 L = std::move(second);
