@@ -66,8 +66,8 @@
 
 #include <cstddef>
 #include <cstdint>
-#include <memory>
 #include <limits>
+#include <memory>
 #include <vector>
 
 namespace quadcrust::layout {

@@ -39,6 +39,7 @@
 #include <fstream>
 #include <limits>
 #include <memory>
+#include <optional>
 #include <sstream>
 #include <string>
 #include <unordered_map>
@@ -483,18 +484,20 @@ void runLayout(Context& ctx, const LayoutArgs& a, const std::string& fixNodesFil
     const std::uint64_t inUse = std::uint64_t(peakRssMb() * 1048576.0);
     lo.memoryBudget = budget == 0 ? 0 : budget > inUse ? budget - inUse : 1; // 0: the machine's size is unknown
     const auto buildLayout = [&](const layout::DualLoopLayoutOptions& o) {
+        layout::DualLoopLayout built = layout::buildDualLoopLayout(*domain, field, sing.nodes, o);
+        ctx.addSeconds("coverings", built.stats.secondsCoverings);
+        ctx.addSeconds("indicators", built.stats.secondsIndicators);
+        ctx.addSeconds("loops", built.stats.secondsLoops);
+        ctx.addSeconds("primalise", built.stats.secondsPrimalise);
+        return built;
+    };
+    layout::DualLoopLayout L = [&] {
         try {
-            layout::DualLoopLayout built = layout::buildDualLoopLayout(*domain, field, sing.nodes, o);
-            ctx.addSeconds("coverings", built.stats.secondsCoverings);
-            ctx.addSeconds("indicators", built.stats.secondsIndicators);
-            ctx.addSeconds("loops", built.stats.secondsLoops);
-            ctx.addSeconds("primalise", built.stats.secondsPrimalise);
-            return built;
+            return buildLayout(lo);
         } catch (const MemoryBudgetError& e) {
             refuseOverBudget(runLimit, a.input, "layout", "stage 2 needs at least " + formatMemorySize(inUse + e.needed()) + " (" + e.what() + ")");
         }
-    };
-    layout::DualLoopLayout L = buildLayout(lo);
+    }();
     // Points pick nodes where stage 2 put them (as `--stage connectivity` writes them), the
     // positions a user sees before stage 3 moves any.
     const std::vector<std::uint32_t> fixedNodes =
@@ -502,19 +505,21 @@ void runLayout(Context& ctx, const LayoutArgs& a, const std::string& fixNodesFil
 
     // === Stage 3: guiding field and the constrained parameterisation.
     const bool embed = a.stage == "embedding" && L.graph.validity.valid;
+    // Stage 3 against the same budget, from what the process holds now: stage 2's coverings and
+    // loop search are freed by then, its layout and the stage-1 field are not. 0: it fits.
+    const auto stage3Need = [&](const layout::DualLoopLayout& layoutToEmbed) -> std::uint64_t {
+        if (budget == 0) return 0;
+        const std::uint64_t need =
+            residentMemoryBytes() + layout::estimateEmbeddingBytes(layoutToEmbed.domain(*domain).sampleCount());
+        return need > budget ? need : 0;
+    };
     const auto embedOne = [&](const layout::DualLoopLayout& layoutToEmbed, std::size_t foldFreeAtMost) {
         const layout::TriangleMeshDomain& on = layoutToEmbed.domain(*domain);
-        if (budget != 0) {
-            // Stage 3 against the same budget, from what the process holds now: stage 2's coverings
-            // and loop search are freed by then, its layout and the stage-1 field are not.
-            const std::uint64_t held = residentMemoryBytes();
-            const std::uint64_t est = layout::estimateEmbeddingBytes(on.sampleCount());
-            if (held + est > budget) {
-                refuseOverBudget(runLimit, a.input, "layout", "stage 3 needs at least " + formatMemorySize(held + est) +
-                                                " (the parameterisation on " + std::to_string(on.sampleCount()) +
-                                                " faces needs about " + std::to_string(est >> 20) + " MiB)");
-            }
-        }
+        if (const std::uint64_t need = stage3Need(layoutToEmbed))
+            refuseOverBudget(runLimit, a.input, "layout", "stage 3 needs at least " + formatMemorySize(need) +
+                                            " (the parameterisation on " + std::to_string(on.sampleCount()) +
+                                            " faces needs about " +
+                                            std::to_string(layout::estimateEmbeddingBytes(on.sampleCount()) >> 20) + " MiB)");
         ctx.note("parameterising the layout");
         layout::LayoutEmbeddingOptions eo;
         eo.maxNodeSteps = a.nodeSteps;
@@ -546,15 +551,25 @@ void runLayout(Context& ctx, const LayoutArgs& a, const std::string& fixNodesFil
         layout::DualLoopLayoutOptions apart = lo;
         apart.loops.alongLoopCostFactor = 2;
         apart.maxRefinements = L.stats.refinements;
-        layout::DualLoopLayout second = buildLayout(apart);
-        if (second.graph.validity.valid && !second.stats.plainRetry && second.stats.refinements == L.stats.refinements) {
+        // Within the budget, from what the first layout and its map hold now; a second layout
+        // that would not fit is not built (the first one stands) rather than refused.
+        const std::uint64_t held = residentMemoryBytes();
+        apart.memoryBudget = budget == 0 ? 0 : budget > held ? budget - held : 1;
+        std::optional<layout::DualLoopLayout> second;
+        try {
+            second = buildLayout(apart);
+        } catch (const MemoryBudgetError&) {
+            // over the budget: the first layout stands
+        }
+        if (second && second->graph.validity.valid && !second->stats.plainRetry &&
+            second->stats.refinements == L.stats.refinements && stage3Need(*second) == 0) {
             // Its fold-free solve (the costly part) runs only if it starts with fewer folds:
             // spot 111 against 266 (then 0 against 13), while fandisk (189 / 178) and rocker-arm
             // (856 / 239) ended with more folds (2 / 1, 36 / 8) after 1.0x and 2.6x the time.
-            layout::LayoutEmbedding other = embedOne(second, std::max<std::size_t>(emb.foldsWithoutConstraints, 1) - 1);
+            layout::LayoutEmbedding other = embedOne(*second, std::max<std::size_t>(emb.foldsWithoutConstraints, 1) - 1);
             ++layoutsEmbedded;
             if (other.quality.folds < emb.quality.folds) {
-                L = std::move(second);
+                L = std::move(*second);
                 emb = std::move(other);
                 keptAlongFactor = apart.loops.alongLoopCostFactor;
             }
